@@ -1,0 +1,106 @@
+"""What every CLI command shares: the global chain options, error mapping, output helpers.
+
+Exit codes: 0 success, 1 "ran but did not solve" (a command's own failure result),
+2 usage errors (bad arguments, unknown names), 3 model errors (bad URDF, missing file).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import wraps
+from typing import Any, TypeVar
+
+import click
+import numpy as np
+
+from hydrolek_ik.exceptions import HydrolekError, ModelError, UsageError
+from hydrolek_ik.model import DEFAULT_BASE, DEFAULT_TIP, Chain, RobotModel
+
+EXIT_FAILED = 1
+EXIT_USAGE = 2
+EXIT_MODEL = 3
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+@dataclass
+class CLIContext:
+    """Global options of ``hydrolek-ik`` (``--urdf``, ``--base``, ``--tip``)."""
+
+    urdf: str | None = None
+    base: str = DEFAULT_BASE
+    tip: str = DEFAULT_TIP
+    _robot: RobotModel | None = field(default=None, repr=False)
+    _chain: Chain | None = field(default=None, repr=False)
+
+    def robot(self) -> RobotModel:
+        """The robot model (loaded once)."""
+        if self._robot is None:
+            self._robot = RobotModel.load(self.urdf)
+        return self._robot
+
+    def chain(self) -> Chain:
+        """The selected chain (built once)."""
+        if self._chain is None:
+            self._chain = self.robot().chain(self.base, self.tip)
+        return self._chain
+
+
+pass_context = click.make_pass_decorator(CLIContext, ensure=True)
+
+
+def fail(message: str, code: int) -> None:
+    """Print ``error: message`` on one line to stderr and exit with ``code``."""
+    click.echo(f"error: {message}", err=True)
+    sys.exit(code)
+
+
+def exit_code_for(exc: HydrolekError) -> int:
+    """CLI exit code of a library exception."""
+    if isinstance(exc, ModelError):
+        return EXIT_MODEL
+    if isinstance(exc, UsageError):
+        return EXIT_USAGE
+    return EXIT_FAILED
+
+
+def handle_errors(func: F) -> F:
+    """Turn library exceptions into one-line messages and the documented exit codes."""
+
+    @wraps(func)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return func(*args, **kwargs)
+        except HydrolekError as exc:
+            fail(str(exc).replace("\n", " "), exit_code_for(exc))
+
+    return wrapper  # type: ignore[return-value]
+
+
+def parse_floats(text: str, what: str, count: int | None = None) -> list[float]:
+    """Parse ``"a,b,c"`` into floats (raises click.BadParameter with the reason)."""
+    try:
+        values = [float(v) for v in text.replace(" ", "").split(",") if v != ""]
+    except ValueError as exc:
+        raise click.BadParameter(f"{what}: comma-separated numbers expected ({exc})") from exc
+    if count is not None and len(values) != count:
+        raise click.BadParameter(f"{what}: expected {count} values, got {len(values)}")
+    if not all(np.isfinite(values)):
+        raise click.BadParameter(f"{what}: values must be finite")
+    return values
+
+
+def echo_json(obj: Any) -> None:
+    """Print one JSON document on stdout."""
+    click.echo(json.dumps(obj, indent=2, default=_json_default))
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    raise TypeError(f"not JSON-serialisable: {type(obj).__name__}")

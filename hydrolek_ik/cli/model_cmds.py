@@ -1,0 +1,68 @@
+"""``hydrolek-ik urdf`` and ``hydrolek-ik validate``: robot description commands."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from hydrolek_ik.cli.common import EXIT_MODEL, fail, handle_errors
+from hydrolek_ik.description import bundled_xacro, compile_xacro, parse_mapping_args
+from hydrolek_ik.exceptions import ModelFileNotFound, URDFError
+from hydrolek_ik.validate import validate_urdf_file
+
+
+@click.command("urdf")
+@click.argument("xacro_file", required=False, type=click.Path(dir_okay=False))
+@click.argument("mappings", nargs=-1)
+@click.option("-o", "--out", type=click.Path(dir_okay=False), help="Write the URDF here.")
+@handle_errors
+def urdf(xacro_file: str | None, mappings: tuple[str, ...], out: str | None) -> None:
+    """Compile XACRO_FILE (default: the bundled Brokk-HydroLek) to URDF.
+
+    MAPPINGS are xacro arguments as name:=value, e.g. right_mount_xyz:="0.5 -0.3 0.9".
+    Without -o the URDF is printed on stdout.
+    """
+    source = Path(xacro_file) if xacro_file else bundled_xacro()
+    xml = compile_xacro(source, parse_mapping_args(mappings))
+    if out:
+        Path(out).write_text(xml)
+        click.echo(f"wrote {out}", err=True)
+    else:
+        click.echo(xml, nl=False)
+
+
+@click.command("validate")
+@click.argument("file", type=click.Path(dir_okay=False))
+@handle_errors
+def validate(file: str) -> None:
+    """Check a URDF for structural defects; one line per defect, exit 3 if any.
+
+    Checks: XML syntax, missing links, cycles, links with two parents, several roots,
+    duplicate names, lower > upper, NaN or unparsable origins, zero axes, revolute or
+    prismatic joints without limits. Xacro files are compiled first.
+    """
+    path = Path(file)
+    if not path.is_file():
+        raise ModelFileNotFound(str(path))
+    if path.suffix == ".xacro":
+        from hydrolek_ik.validate import validate_urdf_text
+
+        problems = validate_urdf_text(compile_xacro(path), str(path))
+    else:
+        problems = validate_urdf_file(path)
+    if problems:
+        for line in problems:
+            click.echo(f"{path}: {line}", err=True)
+        fail(f"{path}: {len(problems)} defect(s) found", EXIT_MODEL)
+    # Also make sure Pinocchio accepts what the structural check passed.
+    from hydrolek_ik.model import RobotModel
+
+    try:
+        robot = RobotModel.load(path)
+    except URDFError as exc:
+        fail(str(exc), EXIT_MODEL)
+    click.echo(
+        f"{path}: OK ({robot.name}: {len(robot.joint_names)} joints, "
+        f"{len(robot.frame_names)} frames)"
+    )

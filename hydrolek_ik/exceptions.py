@@ -1,0 +1,118 @@
+"""Exception hierarchy of hydrolek-ik.
+
+Every error raised on purpose by the library derives from :class:`HydrolekError`.
+Failure of a solver to converge is *not* an exception: it is a
+:class:`hydrolek_ik.results.Result` with ``success=False``. Exceptions signal misuse
+(bad arguments) or a broken robot description.
+
+The CLI maps :class:`UsageError` subclasses to exit code 2 and :class:`ModelError`
+subclasses to exit code 3.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+
+def _listing(items: Iterable[str], limit: int = 40) -> str:
+    names = sorted(set(items))
+    if len(names) > limit:
+        return ", ".join(names[:limit]) + f", ... ({len(names) - limit} more)"
+    return ", ".join(names) if names else "(none)"
+
+
+class HydrolekError(Exception):
+    """Base class of every error raised by hydrolek-ik."""
+
+
+class UsageError(HydrolekError, ValueError):
+    """An argument given by the caller is invalid (CLI exit code 2)."""
+
+
+class ModelError(HydrolekError):
+    """A robot description cannot be loaded or is structurally wrong (CLI exit code 3)."""
+
+
+class ModelFileNotFound(ModelError, FileNotFoundError):
+    """The URDF or xacro file does not exist."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+        super().__init__(f"robot description file not found: {path}")
+
+
+class XacroError(ModelError):
+    """xacro failed to expand a file."""
+
+
+class URDFError(ModelError):
+    """A URDF document is malformed or structurally inconsistent.
+
+    Attributes:
+        problems: One human-readable line per defect found.
+    """
+
+    def __init__(self, problems: list[str] | str, source: str = "URDF") -> None:
+        self.problems = [problems] if isinstance(problems, str) else list(problems)
+        self.source = source
+        super().__init__(f"{source}: " + "; ".join(self.problems))
+
+
+class FrameNotFound(UsageError):
+    """A frame name is not in the model; the message lists the available frames."""
+
+    def __init__(self, name: str, available: Iterable[str]) -> None:
+        self.name = name
+        self.available = sorted(set(available))
+        close = difflib.get_close_matches(name, self.available, n=3)
+        hint = f" (did you mean {', '.join(map(repr, close))}?)" if close else ""
+        super().__init__(
+            f"unknown frame {name!r}{hint}; available frames: {_listing(self.available, 80)}"
+        )
+
+
+class ChainError(UsageError):
+    """Base and tip frames do not define a usable serial chain."""
+
+
+class UnsupportedJoint(ModelError):
+    """The chain contains a joint type the solvers cannot handle."""
+
+
+class SolverNotFound(UsageError):
+    """No solver is registered under the requested name."""
+
+    def __init__(self, name: str, available: Iterable[str]) -> None:
+        self.name = name
+        self.available = sorted(set(available))
+        super().__init__(f"unknown solver {name!r}; available solvers: {_listing(self.available)}")
+
+
+class PresetNotFound(UsageError):
+    """A solver has no preset of the requested name."""
+
+    def __init__(self, solver: str, name: str, available: Iterable[str]) -> None:
+        self.solver = solver
+        self.name = name
+        self.available = sorted(set(available))
+        super().__init__(
+            f"solver {solver!r} has no preset {name!r}; available presets: "
+            f"{_listing(self.available)} (or a path to a parameter file)"
+        )
+
+
+class InvalidTarget(UsageError):
+    """A target is malformed (wrong shape, not finite, not a unit quaternion...)."""
+
+
+class InvalidConfiguration(UsageError):
+    """A joint configuration is malformed (wrong length, not finite)."""
+
+
+class InvalidOption(UsageError):
+    """A solver option or parameter is out of its valid range."""
+
+
+class ParameterFileError(UsageError):
+    """A tuned-parameter file cannot be read or does not match the solver or chain."""

@@ -1,0 +1,122 @@
+"""Tuned-parameter files: a solver's parameters plus what they were tuned for.
+
+Format (JSON, ``format = "hydrolek-ik/parameters@1"``)::
+
+    {
+      "format": "hydrolek-ik/parameters@1",
+      "solver": "state-space",
+      "chain": {"robot": "brokk_hydrolek", "base": "right_base", "tip": "right_tool0",
+                "joint_names": [...], "model_hash": "<sha256 of the URDF text>"},
+      "params": {...solver parameters, arrays as nested lists...},
+      "tuning": {...optimiser, budget, seeds, held-out scores...}
+    }
+
+A file is refused for another solver or for a chain with other joints; a model-hash
+mismatch (same joints, edited URDF) is allowed but recorded in ``ParameterFile.warnings``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hydrolek_ik.exceptions import ParameterFileError
+from hydrolek_ik.model import Chain
+
+FORMAT = "hydrolek-ik/parameters@1"
+
+
+@dataclass
+class ParameterFile:
+    """Contents of a tuned-parameter file.
+
+    Attributes:
+        solver: Registered solver name.
+        chain: Chain description (robot, base, tip, joint_names, model_hash).
+        params: Solver parameters (JSON values; arrays as nested lists).
+        tuning: Provenance and scores of the tuning run.
+        warnings: Non-fatal mismatches found when loading.
+    """
+
+    solver: str
+    chain: dict[str, Any]
+    params: dict[str, Any]
+    tuning: dict[str, Any] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON document."""
+        return {
+            "format": FORMAT,
+            "solver": self.solver,
+            "chain": self.chain,
+            "params": self.params,
+            "tuning": self.tuning,
+        }
+
+
+def chain_signature(chain: Chain) -> dict[str, Any]:
+    """What a parameter file records about the chain it was tuned for."""
+    return {
+        "robot": chain.robot.name,
+        "base": chain.base_frame,
+        "tip": chain.tip_frame,
+        "joint_names": list(chain.joint_names),
+        "model_hash": chain.robot.model_hash,
+    }
+
+
+def save_parameter_file(path: str | os.PathLike[str], pfile: ParameterFile) -> Path:
+    """Write ``pfile`` as JSON (atomic replace); returns the path."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    tmp = p.with_name(p.name + ".tmp")
+    tmp.write_text(json.dumps(pfile.to_json(), indent=2, sort_keys=False) + "\n")
+    os.replace(tmp, p)
+    return p
+
+
+def load_parameter_file(
+    path: str | os.PathLike[str], solver: str | None = None, chain: Chain | None = None
+) -> ParameterFile:
+    """Read and check a parameter file.
+
+    Args:
+        path: JSON file written by :func:`save_parameter_file` or ``hydrolek-ik tune``.
+        solver: When given, the file must be for this solver.
+        chain: When given, the file must be for a chain with the same joints.
+
+    Raises:
+        ParameterFileError: Missing, unreadable, wrong format, or for another solver/chain.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ParameterFileError(f"parameter file not found: {p}")
+    try:
+        doc = json.loads(p.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ParameterFileError(f"{p}: not a JSON parameter file: {exc}") from exc
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+        raise ParameterFileError(f"{p}: 'format' must be {FORMAT!r}")
+    for key, kind in (("solver", str), ("chain", dict), ("params", dict)):
+        if not isinstance(doc.get(key), kind):
+            raise ParameterFileError(f"{p}: missing or invalid {key!r}")
+    tuning = doc.get("tuning", {})
+    pfile = ParameterFile(
+        doc["solver"], doc["chain"], doc["params"], tuning if isinstance(tuning, dict) else {}
+    )
+    if solver is not None and pfile.solver != solver:
+        raise ParameterFileError(f"{p}: parameters are for solver {pfile.solver!r}, not {solver!r}")
+    if chain is not None:
+        want = chain_signature(chain)
+        if list(pfile.chain.get("joint_names", [])) != want["joint_names"]:
+            raise ParameterFileError(
+                f"{p}: tuned for joints {pfile.chain.get('joint_names')}, but the chain has "
+                f"{want['joint_names']}"
+            )
+        if pfile.chain.get("model_hash") != want["model_hash"]:
+            pfile.warnings.append("model hash differs: the URDF changed since tuning")
+    return pfile

@@ -1,0 +1,261 @@
+"""IK targets: a tip position with an optional orientation, single or in sets.
+
+Targets are expressed in the chain's base frame, in metres; orientations are rotation
+matrices (constructors accept quaternions ``(qx, qy, qz, qw)`` and roll-pitch-yaw angles
+in radians). :class:`TargetSet` holds many targets as arrays for sweeps and batch solves.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+import pinocchio as pin
+
+from hydrolek_ik.exceptions import InvalidTarget
+from hydrolek_ik.model import Chain, FloatArray
+
+#: Length units accepted at the edges (CLI, files), as metres per unit.
+LENGTH_UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+
+
+def _finite_array(value: npt.ArrayLike, shape: tuple[int, ...], what: str) -> FloatArray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidTarget(f"{what} is not numeric: {exc}") from exc
+    if arr.shape != shape:
+        raise InvalidTarget(f"{what} must have shape {shape}; got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidTarget(f"{what} has non-finite values: {arr.tolist()}")
+    return arr.copy()
+
+
+def quaternion_to_matrix(quat: npt.ArrayLike) -> FloatArray:
+    """Rotation matrix ``(3, 3)`` of a quaternion ``(qx, qy, qz, qw)`` (normalised, norm 1 +-1e-3)."""
+    q = _finite_array(quat, (4,), "quaternion (qx, qy, qz, qw)")
+    norm = float(np.linalg.norm(q))
+    if abs(norm - 1.0) > 1e-3:
+        raise InvalidTarget(f"quaternion must have unit norm; got norm {norm:.6g}")
+    x, y, z, w = q / norm
+    return np.array(pin.Quaternion(w, x, y, z).toRotationMatrix())
+
+
+def matrix_to_quaternion(rotation: FloatArray) -> FloatArray:
+    """Quaternion ``(qx, qy, qz, qw)`` of a rotation matrix, with ``qw >= 0``."""
+    quat = pin.Quaternion(np.asarray(rotation, dtype=float))
+    out = np.array([quat.x, quat.y, quat.z, quat.w])
+    return out if out[3] >= 0 else -out
+
+
+def _check_rotation(rotation: npt.ArrayLike) -> FloatArray:
+    r = _finite_array(rotation, (3, 3), "orientation matrix")
+    if np.abs(r @ r.T - np.eye(3)).max() > 1e-6 or np.linalg.det(r) < 0:
+        raise InvalidTarget("orientation must be a proper rotation matrix (R R^T = I, det R = +1)")
+    return r
+
+
+@dataclass(frozen=True)
+class Target:
+    """One IK goal in the chain's base frame.
+
+    Attributes:
+        position: Tip position [m], shape ``(3,)``.
+        rotation: Tip orientation as a rotation matrix ``(3, 3)``, or None for
+            position-only IK.
+    """
+
+    position: FloatArray
+    rotation: FloatArray | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "position", _finite_array(self.position, (3,), "target position"))
+        if self.rotation is not None:
+            object.__setattr__(self, "rotation", _check_rotation(self.rotation))
+
+    @property
+    def has_orientation(self) -> bool:
+        """True when the target constrains the orientation too."""
+        return self.rotation is not None
+
+    @classmethod
+    def from_xyz(cls, x: float, y: float, z: float, units: str = "m") -> Target:
+        """Position-only target; ``units`` is one of ``m``, ``cm``, ``mm``."""
+        return cls(np.array([x, y, z], dtype=float) * length_scale(units))
+
+    @classmethod
+    def from_rpy(cls, position: npt.ArrayLike, rpy: npt.ArrayLike) -> Target:
+        """Pose target from a position [m] and roll, pitch, yaw [rad] (URDF convention)."""
+        angles = _finite_array(rpy, (3,), "roll-pitch-yaw")
+        return cls(np.asarray(position, dtype=float), np.array(pin.rpy.rpyToMatrix(angles)))
+
+    @classmethod
+    def from_quaternion(cls, position: npt.ArrayLike, quat: npt.ArrayLike) -> Target:
+        """Pose target from a position [m] and a quaternion ``(qx, qy, qz, qw)``."""
+        return cls(np.asarray(position, dtype=float), quaternion_to_matrix(quat))
+
+    @classmethod
+    def from_matrix(cls, pose: npt.ArrayLike) -> Target:
+        """Pose target from a homogeneous matrix ``(4, 4)``."""
+        m = _finite_array(pose, (4, 4), "pose matrix")
+        return cls(m[:3, 3], m[:3, :3])
+
+
+def length_scale(units: str) -> float:
+    """Metres per unit for ``m``, ``cm`` or ``mm``."""
+    if units not in LENGTH_UNITS:
+        raise InvalidTarget(f"unknown length unit {units!r}; use one of {', '.join(LENGTH_UNITS)}")
+    return LENGTH_UNITS[units]
+
+
+@dataclass
+class TargetSet:
+    """Many targets as arrays (for sweeps and batch solves).
+
+    Attributes:
+        positions: Tip positions [m], shape ``(N, 3)``.
+        rotations: Tip orientations ``(N, 3, 3)``, or None for position-only targets.
+        configurations: The joint configurations the targets were generated from,
+            shape ``(N, n)``, when known (None for targets read from a file).
+        seed: Seed used for sampling, when sampled.
+    """
+
+    positions: FloatArray
+    rotations: FloatArray | None = None
+    configurations: FloatArray | None = None
+    seed: int | None = None
+    metadata: dict[str, object] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        p = np.asarray(self.positions, dtype=float)
+        if p.ndim != 2 or p.shape[1] != 3:
+            raise InvalidTarget(f"target positions must have shape (N, 3); got {p.shape}")
+        if not np.all(np.isfinite(p)):
+            raise InvalidTarget("target positions contain non-finite values")
+        self.positions = p
+        if self.rotations is not None:
+            r = np.asarray(self.rotations, dtype=float)
+            if r.shape != (p.shape[0], 3, 3) or not np.all(np.isfinite(r)):
+                raise InvalidTarget(f"target rotations must have shape ({p.shape[0]}, 3, 3)")
+            err = np.abs(np.einsum("nij,nkj->nik", r, r) - np.eye(3)).max() if len(r) else 0.0
+            if err > 1e-6 or (len(r) and np.linalg.det(r).min() < 0):
+                raise InvalidTarget("target rotations must be proper rotation matrices")
+            self.rotations = r
+
+    def __len__(self) -> int:
+        return int(self.positions.shape[0])
+
+    def __getitem__(self, index: int) -> Target:
+        rot = None if self.rotations is None else self.rotations[index]
+        return Target(self.positions[index], rot)
+
+    @property
+    def has_orientation(self) -> bool:
+        """True when the targets constrain orientation."""
+        return self.rotations is not None
+
+    @classmethod
+    def from_targets(cls, targets: list[Target]) -> TargetSet:
+        """Stack single targets (all with orientation, or all without)."""
+        if not targets:
+            raise InvalidTarget("a target set needs at least one target")
+        kinds = {t.has_orientation for t in targets}
+        if len(kinds) != 1:
+            raise InvalidTarget("targets mix position-only and full-pose goals")
+        pos = np.stack([t.position for t in targets])
+        rot = np.stack([t.rotation for t in targets]) if kinds == {True} else None  # type: ignore[misc]
+        return cls(pos, rot)
+
+
+def sample_targets(chain: Chain, count: int, seed: int = 0, orientation: bool = False) -> TargetSet:
+    """Reachable targets: FK of configurations drawn uniformly within the joint limits.
+
+    Uses ``numpy.random.default_rng(seed)`` and draws ``(count, n)`` uniforms in one call,
+    so the same seed always gives the same set (the anchors' workload with seed 0).
+
+    Args:
+        chain: Chain whose tip is sampled.
+        count: Number of targets, >= 1.
+        seed: Random seed.
+        orientation: Include the tip orientation (full-pose targets).
+    """
+    if not isinstance(count, (int, np.integer)) or isinstance(count, bool) or count < 1:
+        raise InvalidTarget(f"target count must be a positive integer; got {count!r}")
+    rng = np.random.default_rng(seed)
+    qs = chain.random_configurations(int(count), rng)
+    poses = chain.fk_batch(qs)
+    rotations = poses[:, :3, :3].copy() if orientation else None
+    return TargetSet(poses[:, :3, 3].copy(), rotations, qs, seed)
+
+
+def read_targets(path: str | os.PathLike[str]) -> TargetSet:
+    """Read targets from CSV (header ``x,y,z`` or ``x,y,z,qx,qy,qz,qw``, metres) or ``.npy``.
+
+    A ``.npy`` array has shape ``(N, 3)`` or ``(N, 7)`` with the same column meaning.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise InvalidTarget(f"target file not found: {p}")
+    if p.suffix.lower() == ".npy":
+        try:
+            data = np.load(p, allow_pickle=False)
+        except (ValueError, OSError) as exc:
+            raise InvalidTarget(f"{p}: not a readable .npy array: {exc}") from exc
+        data = np.asarray(data, dtype=float)
+        if data.ndim != 2 or data.shape[1] not in (3, 7):
+            raise InvalidTarget(f"{p}: array must have shape (N, 3) or (N, 7); got {data.shape}")
+    else:
+        data = _read_csv(p)
+    if len(data) == 0:
+        raise InvalidTarget(f"{p}: no targets")
+    if data.shape[1] == 3:
+        return TargetSet(data, metadata={"source": str(p)})
+    rot = np.stack([quaternion_to_matrix(row) for row in data[:, 3:]])
+    return TargetSet(data[:, :3].copy(), rot, metadata={"source": str(p)})
+
+
+def _read_csv(path: Path) -> FloatArray:
+    with path.open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        raise InvalidTarget(f"{path}: empty file")
+    header = [h.strip() for h in rows[0]]
+    valid = (["x", "y", "z"], ["x", "y", "z", "qx", "qy", "qz", "qw"])
+    if header not in valid:
+        raise InvalidTarget(
+            f"{path}: header must be 'x,y,z' or 'x,y,z,qx,qy,qz,qw'; got {','.join(header)!r}"
+        )
+    out = []
+    for lineno, row in enumerate(rows[1:], start=2):
+        if not row or all(not c.strip() for c in row):
+            continue
+        if len(row) != len(header):
+            raise InvalidTarget(f"{path}:{lineno}: expected {len(header)} values, got {len(row)}")
+        try:
+            out.append([float(c) for c in row])
+        except ValueError as exc:
+            raise InvalidTarget(f"{path}:{lineno}: {exc}") from exc
+    arr = np.array(out, dtype=float).reshape(-1, len(header))
+    if not np.all(np.isfinite(arr)):
+        raise InvalidTarget(f"{path}: non-finite values")
+    return arr
+
+
+def write_targets(path: str | os.PathLike[str], targets: TargetSet) -> None:
+    """Write targets as CSV in the format :func:`read_targets` reads."""
+    p = Path(path)
+    with p.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        if targets.rotations is None:
+            w.writerow(["x", "y", "z"])
+            for row in targets.positions:
+                w.writerow([repr(float(v)) for v in row])
+        else:
+            w.writerow(["x", "y", "z", "qx", "qy", "qz", "qw"])
+            for pos, rot in zip(targets.positions, targets.rotations, strict=True):
+                vals = list(pos) + list(matrix_to_quaternion(rot))
+                w.writerow([repr(float(v)) for v in vals])
