@@ -1,0 +1,154 @@
+"""``hydrolek-ik solvers`` and ``hydrolek-ik solve``."""
+
+from __future__ import annotations
+
+import click
+import numpy as np
+
+from hydrolek_ik.cli.common import (
+    EXIT_FAILED,
+    CLIContext,
+    echo_json,
+    handle_errors,
+    parse_floats,
+    pass_context,
+)
+from hydrolek_ik.solvers.base import SolveOptions
+from hydrolek_ik.solvers.registry import create_solver, discover
+from hydrolek_ik.targets import LENGTH_UNITS, Target, length_scale
+
+
+@click.command("solvers")
+@click.option("--json", "as_json", is_flag=True, help="Print a JSON list.")
+@handle_errors
+def solvers(as_json: bool) -> None:
+    """List the registered solvers (built-in and plugins) and where each comes from."""
+    infos = discover(refresh=True)
+    if as_json:
+        echo_json([info.to_dict() for info in infos.values()])
+        return
+    width = max((len(n) for n in infos), default=4)
+    for name, info in infos.items():
+        flag = "" if info.cls is not None else "  [BROKEN]"
+        click.echo(
+            f"{name:<{width}}  {info.description}  ({info.distribution}: {info.value}){flag}"
+        )
+
+
+@click.command("solve")
+@click.option("--solver", "solver_name", default="dls", show_default=True, help="Solver name.")
+@click.option(
+    "--target",
+    nargs=3,
+    type=float,
+    required=True,
+    metavar="X Y Z",
+    help="Target position in the chain's base frame (in --units).",
+)
+@click.option(
+    "--rpy",
+    nargs=3,
+    type=float,
+    default=None,
+    metavar="R P Y",
+    help="Target orientation: roll, pitch, yaw [rad] (URDF convention).",
+)
+@click.option(
+    "--units",
+    type=click.Choice(sorted(LENGTH_UNITS)),
+    default="m",
+    show_default=True,
+    help="Length unit of --target.",
+)
+@click.option("--tol", type=float, default=1e-3, show_default=True, help="Position tolerance [m].")
+@click.option(
+    "--rot-tol",
+    type=float,
+    default=1e-3,
+    show_default=True,
+    help="Orientation tolerance [rad] (with --rpy).",
+)
+@click.option(
+    "--q0",
+    default=None,
+    help="Start configuration, comma-separated radians (default: mid-range of the limits).",
+)
+@click.option(
+    "--attempts",
+    type=int,
+    default=1,
+    show_default=True,
+    help="Starts: the first from --q0, the rest random within the limits.",
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the restarts.")
+@click.option("--max-iterations", type=int, default=None, help="Iteration limit per attempt.")
+@click.option(
+    "--timeout",
+    type=float,
+    default=1.0,
+    show_default=True,
+    help="Wall-clock budget of the whole solve [s].",
+)
+@click.option("--preset", default=None, help="Solver preset name or tuned-parameter file.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@pass_context
+@handle_errors
+def solve(
+    obj: CLIContext,
+    solver_name: str,
+    target: tuple[float, float, float],
+    rpy: tuple[float, float, float] | None,
+    units: str,
+    tol: float,
+    rot_tol: float,
+    q0: str | None,
+    attempts: int,
+    seed: int,
+    max_iterations: int | None,
+    timeout: float,
+    preset: str | None,
+    as_json: bool,
+) -> None:
+    """Solve one target; exit 0 when solved, 1 when not."""
+    chain = obj.chain()
+    position = np.asarray(target, dtype=float) * length_scale(units)
+    goal = Target(position) if rpy is None else Target.from_rpy(position, rpy)
+    start = None if q0 is None else parse_floats(q0, "--q0", chain.n)
+    options = SolveOptions(
+        position_tolerance=tol,
+        orientation_tolerance=rot_tol,
+        max_iterations=max_iterations,
+        timeout=timeout,
+        attempts=attempts,
+        seed=seed,
+    )
+    solver = create_solver(solver_name, chain, preset=preset)
+    result = solver.solve(goal, q0=start, options=options)
+    if as_json:
+        out = result.to_dict(chain.joint_names)
+        out.update(
+            {
+                "preset": solver.preset,
+                "base": chain.base_frame,
+                "tip": chain.tip_frame,
+                "target_m": position.tolist(),
+                "target_rpy_rad": None if rpy is None else list(rpy),
+            }
+        )
+        echo_json(out)
+    else:
+        status = "solved" if result.success else f"NOT solved ({result.status.value})"
+        click.echo(
+            f"{solver_name}: {status} in {result.iterations} iterations, "
+            f"{result.attempts} attempt(s), {result.time_s * 1e3:.3f} ms; "
+            f"position error {result.position_error * 1e3:.4f} mm"
+            + (
+                ""
+                if result.orientation_error is None
+                else f", orientation error {result.orientation_error:.2e} rad"
+            )
+        )
+        for name, value in zip(chain.joint_names, result.q, strict=True):
+            click.echo(f"  {name} = {value:+.6f} rad ({np.degrees(value):+.3f} deg)")
+    if not result.success:
+        raise SystemExit(EXIT_FAILED)
