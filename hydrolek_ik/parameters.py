@@ -28,6 +28,9 @@ from hydrolek_ik.model import Chain
 
 FORMAT = "hydrolek-ik/parameters@1"
 
+#: Folder of the parameter files shipped with the package (tuned presets).
+BUNDLED_PRESETS_DIR = Path(__file__).resolve().parent / "presets"
+
 
 @dataclass
 class ParameterFile:
@@ -46,11 +49,13 @@ class ParameterFile:
     params: dict[str, Any]
     tuning: dict[str, Any] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
+    preset: str | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The JSON document."""
         return {
             "format": FORMAT,
+            "preset": self.preset,
             "solver": self.solver,
             "chain": self.chain,
             "params": self.params,
@@ -105,8 +110,13 @@ def load_parameter_file(
         if not isinstance(doc.get(key), kind):
             raise ParameterFileError(f"{p}: missing or invalid {key!r}")
     tuning = doc.get("tuning", {})
+    preset = doc.get("preset")
     pfile = ParameterFile(
-        doc["solver"], doc["chain"], doc["params"], tuning if isinstance(tuning, dict) else {}
+        doc["solver"],
+        doc["chain"],
+        doc["params"],
+        tuning if isinstance(tuning, dict) else {},
+        preset=preset if isinstance(preset, str) else None,
     )
     if solver is not None and pfile.solver != solver:
         raise ParameterFileError(f"{p}: parameters are for solver {pfile.solver!r}, not {solver!r}")
@@ -120,3 +130,27 @@ def load_parameter_file(
         if pfile.chain.get("model_hash") != want["model_hash"]:
             pfile.warnings.append("model hash differs: the URDF changed since tuning")
     return pfile
+
+
+_bundled_cache: dict[Path, ParameterFile] = {}
+
+
+def bundled_presets(solver: str, chain: Chain) -> dict[str, dict[str, Any]]:
+    """Presets shipped as parameter files for ``solver`` on exactly this chain.
+
+    A file under :data:`BUNDLED_PRESETS_DIR` applies when its solver, robot name, base,
+    tip and joint names all match; its ``preset`` field names it (e.g. ``tuned``).
+    """
+    want = chain_signature(chain)
+    out: dict[str, dict[str, Any]] = {}
+    if not BUNDLED_PRESETS_DIR.is_dir():
+        return out
+    for path in sorted(BUNDLED_PRESETS_DIR.glob("*.json")):
+        if path not in _bundled_cache:
+            _bundled_cache[path] = load_parameter_file(path)
+        pfile = _bundled_cache[path]
+        if pfile.solver != solver or not pfile.preset:
+            continue
+        if all(pfile.chain.get(k) == want[k] for k in ("robot", "base", "tip", "joint_names")):
+            out[pfile.preset] = dict(pfile.params)
+    return out

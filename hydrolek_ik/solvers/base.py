@@ -217,7 +217,7 @@ class Solver(ABC):
         if not isinstance(chain, Chain):
             raise UsageError(f"a solver needs a hydrolek_ik Chain; got {type(chain).__name__}")
         self.chain = chain
-        self.preset = str(preset) if preset is not None else self.default_preset()
+        self.preset = str(preset) if preset is not None else self._initial_preset()
         values = dict(self.preset_values(self.preset))
         values.update(params)
         self.params = self._build_params(values)
@@ -232,9 +232,25 @@ class Solver(ABC):
         """Preset used when none is given."""
         return "default"
 
+    def available_presets(self) -> dict[str, dict[str, Any]]:
+        """The method's own :meth:`presets` plus tuned parameter files shipped for this chain."""
+        from hydrolek_ik.parameters import bundled_presets
+
+        out = dict(self.presets())
+        out.update(bundled_presets(self.name, self.chain))
+        return out
+
+    def _initial_preset(self) -> str:
+        # A shipped `tuned` preset for this very chain beats the method's generic default.
+        from hydrolek_ik.parameters import bundled_presets
+
+        return (
+            "tuned" if "tuned" in bundled_presets(self.name, self.chain) else self.default_preset()
+        )
+
     def preset_values(self, preset: str) -> Mapping[str, Any]:
         """Parameter values of a preset name or a tuned-parameter file path."""
-        available = self.presets()
+        available = self.available_presets()
         if preset in available:
             return available[preset]
         path = Path(preset)

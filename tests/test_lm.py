@@ -1,0 +1,100 @@
+"""The `lm` solver: convergence, limit handling, restarts and the vectorised batch path."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hydrolek_ik.exceptions import InvalidOption
+from hydrolek_ik.model import Chain
+from hydrolek_ik.results import Status
+from hydrolek_ik.solvers import SolveOptions, create_solver
+from hydrolek_ik.targets import Target, sample_targets
+
+
+def test_position_round_trip_single_attempt(right_arm: Chain) -> None:
+    targets = sample_targets(right_arm, 200, seed=11)
+    solver = create_solver("lm", right_arm)
+    results = [solver.solve(targets[i]) for i in range(len(targets))]
+    solved = [r for r in results if r.success]
+    assert len(solved) >= 194  # measured 99.4 % single-attempt on 1000 targets
+    for r, i in zip(results, range(len(targets)), strict=True):
+        assert right_arm.within_limits(r.q)
+        err = np.linalg.norm(right_arm.fk(r.q)[:3, 3] - targets.positions[i])
+        assert err == pytest.approx(r.position_error, abs=1e-12)
+        if r.success:
+            assert err <= 1e-3
+
+
+def test_restarts_solve_everything(right_arm: Chain) -> None:
+    targets = sample_targets(right_arm, 200, seed=12)
+    batch = create_solver("lm", right_arm).solve_batch(
+        targets, options=SolveOptions(attempts=20, seed=3)
+    )
+    assert batch.successes == 200
+
+
+def test_target_needing_a_joint_at_its_limit(right_arm: Chain) -> None:
+    # Joints 2 and 5 sit at their upper limits at this target: plain saturation (dls,
+    # pinv) slides along the limits for ~470 iterations; re-solving without the blocked
+    # joints converges in a handful.
+    q_goal = right_arm.mid_configuration.copy()
+    q_goal[4] = right_arm.upper[4]
+    q_goal[1] = right_arm.upper[1]
+    target = Target(right_arm.fk(q_goal)[:3, 3])
+    result = create_solver("lm", right_arm).solve(target, q0=right_arm.zero_configuration)
+    assert result.success, result
+    assert result.iterations <= 20
+    assert right_arm.within_limits(result.q)
+    saturating = create_solver("dls", right_arm).solve(target, q0=right_arm.zero_configuration)
+    assert saturating.iterations > 5 * result.iterations
+
+
+def test_pose_targets_on_panda(panda: Chain) -> None:
+    targets = sample_targets(panda, 60, seed=5, orientation=True)
+    solver = create_solver("lm", panda)
+    opts = SolveOptions(attempts=30, seed=1)
+    for i in range(len(targets)):
+        r = solver.solve(targets[i], options=opts)
+        assert r.success, (i, r.status, r.position_error, r.orientation_error)
+        pose = panda.fk(r.q)
+        assert np.linalg.norm(pose[:3, 3] - targets.positions[i]) <= 1e-3
+        rot = targets.rotations[i] @ pose[:3, :3].T  # type: ignore[index]
+        angle = np.arccos(np.clip((np.trace(rot) - 1) / 2, -1, 1))
+        assert angle <= 1e-3 + 1e-9
+
+
+@pytest.mark.parametrize("orientation", [False, True])
+def test_vectorised_batch_matches_quality(panda: Chain, orientation: bool) -> None:
+    targets = sample_targets(panda, 150, seed=8, orientation=orientation)
+    solver = create_solver("lm", panda)
+    opts = SolveOptions(attempts=10, seed=2)
+    batch = solver.solve_batch(targets, options=opts)
+    singles = sum(solver.solve(targets[i], options=opts).success for i in range(len(targets)))
+    assert batch.successes >= singles - 3
+    assert batch.successes >= 0.97 * len(targets)
+    for i in range(len(targets)):  # every batch answer is re-checked by FK
+        pose = panda.fk(batch.q[i])
+        assert np.linalg.norm(pose[:3, 3] - targets.positions[i]) == pytest.approx(
+            batch.position_error[i], abs=1e-12
+        )
+        assert panda.within_limits(batch.q[i])
+        assert bool(batch.success[i]) == (batch[i].status is Status.CONVERGED)
+
+
+def test_batch_timeout_is_a_result(right_arm: Chain) -> None:
+    targets = sample_targets(right_arm, 50, seed=1)
+    batch = create_solver("lm", right_arm).solve_batch(
+        targets, options=SolveOptions(timeout=1e-9, attempts=5)
+    )
+    assert len(batch) == 50
+    assert {batch[i].status for i in range(50)} <= {Status.TIMEOUT, Status.CONVERGED}
+
+
+@pytest.mark.parametrize(
+    "params",
+    [{"error_damping": 0.0}, {"max_step": float("nan")}, {"patience": 0}, {"progress_ratio": 1.5}],
+)
+def test_invalid_parameters(right_arm: Chain, params: dict[str, float]) -> None:
+    with pytest.raises(InvalidOption):
+        create_solver("lm", right_arm, **params)
