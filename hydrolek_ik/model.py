@@ -315,19 +315,23 @@ class Chain:
 
     def jacobian_batch(self, qs: npt.ArrayLike) -> FloatArray:
         """Tip Jacobians (same convention as :meth:`jacobian`), shape ``(N, 6, n)``."""
+        return self.fk_jacobian_batch(qs)[1]
+
+    def fk_jacobian_batch(self, qs: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Tip poses ``(N, 4, 4)`` and Jacobians ``(N, 6, n)`` from one FK pass."""
         q = self._check_batch(qs)
         poses, joint_frames = self._fk_batch(q, want_joints=True)
         if joint_frames is None:  # _fk_batch always returns them with want_joints=True
             raise RuntimeError("joint frames missing")
         g = self._geometry
-        axes_world = np.einsum("nkab,kb->nka", joint_frames[:, :, :3, :3], g.axes)  # (N, n, 3)
+        axes_world = (joint_frames[:, :, :3, :3] @ g.axes[:, :, None])[..., 0]  # (N, n, 3)
         origins = joint_frames[:, :, :3, 3]  # (N, n, 3)
         tip = poses[:, None, :3, 3]
         jac = np.zeros((q.shape[0], 6, self.n))
         lin_rev = np.cross(axes_world, tip - origins)
         jac[:, :3, :] = np.where(g.revolute[None, :, None], lin_rev, axes_world).transpose(0, 2, 1)
         jac[:, 3:, :] = np.where(g.revolute[None, :, None], axes_world, 0.0).transpose(0, 2, 1)
-        return jac
+        return poses, jac
 
     def _check_batch(self, qs: npt.ArrayLike) -> FloatArray:
         q = np.asarray(qs, dtype=float)

@@ -192,26 +192,31 @@ class LMSolver(Solver):
 
         if not isinstance(tset, TargetSet):
             raise TypeError("internal: expected a TargetSet")
+        chain = self.chain
         count = len(tset)
-        pos_err = np.empty(count)
-        ori_err = np.full(count, np.nan)
-        success = np.zeros(count, dtype=bool)
-        status = np.empty(count, dtype=np.int64)
+        np.clip(q, chain.lower, chain.upper, out=q)
+        # Re-check with Pinocchio, independently of the NumPy kinematics the batch used.
+        model, data, tip = chain.model, chain.data, chain.tip_id
+        reached = np.empty((count, 3))
+        rotations = np.empty((count, 3, 3)) if tset.rotations is not None else None
         for i in range(count):
-            q[i] = self.chain.clip(q[i])
-            position, rotation = self.chain.fk_pose(q[i])
-            pos_err[i] = float(np.linalg.norm(tset.positions[i] - position))
-            ok = pos_err[i] <= opts.position_tolerance
-            if tset.rotations is not None:
-                ori_err[i] = float(np.linalg.norm(pin.log3(tset.rotations[i] @ rotation.T)))
-                ok = ok and ori_err[i] <= opts.orientation_tolerance
-            success[i] = ok
-            if ok:
-                status[i] = STATUS_CODES[Status.CONVERGED]
-            elif timed_out[i]:
-                status[i] = STATUS_CODES[Status.TIMEOUT]
-            else:
-                status[i] = STATUS_CODES[Status.STALLED]
+            pin.forwardKinematics(model, data, q[i])
+            placement = pin.updateFramePlacement(model, data, tip)
+            reached[i] = placement.translation
+            if rotations is not None:
+                rotations[i] = placement.rotation
+        pos_err = np.linalg.norm(tset.positions - reached, axis=1)
+        success = pos_err <= opts.position_tolerance
+        ori_err = np.full(count, np.nan)
+        if rotations is not None and tset.rotations is not None:
+            rel = np.einsum("nij,nkj->nik", tset.rotations, rotations)
+            ori_err = np.linalg.norm(_log3_batch(rel), axis=1)
+            success &= ori_err <= opts.orientation_tolerance
+        status = np.where(
+            success,
+            STATUS_CODES[Status.CONVERGED],
+            np.where(timed_out, STATUS_CODES[Status.TIMEOUT], STATUS_CODES[Status.STALLED]),
+        ).astype(np.int64)
         return BatchResult(
             q=q,
             success=success,
@@ -273,8 +278,7 @@ class _BatchLM:
                 timed_out[active] = True
                 break
             qa = q[active]
-            poses = chain.fk_batch(qa)
-            jac = chain.jacobian_batch(qa)
+            poses, jac = chain.fk_jacobian_batch(qa)
             e = np.empty((active.size, dim))
             e[:, :3] = self.positions[active] - poses[:, :3, 3]
             pos_err = np.linalg.norm(e[:, :3], axis=1)
@@ -319,10 +323,10 @@ class _BatchLM:
             idx = active[step]
             js = jac_t[step]
             es = e[step]
-            damping = p.error_damping * 0.5 * np.einsum("ni,ni->n", es, es) + p.bias_damping
+            damping = p.error_damping * 0.5 * (es * es).sum(axis=1) + p.bias_damping
             lhs = js @ js.transpose(0, 2, 1) + damping[:, None, None] * eye
             y = np.linalg.solve(lhs, es[:, :, None])[:, :, 0]
-            dq = np.einsum("nij,ni->nj", js, y)
+            dq = (y[:, None, :] @ js)[:, 0, :]
             qs = q[idx]
             blocked = ((qs <= chain.lower) & (dq < 0)) | ((qs >= chain.upper) & (dq > 0))
             rows = np.flatnonzero(blocked.any(axis=1))
@@ -330,7 +334,7 @@ class _BatchLM:
                 jb = js[rows] * ~blocked[rows][:, None, :]
                 lhs_b = jb @ jb.transpose(0, 2, 1) + damping[rows, None, None] * eye
                 yb = np.linalg.solve(lhs_b, es[rows][:, :, None])[:, :, 0]
-                dq[rows] = np.einsum("nij,ni->nj", jb, yb)
+                dq[rows] = (yb[:, None, :] @ jb)[:, 0, :]
             largest = np.abs(dq).max(axis=1)
             scale = np.where(largest > p.max_step, p.max_step / np.maximum(largest, 1e-300), 1.0)
             q[idx] = np.clip(qs + dq * scale[:, None], chain.lower, chain.upper)
