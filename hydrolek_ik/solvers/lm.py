@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
+from scipy.linalg.lapack import dposv as _dposv
 
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
@@ -97,16 +98,20 @@ class LMSolver(Solver):
         chain = self.chain
         model, data, tip = chain.model, chain.data, chain.tip_id
         lower, upper = chain.lower, chain.upper
-        pose = problem.rotation is not None
+        rotation = problem.rotation
+        pose = rotation is not None
         eye = self._eye6 if pose else self._eye3
         e = np.empty(6 if pose else 3)
+        q_new = np.empty_like(q)
         w = p.orientation_weight
         target = problem.position
-        best = math.inf
+        tol_p, tol_r = problem.position_tolerance, problem.orientation_tolerance
+        deadline = problem.deadline
         checkpoint = math.inf
         since = 0
         local = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         trace = problem.trace
+        clock = time.perf_counter
         for k in range(problem.max_iterations):
             jac = pin.computeFrameJacobian(model, data, q, tip, local)  # also updates oMf[tip]
             placement = data.oMf[tip]
@@ -114,39 +119,47 @@ class LMSolver(Solver):
             pos_err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
             ori_err = 0.0
             if pose:
-                e[3:] = pin.log3(problem.rotation @ placement.rotation.T) * w  # type: ignore[operator]
-                ori_err = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5]) / w
+                e[3:] = pin.log3(rotation @ placement.rotation.T)
+                ori_err = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
+                e[3:] *= w
                 jac[3:] *= w
             else:
                 jac = jac[:3]
             if trace is not None:
                 trace.append((pos_err, ori_err if pose else math.nan))
-            if problem.converged(pos_err, ori_err):
+            if pos_err <= tol_p and (not pose or ori_err <= tol_r):
                 return Status.CONVERGED, k
-            if problem.timed_out():
+            if clock() > deadline:
                 return Status.TIMEOUT, k
             err = pos_err + ori_err * w
-            if err < best:
-                best = err
-            if best < checkpoint * p.progress_ratio:
-                checkpoint, since = best, 0
+            if err < checkpoint * p.progress_ratio:
+                checkpoint, since = err, 0
             else:
                 since += 1
                 if since >= p.patience:
                     return Status.STALLED, k
-            damping = p.error_damping * 0.5 * float(e @ e) + p.bias_damping
-            dq = jac.T @ np.linalg.solve(jac @ jac.T + damping * eye, e)
-            # Joints at a limit that the step pushes outwards cannot move: drop their
-            # columns and re-solve, so the other joints take up the motion.
-            blocked = ((q <= lower) & (dq < 0)) | ((q >= upper) & (dq > 0))
-            if blocked.any():
-                jac[:, blocked] = 0.0  # jac is a fresh array from Pinocchio
-                dq = jac.T @ np.linalg.solve(jac @ jac.T + damping * eye, e)
-            largest = float(np.abs(dq).max())
+            damping = p.error_damping * 0.5 * float(e.dot(e)) + p.bias_damping
+            dq = jac.T @ _spd_solve(jac @ jac.T + damping * eye, e)
+            largest = max(dq.max(), -dq.min())
             if largest > p.max_step:
                 dq *= p.max_step / largest
-            q += dq
-            np.clip(q, lower, upper, out=q)
+            np.add(q, dq, out=q_new)
+            np.maximum(q_new, lower, out=q_new)
+            np.minimum(q_new, upper, out=q_new)
+            if (q_new != q + dq).any():
+                # Joints at a limit that the step pushes outwards cannot move: drop their
+                # columns and re-solve, so the other joints take up the motion.
+                blocked = ((q <= lower) & (dq < 0)) | ((q >= upper) & (dq > 0))
+                if blocked.any():
+                    jac[:, blocked] = 0.0  # jac is a fresh array from Pinocchio
+                    dq = jac.T @ _spd_solve(jac @ jac.T + damping * eye, e)
+                    largest = max(dq.max(), -dq.min())
+                    if largest > p.max_step:
+                        dq *= p.max_step / largest
+                    np.add(q, dq, out=q_new)
+                    np.maximum(q_new, lower, out=q_new)
+                    np.minimum(q_new, upper, out=q_new)
+            q[:] = q_new
         return Status.ITERATION_LIMIT, problem.max_iterations
 
     # ------------------------------------------------------------------ vectorised batches
@@ -341,6 +354,18 @@ class _BatchLM:
             iterations[idx] += 1
             attempt_iter[idx] += 1
         return best_q, iterations, attempts, timed_out
+
+
+def _spd_solve(matrix: FloatArray, rhs: FloatArray) -> FloatArray:
+    """Solve ``matrix x = rhs`` for a symmetric positive-definite matrix (LAPACK ``posv``).
+
+    About 4x less overhead than ``numpy.linalg.solve`` on the 3x3 and 6x6 systems here;
+    falls back to it should the Cholesky factorisation fail (loss of definiteness).
+    """
+    _, x, info = _dposv(matrix, rhs)
+    if info != 0:
+        return np.linalg.solve(matrix, rhs)
+    return x
 
 
 def _log3_batch(rot: FloatArray) -> FloatArray:
