@@ -20,19 +20,19 @@ import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import argparse  # noqa: E402
-import json  # noqa: E402
-import platform  # noqa: E402
-import time  # noqa: E402
-from importlib import metadata  # noqa: E402
-from pathlib import Path  # noqa: E402
+import argparse
+import json
+import platform
+import time
+from importlib import metadata
+from pathlib import Path
 
-import numpy as np  # noqa: E402
-import pinocchio as pin  # noqa: E402
+import numpy as np
+import pinocchio as pin
 
-from hydrolek_ik import SolveOptions, create_solver, load_chain, sample_targets  # noqa: E402
-from hydrolek_ik.model import Chain  # noqa: E402
-from hydrolek_ik.targets import TargetSet  # noqa: E402
+from hydrolek_ik import SolveOptions, create_solver, load_chain, sample_targets
+from hydrolek_ik.model import Chain
+from hydrolek_ik.targets import TargetSet
 
 PANDA = "panda_description/urdf/panda.urdf"
 

@@ -364,8 +364,8 @@ def _spd_solve(matrix: FloatArray, rhs: FloatArray) -> FloatArray:
     """
     _, x, info = _dposv(matrix, rhs)
     if info != 0:
-        return np.linalg.solve(matrix, rhs)
-    return x
+        return np.asarray(np.linalg.solve(matrix, rhs), dtype=float)
+    return np.asarray(x, dtype=float)
 
 
 def _log3_batch(rot: FloatArray) -> FloatArray:
