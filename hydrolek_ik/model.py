@@ -209,10 +209,12 @@ class Chain:
     def __repr__(self) -> str:
         return f"Chain({self.robot.name!r}, base={self.base_frame!r}, tip={self.tip_frame!r}, n={self.n})"
 
-    @property
+    @cached_property
     def mid_configuration(self) -> FloatArray:
-        """Mid-range of the joint limits, shape ``(n,)``."""
-        return 0.5 * (self.lower + self.upper)
+        """Mid-range of the joint limits, shape ``(n,)`` (read-only)."""
+        mid = 0.5 * (self.lower + self.upper)
+        mid.setflags(write=False)
+        return mid
 
     @property
     def zero_configuration(self) -> FloatArray:
@@ -244,7 +246,7 @@ class Chain:
 
     def clip(self, q: FloatArray) -> FloatArray:
         """``q`` clipped to the joint limits (new array)."""
-        return np.clip(q, self.lower, self.upper)
+        return np.minimum(np.maximum(q, self.lower), self.upper)
 
     def random_configurations(self, count: int, rng: np.random.Generator) -> FloatArray:
         """Configurations drawn uniformly within the limits, shape ``(count, n)``."""

@@ -355,9 +355,10 @@ class Solver(ABC):
             except (FloatingPointError, np.linalg.LinAlgError, ArithmeticError):
                 status, iterations = Status.NUMERICAL_ERROR, 0
             total_iterations += int(iterations)
-            if not np.all(np.isfinite(q)):
+            if not math.isfinite(float(q.sum())):
                 status, q = Status.NUMERICAL_ERROR, start.copy()
-            q = chain.clip(q)
+            np.maximum(q, chain.lower, out=q)  # q is this attempt's own array
+            np.minimum(q, chain.upper, out=q)
             trace = problem.trace
             problem.trace = None
             _, pos_err, ori_err = problem.error(q)  # independent re-check by FK
