@@ -417,6 +417,8 @@ class Solver(ABC):
         """
         tset = as_target_set(targets)
         opts = options if options is not None else SolveOptions()
+        if not isinstance(opts, SolveOptions):
+            raise InvalidOption(f"options must be SolveOptions; got {type(opts).__name__}")
         if tset.has_orientation and not self.supports_orientation:
             raise InvalidOption(f"solver {self.name!r} solves position-only targets")
         starts = self._batch_starts(len(tset), q0)

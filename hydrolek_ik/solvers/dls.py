@@ -48,11 +48,16 @@ def jacobian_rows(problem: Problem, q: FloatArray) -> FloatArray:
 
 
 def apply_step(q: FloatArray, dq: FloatArray, lower: FloatArray, upper: FloatArray) -> float:
-    """``q += dq`` then clip to the limits, in place; returns the size of the actual move."""
-    before = q.copy()
+    """``q += dq`` then clip to the limits, in place; returns the size of the actual move.
+
+    ``dq`` is overwritten with the move actually made (after saturation).
+    """
+    np.add(q, dq, out=dq)
+    np.maximum(dq, lower, out=dq)
+    np.minimum(dq, upper, out=dq)
+    dq -= q
     q += dq
-    np.clip(q, lower, upper, out=q)
-    return float(np.abs(q - before).max())
+    return float(max(dq.max(), -dq.min()))
 
 
 class DLSSolver(Solver):
@@ -66,9 +71,15 @@ class DLSSolver(Solver):
     def validate_params(self, params: DLSParams) -> DLSParams:
         for field in ("damping", "max_step", "orientation_weight"):
             value = getattr(params, field)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+                or value <= 0
+            ):
                 raise InvalidOption(f"dls: {field} must be a finite number > 0; got {value!r}")
-        if not isinstance(params.stall_steps, int) or params.stall_steps < 1:
+        stall = params.stall_steps
+        if isinstance(stall, bool) or not isinstance(stall, int) or stall < 1:
             raise InvalidOption(
                 f"dls: stall_steps must be an integer >= 1; got {params.stall_steps!r}"
             )

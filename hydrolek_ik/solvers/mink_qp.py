@@ -1,0 +1,322 @@
+"""QP differential IK with mink on a MuJoCo model of the same URDF.
+
+The solver compiles the chain's URDF (``chain.robot.urdf_xml``) into MuJoCo once, in
+:meth:`MinkSolver.setup`:
+
+* visual and collision geometry is stripped (IK needs none, and mesh paths such as
+  ``package://`` URIs do not resolve outside ROS), and the ``<mujoco><compiler
+  fusestatic="false"/></mujoco>`` extension is injected so fixed frames (``tool0``)
+  survive as bodies; tiny mass/inertia bounds keep bodies without an ``<inertial>``
+  compilable;
+* every joint that is not a chain joint is deleted, so it stays rigid at 0, the
+  neutral value at which the Pinocchio chain locks it (mimic equalities go with it);
+* the chain joints get exactly the chain's limits;
+* a site is added at the tip frame; the base frame's pose in MuJoCo's world converts
+  targets from the chain's base frame into the world frame.
+
+A self-check at mid-range compares MuJoCo's tip pose with the chain's Pinocchio FK, so a
+URDF that the two parsers read differently is refused at construction. Each iteration
+solves mink's QP (a ``FrameTask`` on the tip site, a ``ConfigurationLimit``) and
+integrates the step; convergence is judged by Pinocchio (``problem.error``), and joint
+vectors map between the two models by joint name.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from hydrolek_ik.exceptions import InvalidOption, ModelError
+from hydrolek_ik.model import Chain, FloatArray
+from hydrolek_ik.results import Status
+from hydrolek_ik.solvers.base import Problem, Solver
+
+#: A joint move below this size [rad or m] counts as "no movement" for stall detection.
+STILL_THRESHOLD = 1e-12
+#: Name of the site added at the tip frame.
+TIP_SITE = "hydrolek_ik_tip"
+#: Largest allowed disagreement between MuJoCo and Pinocchio FK at setup [m or rad].
+FK_AGREEMENT = 1e-6
+
+
+@dataclass
+class MinkParams:
+    """Parameters of :class:`MinkSolver`.
+
+    Attributes:
+        orientation_cost: Weight of the orientation error of pose targets relative to the
+            position error [m/rad] (position cost is 1; position-only targets use 0).
+        lm_damping: Levenberg-Marquardt damping of the frame task (scaled by the squared
+            task error inside mink) [dimensionless].
+        damping: Constant Levenberg-Marquardt regularisation of the QP [m^2].
+        dt: Integration step of the QP velocity [s]; with a task gain of 1 the joint step
+            per iteration does not depend on it.
+        limit_gain: ``ConfigurationLimit`` gain in (0, 1]: the fraction of the remaining
+            distance to a joint limit one step may cover.
+        max_step: Largest joint change per iteration [rad or m] (uniform scaling).
+        qp_solver: qpsolvers backend name.
+        stall_steps: Consecutive iterations without joint movement that count as a stall.
+    """
+
+    orientation_cost: float = 1.0
+    lm_damping: float = 1e-2
+    damping: float = 1e-9
+    dt: float = 1.0
+    limit_gain: float = 0.95
+    max_step: float = 0.5
+    qp_solver: str = "daqp"
+    stall_steps: int = 3
+
+
+def mujoco_urdf(urdf_xml: str) -> str:
+    """URDF text prepared for MuJoCo's compiler.
+
+    Removes every ``<visual>`` and ``<collision>`` element and sets the ``<mujoco>
+    <compiler>`` extension so fixed links stay bodies (``fusestatic="false"``) and
+    geometry-less links still compile (mass and inertia bounds).
+
+    Args:
+        urdf_xml: URDF document text.
+
+    Returns:
+        The modified URDF document text.
+    """
+    try:
+        root = ET.fromstring(urdf_xml)
+    except ET.ParseError as exc:
+        raise ModelError(f"mink: cannot parse the URDF: {exc}") from exc
+    for link in root.iter("link"):
+        for tag in ("visual", "collision"):
+            for element in link.findall(tag):
+                link.remove(element)
+    ext = root.find("mujoco")
+    if ext is None:
+        ext = ET.SubElement(root, "mujoco")
+    compiler = ext.find("compiler")
+    if compiler is None:
+        compiler = ET.SubElement(ext, "compiler")
+    compiler.set("discardvisual", "false")
+    compiler.set("fusestatic", "false")
+    compiler.set("boundmass", "1e-6")
+    compiler.set("boundinertia", "1e-9")
+    return ET.tostring(root, encoding="unicode")
+
+
+def _homogeneous(rotation: FloatArray, translation: FloatArray) -> FloatArray:
+    out = np.eye(4)
+    out[:3, :3] = rotation
+    out[:3, 3] = translation
+    return out
+
+
+def _frame_anchor(chain: Chain, frame: str, bodies: set[str]) -> tuple[str, FloatArray]:
+    """A MuJoCo body rigidly attached to Pinocchio frame ``frame`` and the frame's pose in it.
+
+    Returns:
+        ``(body_name, T_body_frame)`` with ``T_body_frame`` of shape ``(4, 4)``.
+    """
+    full = chain.robot.pin_model
+    fid = chain.robot.frame_id(frame)
+    if full.frames[fid].type == pin.FrameType.BODY and frame in bodies:
+        return frame, np.eye(4)
+    data = full.createData()
+    pin.framesForwardKinematics(full, data, pin.neutral(full))
+    parent = full.frames[fid].parentJoint
+    for i, f in enumerate(full.frames):
+        if f.type == pin.FrameType.BODY and f.parentJoint == parent and f.name in bodies:
+            rel = data.oMf[i].inverse() * data.oMf[fid]
+            return f.name, np.array(rel.homogeneous)
+    raise ModelError(f"mink: frame {frame!r} has no rigidly attached body in the MuJoCo model")
+
+
+class MinkSolver(Solver):
+    """mink's QP differential IK on a MuJoCo model compiled from the chain's URDF."""
+
+    name = "mink"
+    description = "QP differential IK with mink on MuJoCo (daqp), joint limits as constraints"
+    Params = MinkParams
+    default_max_iterations = 200
+
+    def validate_params(self, params: MinkParams) -> MinkParams:
+        for field in ("orientation_cost", "lm_damping", "damping"):
+            value = getattr(params, field)
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+                or value < 0
+            ):
+                raise InvalidOption(f"mink: {field} must be a finite number >= 0; got {value!r}")
+        for field in ("dt", "max_step", "limit_gain"):
+            value = getattr(params, field)
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+                or value <= 0
+            ):
+                raise InvalidOption(f"mink: {field} must be a finite number > 0; got {value!r}")
+        if params.limit_gain > 1:
+            raise InvalidOption(f"mink: limit_gain must be in (0, 1]; got {params.limit_gain!r}")
+        if (
+            isinstance(params.stall_steps, bool)
+            or not isinstance(params.stall_steps, int)
+            or params.stall_steps < 1
+        ):
+            raise InvalidOption(
+                f"mink: stall_steps must be an integer >= 1; got {params.stall_steps!r}"
+            )
+        import qpsolvers
+
+        if params.qp_solver not in qpsolvers.available_solvers:
+            raise InvalidOption(
+                f"mink: QP solver {params.qp_solver!r} is not installed; available: "
+                f"{', '.join(sorted(qpsolvers.available_solvers))}"
+            )
+        return params
+
+    def setup(self) -> None:
+        import mink
+        import mujoco
+
+        chain, p = self.chain, self.params
+        try:
+            spec = mujoco.MjSpec.from_string(mujoco_urdf(chain.robot.urdf_xml))
+        except Exception as exc:  # MuJoCo raises plain ValueError
+            raise ModelError(f"mink: MuJoCo cannot load the URDF: {exc}") from exc
+        keep = set(chain.joint_names)
+        missing = keep - {j.name for j in spec.joints}
+        if missing:
+            raise ModelError(f"mink: chain joints missing from the MuJoCo model: {sorted(missing)}")
+        removed = set()
+        for joint in list(spec.joints):
+            if joint.name not in keep:
+                removed.add(joint.name)
+                spec.delete(joint)
+            else:
+                i = chain.joint_names.index(joint.name)
+                joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+                joint.range = [float(chain.lower[i]), float(chain.upper[i])]
+        for eq in list(spec.equalities):
+            if eq.name1 in removed or eq.name2 in removed:
+                spec.delete(eq)
+        bodies = {b.name for b in spec.bodies}
+        tip_body, tip_rel = _frame_anchor(chain, chain.tip_frame, bodies)
+        base_body, base_rel = _frame_anchor(chain, chain.base_frame, bodies)
+        site = spec.body(tip_body).add_site(name=TIP_SITE)
+        site.pos = tip_rel[:3, 3]
+        site.quat = _quat_wxyz(tip_rel[:3, :3])
+        try:
+            model = spec.compile()
+        except Exception as exc:
+            raise ModelError(f"mink: MuJoCo cannot compile the URDF: {exc}") from exc
+        self.mj_model = model
+        #: qpos address of each chain joint, in chain order (mapped by name).
+        self.qpos_index = np.array(
+            [model.jnt_qposadr[model.joint(name).id] for name in chain.joint_names], dtype=int
+        )
+        self._qpos = model.qpos0.copy()
+        self.configuration = mink.Configuration(model, self._qpos)
+        data = self.configuration.data
+        # Non-chain joints are gone, so the base body's world pose is constant.
+        bid = model.body(base_body).id
+        world_base = _homogeneous(data.xmat[bid].reshape(3, 3), data.xpos[bid]) @ base_rel
+        #: Pose of the chain's base frame in MuJoCo's world, shape ``(4, 4)``.
+        self.base_in_world = world_base
+        self._site_id = model.site(TIP_SITE).id
+        self._tasks = {
+            3: mink.FrameTask(TIP_SITE, "site", 1.0, 0.0, lm_damping=p.lm_damping),
+            6: mink.FrameTask(TIP_SITE, "site", 1.0, p.orientation_cost, lm_damping=p.lm_damping),
+        }
+        self._limits = [mink.ConfigurationLimit(model, gain=p.limit_gain)]
+        self._check_agreement()
+
+    def tip_pose_mujoco(self, q: FloatArray) -> FloatArray:
+        """Tip pose in the chain's base frame computed by MuJoCo, shape ``(4, 4)``.
+
+        Args:
+            q: Chain configuration ``(n,)`` [rad or m].
+        """
+        import mujoco
+
+        model, data = self.mj_model, self.configuration.data
+        data.qpos[self.qpos_index] = q
+        mujoco.mj_kinematics(model, data)
+        world_tip = _homogeneous(
+            data.site_xmat[self._site_id].reshape(3, 3), data.site_xpos[self._site_id]
+        )
+        return np.asarray(np.linalg.inv(self.base_in_world) @ world_tip)
+
+    def _check_agreement(self) -> None:
+        q = self.chain.mid_configuration
+        diff = float(np.abs(self.tip_pose_mujoco(q) - self.chain.fk(q)).max())
+        if diff > FK_AGREEMENT:
+            raise ModelError(
+                f"mink: MuJoCo and Pinocchio disagree on the tip pose by {diff:.3g} at "
+                f"mid-range: MuJoCo reads this URDF differently (e.g. an rpy at gimbal lock)"
+            )
+
+    def _set_target(self, problem: Problem) -> Any:
+        from mink import SE3
+
+        target = np.eye(4)
+        target[:3, 3] = problem.position
+        if problem.rotation is not None:
+            target[:3, :3] = problem.rotation
+        world = self.base_in_world @ target
+        task = self._tasks[problem.dim]
+        task.set_target(SE3.from_matrix(world))
+        return task
+
+    def _solve_once(self, problem: Problem, q: FloatArray) -> tuple[Status, int]:
+        import mink
+        import mujoco
+
+        p = self.params
+        lower, upper = self.chain.lower, self.chain.upper
+        model, conf, qpos, idx = self.mj_model, self.configuration, self._qpos, self.qpos_index
+        tasks = [self._set_target(problem)]
+        previous = np.empty_like(q)
+        still = 0
+        for k in range(problem.max_iterations):
+            _, pos_err, ori_err = problem.error(q)
+            if problem.converged(pos_err, ori_err):
+                return Status.CONVERGED, k
+            if problem.timed_out():
+                return Status.TIMEOUT, k
+            qpos[idx] = q
+            conf.update(qpos)
+            try:
+                velocity = mink.solve_ik(
+                    conf, tasks, p.dt, p.qp_solver, damping=p.damping, limits=self._limits
+                )
+            except mink.NoSolutionFound:
+                return Status.NUMERICAL_ERROR, k
+            largest = float(np.abs(velocity).max()) * p.dt
+            if largest > p.max_step:
+                velocity *= p.max_step / largest
+            mujoco.mj_integratePos(model, qpos, velocity, p.dt)
+            previous[:] = q
+            np.clip(qpos[idx], lower, upper, out=q)
+            moved = float(np.abs(q - previous).max())
+            still = still + 1 if moved < STILL_THRESHOLD else 0
+            if still >= p.stall_steps:
+                return Status.STALLED, k + 1
+        _, pos_err, ori_err = problem.error(q)
+        if problem.converged(pos_err, ori_err):
+            return Status.CONVERGED, problem.max_iterations
+        return Status.ITERATION_LIMIT, problem.max_iterations
+
+
+def _quat_wxyz(rotation: FloatArray) -> FloatArray:
+    """Quaternion ``(w, x, y, z)`` of a rotation matrix (MuJoCo's order)."""
+    import mujoco
+
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(rotation, dtype=float).reshape(9))
+    return quat
