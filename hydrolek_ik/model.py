@@ -259,15 +259,15 @@ class Chain:
         return np.array(self.data.oMf[self.tip_id].homogeneous)
 
     def fk_position(self, q: FloatArray) -> FloatArray:
-        """Tip position in the base frame [m], shape ``(3,)``. Fast path (no frames loop)."""
+        """Tip position in the base frame [m], shape ``(3,)`` (a new array)."""
         pin.forwardKinematics(self.model, self.data, q)
-        return pin.updateFramePlacement(self.model, self.data, self.tip_id).translation
+        return np.array(pin.updateFramePlacement(self.model, self.data, self.tip_id).translation)
 
     def fk_pose(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Tip position ``(3,)`` [m] and rotation matrix ``(3, 3)`` in the base frame."""
         pin.forwardKinematics(self.model, self.data, q)
         m = pin.updateFramePlacement(self.model, self.data, self.tip_id)
-        return m.translation, m.rotation
+        return np.array(m.translation), np.array(m.rotation)
 
     def jacobian(self, q: FloatArray) -> FloatArray:
         """Frame Jacobian of the tip, shape ``(6, n)``.

@@ -1,0 +1,253 @@
+"""IK-PID: the paper's Algorithm I, a cyclic one-joint-at-a-time PID search.
+
+The joints are moved one at a time, starting from the joint nearest the end effector
+(the last joint of the chain) and working towards the base; one such sweep over all
+joints is a *pass*. Each joint move ``k`` computes a step magnitude from the scalar error
+norm with a PID law (eq. 13)::
+
+    dtheta(k) = Kp |e(k)| + Ki Sigma(k) + Kd (|e(k)| - |e(k-1)|),
+    Sigma(k)  = Sigma(k-1) + |e(k)|
+
+where ``|e(k)|`` is the error of the current configuration (before move ``k``), ``e(0)``
+the error of the start, and ``|e(-1)| = |e(0)|`` (no derivative kick on the first move).
+The terms update once per joint move, not per pass. Three candidates are then compared
+by forward kinematics of the chain with only joint ``i`` changed: no move, ``+dtheta``
+and ``-dtheta`` (each saturated at the joint limits; the paper prints the lower-limit
+test as ``>``, it means ``<``). The candidate with the smallest error is kept; a tie with
+"no move" keeps the joint where it is, a tie between ``+`` and ``-`` keeps ``+``.
+
+Details the paper leaves open, as implemented here:
+
+* **Negative PID output.** With a strong derivative term the PID output goes negative
+  when the error falls quickly. Only its magnitude is used: the candidate set
+  ``{theta, theta + d, theta - d}`` is symmetric in ``d``, so this is exactly what the
+  printed algorithm computes for ``d < 0`` (up to the +/- tie rule).
+* **Trial values.** ``-dtheta`` is taken from the joint's value before the move
+  (``theta_i - dtheta``), not from the saturated ``+dtheta`` trial (which the printed
+  ``theta_i - 2 dtheta`` would give after an upper-limit saturation).
+* **Units.** The PID acts on errors in the solver's own units: ``length_unit`` metres
+  per length unit and ``angle_unit`` radians per angle unit (defaults mm and degrees, in
+  which the published gains behave as reported). The step ``dtheta`` is in angle units
+  for revolute joints and length units for prismatic ones.
+* **Orientation.** For pose targets ``|e| = sqrt(|e_p|^2 + (w |e_o|)^2)`` with the
+  position error ``e_p`` in length units, the rotation angle ``e_o`` in angle units and
+  ``w = orientation_scale`` (length units per angle unit). As the paper asks, the
+  position error dominates while the tip is far (hundreds of mm against a few degrees
+  times ``w``) and the orientation is aligned once the tip is close.
+* **Stopping.** Success is checked after every joint move. Failure: the iteration limit
+  (counted in passes) or a full pass with no joint movement (``STALLED``).
+
+``Result.iterations`` counts passes (the last one may be partial); the number of joint
+moves ``k`` is in ``Result.extras["joint_moves"]``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from hydrolek_ik.exceptions import InvalidOption
+from hydrolek_ik.model import Chain, FloatArray
+from hydrolek_ik.results import Status
+from hydrolek_ik.solvers.base import Problem, Solver
+
+#: Radians per degree.
+DEGREE = math.pi / 180.0
+
+
+@dataclass
+class IKPIDParams:
+    """Parameters of :class:`IKPIDSolver` (JSON-friendly: plain floats).
+
+    Attributes:
+        kp: Proportional gain [angle units per length unit].
+        ki: Integral gain on the running sum of ``|e|`` [angle units per length unit].
+        kd: Derivative gain on ``|e(k)| - |e(k-1)|`` [angle units per length unit].
+        length_unit: Metres per solver length unit (default 1e-3: errors in mm).
+        angle_unit: Radians per solver angle unit (default pi/180: steps in degrees).
+        orientation_scale: Weight ``w`` of the orientation error in ``|e|`` for pose
+            targets [length units per angle unit]; default 10 (1 degree counts as 10 mm,
+            so the 1e-3 rad tolerance weighs about 0.57 mm). Measured on 60 seeded
+            HydroLek pose targets: w = 3, 10, 30 reach 29, 46, 0 of them; smaller
+            weights leave the orientation unresolved, larger ones stall early.
+    """
+
+    kp: float = 0.012
+    ki: float = 1e-7
+    kd: float = 0.08
+    length_unit: float = 1e-3
+    angle_unit: float = DEGREE
+    orientation_scale: float = 10.0
+
+
+def joint_unit_scales(chain: Chain, length_unit: float, angle_unit: float) -> FloatArray:
+    """SI size of one solver unit of each joint, shape ``(n,)``.
+
+    Revolute joints move in ``angle_unit`` [rad], prismatic joints in ``length_unit`` [m].
+    """
+    model = chain.model
+    scales = np.empty(chain.n)
+    for i, j in enumerate(range(1, model.njoints)):
+        revolute = model.joints[j].shortname().startswith("JointModelR")
+        scales[i] = angle_unit if revolute else length_unit
+    return scales
+
+
+def check_positive(solver: str, name: str, value: Any) -> float:
+    """A finite number > 0 as float, else :class:`InvalidOption`."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise InvalidOption(f"{solver}: {name} must be a number; got {value!r}")
+    if not math.isfinite(value) or value <= 0:
+        raise InvalidOption(f"{solver}: {name} must be finite and > 0; got {value!r}")
+    return float(value)
+
+
+def check_nonnegative(solver: str, name: str, value: Any) -> float:
+    """A finite number >= 0 as float, else :class:`InvalidOption`."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise InvalidOption(f"{solver}: {name} must be a number; got {value!r}")
+    if not math.isfinite(value) or value < 0:
+        raise InvalidOption(f"{solver}: {name} must be finite and >= 0; got {value!r}")
+    return float(value)
+
+
+class IKPIDSolver(Solver):
+    """The paper's IK-PID (Algorithm I): one joint at a time, PID step, three-way trial.
+
+    Presets (errors in mm, steps in degrees):
+
+    * ``paper`` (default): ``Kp = 0.012, Ki = 1e-7, Kd = 0.08``, the paper's tuned gains
+      (994/1000 targets in the paper).
+    * ``paper-p``: ``Kp = 0.02, Ki = Kd = 0``, the paper's first, proportional-only tuning
+      (960/1000 in the paper).
+    """
+
+    name = "ik-pid"
+    description = "IK-PID (Algorithm I): joint-by-joint PID step with a three-way FK trial"
+    Params = IKPIDParams
+    #: Passes over all joints (each pass = n joint moves, 2n FK evaluations).
+    default_max_iterations = 2000
+
+    def presets(self) -> dict[str, dict[str, Any]]:
+        """``paper`` (Kp 0.012, Ki 1e-7, Kd 0.08) and ``paper-p`` (Kp 0.02), both mm/deg."""
+        units = {"length_unit": 1e-3, "angle_unit": DEGREE}
+        return {
+            "paper": {"kp": 0.012, "ki": 1e-7, "kd": 0.08, **units},
+            "paper-p": {"kp": 0.02, "ki": 0.0, "kd": 0.0, **units},
+        }
+
+    def default_preset(self) -> str:
+        """``paper``."""
+        return "paper"
+
+    def validate_params(self, params: IKPIDParams) -> IKPIDParams:
+        s = self.name
+        params.kp = check_nonnegative(s, "kp", params.kp)
+        params.ki = check_nonnegative(s, "ki", params.ki)
+        params.kd = check_nonnegative(s, "kd", params.kd)
+        if params.kp == 0 and params.ki == 0 and params.kd == 0:
+            raise InvalidOption(f"{s}: at least one of kp, ki, kd must be > 0")
+        params.length_unit = check_positive(s, "length_unit", params.length_unit)
+        params.angle_unit = check_positive(s, "angle_unit", params.angle_unit)
+        params.orientation_scale = check_nonnegative(
+            s, "orientation_scale", params.orientation_scale
+        )
+        return params
+
+    def setup(self) -> None:
+        p = self.params
+        chain = self.chain
+        self._scale = joint_unit_scales(chain, p.length_unit, p.angle_unit).tolist()
+        self._lower = chain.lower.tolist()
+        self._upper = chain.upper.tolist()
+        self._order = list(range(chain.n - 1, -1, -1))  # last joint (nearest the tip) first
+        self._joint_moves = 0
+        self._passes = 0
+
+    def attempt_extras(self) -> dict[str, Any]:
+        """``joint_moves`` (k, the PID step counter) and ``passes`` of the last attempt."""
+        return {"joint_moves": self._joint_moves, "passes": self._passes}
+
+    def _solve_once(self, problem: Problem, q: FloatArray) -> tuple[Status, int]:
+        p = self.params
+        kp, ki, kd = p.kp, p.ki, p.kd
+        inv_len = 1.0 / p.length_unit
+        scale, lower, upper, order = self._scale, self._lower, self._upper, self._order
+        model, data, tip = self.chain.model, self.chain.data, self.chain.tip_id
+        tx, ty, tz = (float(v) for v in problem.position)
+        rot_t = problem.rotation
+        ori_w = p.orientation_scale / p.angle_unit  # length units per radian
+        pos_tol, ori_tol = problem.position_tolerance, problem.orientation_tolerance
+        pose = rot_t is not None
+
+        def measure() -> tuple[float, float, float]:
+            """(|e| in solver units, position error [m], orientation error [rad]) of q."""
+            pin.forwardKinematics(model, data, q)
+            m = pin.updateFramePlacement(model, data, tip)
+            t = m.translation
+            dx, dy, dz = tx - t[0], ty - t[1], tz - t[2]
+            pos = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if not pose:
+                return pos * inv_len, pos, 0.0
+            ori = float(np.linalg.norm(pin.log3(rot_t @ m.rotation.T)))
+            a, b = pos * inv_len, ori * ori_w
+            return math.sqrt(a * a + b * b), pos, ori
+
+        self._joint_moves = moves = 0
+        self._passes = 0
+        _, pos, ori = problem.error(q)  # start: trace point 0 and convergence check
+        if pos <= pos_tol and (not pose or ori <= ori_tol):
+            return Status.CONVERGED, 0
+        err, _, _ = measure()
+        prev = err
+        sigma = 0.0
+        for it in range(problem.max_iterations):
+            if it > 0:
+                if problem.timed_out():
+                    self._joint_moves, self._passes = moves, it
+                    return Status.TIMEOUT, it
+                if problem.trace is not None:
+                    problem.error(q)  # one trace point per pass
+            moved = False
+            for i in order:
+                moves += 1
+                sigma += err
+                step = kp * err + ki * sigma + kd * (err - prev)
+                prev = err
+                step = abs(step) * scale[i]  # negative PID output: magnitude (symmetric trial)
+                old = q[i]
+                best_val, best_err, best_pos, best_ori = old, err, pos, ori
+                plus = old + step
+                if plus > upper[i]:
+                    plus = upper[i]
+                if plus != old:
+                    q[i] = plus
+                    e2, p2, o2 = measure()
+                    if e2 < best_err:
+                        best_val, best_err, best_pos, best_ori = plus, e2, p2, o2
+                minus = old - step
+                if minus < lower[i]:  # the paper's "> minimum limit" means "<"
+                    minus = lower[i]
+                if minus != old:
+                    q[i] = minus
+                    e3, p3, o3 = measure()
+                    if e3 < best_err:
+                        best_val, best_err, best_pos, best_ori = minus, e3, p3, o3
+                q[i] = best_val
+                if best_val != old:
+                    moved = True
+                    err, pos, ori = best_err, best_pos, best_ori
+                    if pos <= pos_tol and (not pose or ori <= ori_tol):
+                        self._joint_moves, self._passes = moves, it + 1
+                        if problem.trace is not None:
+                            problem.error(q)  # final trace point
+                        return Status.CONVERGED, it + 1
+            if not moved:
+                self._joint_moves, self._passes = moves, it + 1
+                return Status.STALLED, it + 1
+        self._joint_moves, self._passes = moves, problem.max_iterations
+        return Status.ITERATION_LIMIT, problem.max_iterations

@@ -1,0 +1,467 @@
+"""State-space IK: the paper's Algorithm II, a constant linear controller in the loop.
+
+Each iteration ``k`` evaluates the task error ``e(k)`` of the current joints ``theta``
+and runs the discrete-time system ``G(z)`` of eq. (14)-(15)::
+
+    dtheta(k)  = C x(k)                   (output, from the state before the update)
+    x(k+1)     = A x(k) + B e(k)
+    theta(k+1) = sat(theta(k) + dtheta(k))
+
+**Order of the state update.** By default (``state_update = "after-output"``) the output
+is computed from the current state and the state is updated afterwards, exactly as
+eq. (14) is written: ``x(0) = 0`` so the first iteration does not move, and the joints
+respond to an error one iteration later. ``"before-output"`` updates first and outputs
+``C x(k+1)`` (no delay). The two give practically the same results (measured: within a
+few targets in 1000 on the HydroLek).
+
+**Units and frames.** ``B`` and ``C`` are numbers in the solver's units: ``e`` is taken
+in ``length_unit`` metres (orientation rows in ``angle_unit`` radians) after the
+``error_frame`` map (``3 x 3``, applied to the position error in the chain's base axes)
+and the ``orientation_frame`` map (applied to the rotation-vector error), and ``dtheta``
+is in ``angle_unit`` radians (``length_unit`` metres for prismatic joints). Only the
+ratio ``s = angle_unit / length_unit`` [rad/m] matters for the closed loop. ``error_rows``
+optionally selects which of the (mapped) error components feed ``B``, e.g. ``[0, 1]`` for
+a planar arm whose ``B`` is ``n x 2``; without it ``B`` is ``n x 3`` (position targets)
+or ``n x 6`` (pose targets).
+
+**Closed loop.** With ``J`` the Jacobian in solver units and ``e(k+1) ~ e(k) - J dtheta``,
+a fixed point needs ``x = 0`` (for an invertible ``C``), hence ``B e = 0``: the loop stops
+only at zero error (or with joints saturated, or an error in the null space of ``B``).
+The joint angles are the integrator; ``x`` is a first-order filter with poles at the
+eigenvalues of ``A`` whose steady gain is ``(I - A)^-1``. Near a quasi-steady state the
+step is ``dtheta ~ K e`` with ``K = C (I - A)^-1 B``, a Jacobian-free constant gain that
+descends while ``J K`` has eigenvalues with positive real part; the paper's
+``A = -0.5 I, C = -0.05 I`` give ``K = -B / 30`` (hence its negative-looking ``B``).
+Being constant, it fails where the arm's geometry rotates ``J`` too far from what ``B``
+assumes; those failures end with joints pinned at a limit (reported ``STALLED``).
+
+**Stall detection.** An iteration is *idle* when the best error so far did not improve
+and either no joint moved (``max |dtheta| < 1e-12`` after saturation) or at least one
+joint was commanded past a limit and held there. ``stall_iterations`` consecutive idle
+iterations end the attempt with ``STALLED``; so do ``patience`` iterations in a row
+without any improvement of the best error (a limit cycle away from the target).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from hydrolek_ik.exceptions import InvalidOption
+from hydrolek_ik.model import Chain, FloatArray
+from hydrolek_ik.results import Status
+from hydrolek_ik.solvers.base import Problem, Solver
+from hydrolek_ik.solvers.ik_pid import check_positive, joint_unit_scales
+
+#: The paper's y-up error frame: paper axes = (x, z, -y) of the HydroLek DH base frame.
+PAPER_ERROR_FRAME: list[list[float]] = [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]
+
+#: Section 6.2's hand-tuned ``B`` (6 x 3, position error in the paper's frame).
+PAPER_B: list[list[float]] = [
+    [0.0, 0.0, 1.0],
+    [0.0, -1.0, 0.0],
+    [-1.0, -1.0, 0.0],
+    [0.0, 0.0, 1.0],
+    [0.0, 1.0, 0.0],
+    [0.0, 0.0, 0.0],
+]
+
+#: Section 6.4's planar-arm ``B`` (3 x 2, error (x, y), angles in radians).
+PAPER_PLANAR_B: list[list[float]] = [[0.0, -1.0], [-1.0, 0.0], [-1.0, -1.0]]
+
+#: Length unit of the ``paper`` preset [m] (dm) and its angle unit [rad] (radians):
+#: ``s = 10 rad/m``, measured best (see the class docstring).
+PAPER_LENGTH_UNIT = 0.1
+PAPER_ANGLE_UNIT = 1.0
+
+#: Joints of the bundled HydroLek arms and the DH base frames the paper's frame refers to.
+_HYDROLEK_ARMS = {
+    "right_base": [f"right_joint_{i}" for i in range(1, 7)],
+    "left_base": [f"left_joint_{i}" for i in range(1, 7)],
+}
+
+_STATE_UPDATES = ("after-output", "before-output")
+
+
+@dataclass
+class StateSpaceParams:
+    """Parameters of :class:`StateSpaceSolver` (JSON-friendly: nested lists and floats).
+
+    Attributes:
+        A: State matrix ``(n, n)``.
+        B: Input matrix ``(n, m)``: ``m = 3`` (position), ``6`` (pose: position rows, then
+            orientation rows), or ``len(error_rows)``. [angle units per length unit]
+        C: Output matrix ``(n, n)``.
+        length_unit: Metres per solver length unit of the error (default 0.01: cm).
+        angle_unit: Radians per solver angle unit of ``dtheta`` (default pi/180: degrees).
+        error_frame: ``(3, 3)`` map applied to the position error (base axes) before
+            ``B``; None = identity. The ``paper`` preset uses the paper's y-up axes
+            ``(x, z, -y)`` of the DH base frame.
+        orientation_frame: ``(3, 3)`` map applied to the rotation-vector error (pose
+            targets) before ``B``; None = identity.
+        error_rows: Indices of the mapped error components fed to ``B`` (e.g. ``[0, 1]``
+            for a planar arm); None = all (3 for position, 6 for pose targets).
+        state_update: ``"after-output"`` (eq. 14 as printed: ``dtheta = C x(k)``, then
+            ``x(k+1) = A x(k) + B e(k)``) or ``"before-output"`` (``dtheta = C x(k+1)``).
+        stall_iterations: Consecutive idle iterations (no improvement of the best error
+            while nothing moves or a joint is held at a limit) that count as a stall.
+        patience: Iterations without any improvement of the best error (e.g. a limit
+            cycle) that also count as a stall.
+    """
+
+    A: Any = None
+    B: Any = None
+    C: Any = None
+    length_unit: float = PAPER_LENGTH_UNIT
+    angle_unit: float = PAPER_ANGLE_UNIT
+    error_frame: Any = None
+    orientation_frame: Any = None
+    error_rows: Any = None
+    state_update: str = "after-output"
+    stall_iterations: int = 25
+    patience: int = 200
+
+
+def _matrix(name: str, value: Any, shape: tuple[int | None, int | None], hint: str) -> FloatArray:
+    """``value`` as a finite float matrix of ``shape`` (None = any size), else InvalidOption."""
+    expected = "(" + ", ".join("m" if s is None else str(s) for s in shape) + ")"
+    if value is None:
+        raise InvalidOption(
+            f"state-space: {name} is required, shape {expected} ({hint}); "
+            f"use a preset (paper, jacobian, ...) or pass it as a nested list"
+        )
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidOption(
+            f"state-space: {name} must be a numeric matrix {expected}: {exc}"
+        ) from exc
+    ok = arr.ndim == 2 and all(s is None or a == s for a, s in zip(arr.shape, shape, strict=True))
+    if not ok:
+        raise InvalidOption(
+            f"state-space: {name} must have shape {expected} ({hint}); got shape {arr.shape}"
+        )
+    if not np.all(np.isfinite(arr)):
+        raise InvalidOption(f"state-space: {name} has non-finite entries")
+    return arr
+
+
+def is_hydrolek_arm(chain: Chain) -> bool:
+    """True for a bundled HydroLek arm chain: DH base frame to tip, joints ``*_joint_1..6``."""
+    joints = _HYDROLEK_ARMS.get(chain.base_frame)
+    return joints is not None and list(chain.joint_names) == joints
+
+
+def is_planar_3dof(chain: Chain) -> bool:
+    """True for the bundled 3-DOF planar arm of Table III."""
+    return chain.robot.name == "planar_3dof" and chain.n == 3
+
+
+#: Loop gain of the ``jacobian`` preset (measured best of 0.3 to 1.0 on the HydroLek).
+JACOBIAN_GAIN = 0.7
+
+
+def _inverse_condition(jac: FloatArray, rank: int) -> float:
+    sv = np.linalg.svd(jac, compute_uv=False)
+    return float(sv[rank - 1] / sv[0]) if sv[0] > 0 else 0.0
+
+
+def reference_configuration(chain: Chain, min_inverse_condition: float = 0.1) -> FloatArray:
+    """Configuration at which the ``jacobian`` preset linearises the chain, shape ``(n,)``.
+
+    The mid-range of the limits, unless the position Jacobian there is (nearly) singular
+    (``sigma_r / sigma_1 < min_inverse_condition``, ``r`` its generic rank, e.g. 2 for a
+    planar arm): then the nearest (in range-normalised distance) of 256 seeded
+    configurations within the middle half of the limits that is well conditioned, or the
+    best conditioned of them when none is.
+    """
+    mid = chain.mid_configuration
+    span = chain.upper - chain.lower
+    rng = np.random.default_rng(0)
+    candidates = mid + 0.5 * span * (rng.random((256, chain.n)) - 0.5)
+    jacs = chain.jacobian_batch(candidates)[:, :3, :]
+    rank = max(1, max(int(np.linalg.matrix_rank(j, tol=1e-9)) for j in jacs[:16]))
+    if _inverse_condition(chain.jacobian(mid)[:3], rank) >= min_inverse_condition:
+        return mid
+    conds = np.array([_inverse_condition(j, rank) for j in jacs])
+    good = np.flatnonzero(conds >= min_inverse_condition)
+    if good.size == 0:
+        return np.asarray(candidates[int(np.argmax(conds))])
+    dist = np.linalg.norm((candidates[good] - mid) / np.where(span > 0, span, 1.0), axis=1)
+    return np.asarray(candidates[good[int(np.argmin(dist))]])
+
+
+def jacobian_preset(chain: Chain, gain: float = JACOBIAN_GAIN) -> dict[str, Any]:
+    """The ``jacobian`` preset: a constant pseudo-inverse gain from the model, SI units.
+
+    ``A = 0``, ``C = I``, ``B = gain * pinv(J_ref)`` with ``J_ref`` the position rows of
+    the Jacobian at :func:`reference_configuration` (the mid-range when well
+    conditioned), in metres and radians, and ``state_update = "before-output"``. Then
+    ``x(k+1) = B e(k)`` and ``dtheta(k) = C x(k+1) = gain * pinv(J_ref) e(k)``: the state
+    is just the scaled error and the joint angles are the integrator, a chord
+    (fixed-Jacobian Newton) iteration. Linearised at ``q_ref``, the error obeys
+    ``e(k+1) = (I - gain J J_ref^+) e(k) = (1 - gain) e(k)`` in the range of ``J_ref``:
+    a stable first-order loop for ``0 < gain < 2`` (0.7 leaves margin for ``J(q)``
+    drifting away from ``J_ref``; measured best of 0.3 to 1.0). It stays convergent while
+    ``J(q) J_ref^+`` keeps eigenvalues with positive real part, i.e. while the arm is not
+    rotated too far from ``q_ref``. (With the delayed ``"after-output"`` order the same
+    ``B`` gives ``z^2 - z + gain = 0``, poorly damped for gain > 0.5.) A leaky integrator
+    in ``x`` (``A = a I``, ``0 < a < 1``, ``B`` scaled by ``1 - a`` for the same steady
+    gain) only slowed convergence and lost targets on the HydroLek.
+
+    Args:
+        chain: The chain.
+        gain: Loop gain, ``0 < gain < 2``.
+    """
+    n = chain.n
+    jac = chain.jacobian(reference_configuration(chain))[:3]
+    b = gain * np.linalg.pinv(jac, rcond=1e-6)
+    return {
+        "A": np.zeros((n, n)).tolist(),
+        "B": b.tolist(),
+        "C": np.eye(n).tolist(),
+        "length_unit": 1.0,
+        "angle_unit": 1.0,
+        "error_frame": None,
+        "orientation_frame": None,
+        "error_rows": None,
+        "state_update": "before-output",
+    }
+
+
+class StateSpaceSolver(Solver):
+    """The paper's state-space solver (Algorithm II): ``x+ = A x + B e``, ``dtheta = C x``.
+
+    Presets:
+
+    * ``paper`` (bundled HydroLek arms only, ``right_base``/``left_base`` -> tip with
+      joints ``*_joint_1..6``): section 6.2's hand-tuned ``A = -0.5 I``, ``B`` as printed,
+      ``C = -0.05 I``, with the error in the paper's y-up frame (``(x, z, -y)`` of the DH
+      base frame), lengths in cm and angles in degrees (``s = 1.745 rad/m``).
+    * ``paper-planar`` (bundled ``planar_3dof`` only): section 6.4's ``A = -0.5 I3``,
+      ``C = -0.05 I3``, ``B = [[0,-1],[-1,0],[-1,-1]]`` on the planar error ``(x, y)``
+      (``error_rows = [0, 1]``), lengths in the model's units (m), angles in radians.
+    * ``jacobian`` (any chain): ``A = 0``, ``C = I``, ``B = 0.7 pinv(J(q_ref))`` (``q_ref`` =
+      mid-range unless singular there), no output delay, SI units (see
+      :func:`jacobian_preset`).
+
+    The default is ``paper`` when available, else ``jacobian`` (``paper-planar`` is never
+    the default: on uniformly sampled planar targets ``jacobian`` reaches more).
+    """
+
+    name = "state-space"
+    description = "state-space IK (Algorithm II): constant linear controller x+ = Ax + Be, dq = Cx"
+    Params = StateSpaceParams
+    default_max_iterations = 2000
+
+    def presets(self) -> dict[str, dict[str, Any]]:
+        """Presets available on this chain (see the class docstring)."""
+        cached = getattr(self, "_presets_cache", None)
+        if cached is not None:
+            return dict(cached)
+        chain = self.chain
+        out: dict[str, dict[str, Any]] = {}
+        n = chain.n
+        if is_hydrolek_arm(chain):
+            out["paper"] = {
+                "A": (-0.5 * np.eye(n)).tolist(),
+                "B": [row[:] for row in PAPER_B],
+                "C": (-0.05 * np.eye(n)).tolist(),
+                "length_unit": PAPER_LENGTH_UNIT,
+                "angle_unit": PAPER_ANGLE_UNIT,
+                "error_frame": [row[:] for row in PAPER_ERROR_FRAME],
+                "orientation_frame": None,
+                "error_rows": None,
+                "state_update": "after-output",
+            }
+        if is_planar_3dof(chain):
+            out["paper-planar"] = {
+                "A": (-0.5 * np.eye(3)).tolist(),
+                "B": [row[:] for row in PAPER_PLANAR_B],
+                "C": (-0.05 * np.eye(3)).tolist(),
+                "length_unit": 1.0,
+                "angle_unit": 1.0,
+                "error_frame": None,
+                "orientation_frame": None,
+                "error_rows": [0, 1],
+                "state_update": "after-output",
+            }
+        out["jacobian"] = jacobian_preset(chain)
+        self._presets_cache = out
+        return dict(out)
+
+    def default_preset(self) -> str:
+        """``paper`` on a HydroLek arm, else ``jacobian`` (also on the planar arm)."""
+        return "paper" if is_hydrolek_arm(self.chain) else "jacobian"
+
+    def validate_params(self, params: StateSpaceParams) -> StateSpaceParams:
+        n = self.chain.n
+        params.A = _matrix("A", params.A, (n, n), f"n x n, n = {n} joints")
+        params.C = _matrix("C", params.C, (n, n), f"n x n, n = {n} joints")
+        rows = params.error_rows
+        if rows is not None:
+            if isinstance(rows, (str, bytes)) or not hasattr(rows, "__iter__"):
+                raise InvalidOption(
+                    f"state-space: error_rows must be a list of indices; got {rows!r}"
+                )
+            rows = list(rows)
+            if (
+                not rows
+                or any(isinstance(r, bool) or not isinstance(r, (int, np.integer)) for r in rows)
+                or any(not 0 <= int(r) < 6 for r in rows)
+                or len(set(int(r) for r in rows)) != len(rows)
+            ):
+                raise InvalidOption(
+                    f"state-space: error_rows must be distinct indices in 0..5 (0-2 position, "
+                    f"3-5 orientation); got {params.error_rows!r}"
+                )
+            params.error_rows = [int(r) for r in rows]
+            params.B = _matrix(
+                "B", params.B, (n, len(rows)), f"n x len(error_rows) = {n} x {len(rows)}"
+            )
+        else:
+            params.B = _matrix(
+                "B", params.B, (n, None), f"n x 3 (position) or n x 6 (pose), n = {n}"
+            )
+            if params.B.shape[1] not in (3, 6):
+                raise InvalidOption(
+                    f"state-space: B must have shape ({n}, 3) for position or ({n}, 6) for pose "
+                    f"targets (or give error_rows); got shape {params.B.shape}"
+                )
+        for name in ("error_frame", "orientation_frame"):
+            value = getattr(params, name)
+            if value is not None:
+                setattr(params, name, _matrix(name, value, (3, 3), "3 x 3 axis map"))
+        params.length_unit = check_positive(self.name, "length_unit", params.length_unit)
+        params.angle_unit = check_positive(self.name, "angle_unit", params.angle_unit)
+        if params.state_update not in _STATE_UPDATES:
+            raise InvalidOption(
+                f"state-space: state_update must be one of {', '.join(_STATE_UPDATES)}; "
+                f"got {params.state_update!r}"
+            )
+        si = params.stall_iterations
+        if isinstance(si, bool) or not isinstance(si, (int, np.integer)) or si < 1:
+            raise InvalidOption(
+                f"state-space: stall_iterations must be an integer >= 1; got {si!r}"
+            )
+        params.stall_iterations = int(si)
+        pa = params.patience
+        if isinstance(pa, bool) or not isinstance(pa, (int, np.integer)) or pa < 1:
+            raise InvalidOption(f"state-space: patience must be an integer >= 1; got {pa!r}")
+        params.patience = int(pa)
+        return params
+
+    def setup(self) -> None:
+        p = self.params
+        self._a = np.ascontiguousarray(p.A)
+        # Output in SI: dtheta [rad or m] = diag(joint unit) C x.
+        self._c = joint_unit_scales(self.chain, p.length_unit, p.angle_unit)[:, None] * p.C
+        self._b_cache: dict[int, FloatArray] = {}
+        self._a_is_zero = not np.any(self._a)
+        self._last_x: FloatArray | None = None
+
+    def effective_input_matrix(self, dim: int) -> FloatArray:
+        """``B`` acting on the SI error ``e`` (``(dim,)``, m then rad), shape ``(n, dim)``.
+
+        Folds the unit scales, the frame maps and ``error_rows`` into one matrix.
+
+        Raises:
+            InvalidOption: ``B`` does not fit an error of dimension ``dim``.
+        """
+        cached = self._b_cache.get(dim)
+        if cached is not None:
+            return cached
+        p = self.params
+        n = self.chain.n
+        frame = np.eye(3) if p.error_frame is None else p.error_frame
+        ori_frame = np.eye(3) if p.orientation_frame is None else p.orientation_frame
+        mapping = np.zeros((dim, dim))  # SI error -> solver-unit error in the mapped axes
+        mapping[:3, :3] = frame / p.length_unit
+        if dim == 6:
+            mapping[3:, 3:] = ori_frame / p.angle_unit
+        if p.error_rows is not None:
+            bad = [r for r in p.error_rows if r >= dim]
+            if bad:
+                raise InvalidOption(
+                    f"state-space: error_rows {bad} need a pose target (the error has {dim} rows)"
+                )
+            selected = mapping[p.error_rows]
+        else:
+            if p.B.shape[1] != dim:
+                kind = "position-only" if dim == 3 else "pose"
+                raise InvalidOption(
+                    f"state-space: B has shape {p.B.shape} but {kind} targets need B of shape "
+                    f"({n}, {dim}) (or error_rows selecting {p.B.shape[1]} error components)"
+                )
+            selected = mapping
+        b_eff = np.ascontiguousarray(p.B @ selected)
+        self._b_cache[dim] = b_eff
+        return b_eff
+
+    def attempt_extras(self) -> dict[str, Any]:
+        """Final controller state ``x`` of the last attempt (``state``)."""
+        x = self._last_x
+        return {} if x is None else {"state": [float(v) for v in x]}
+
+    def _solve_once(self, problem: Problem, q: FloatArray) -> tuple[Status, int]:
+        b = self.effective_input_matrix(problem.dim)
+        a, c = self._a, self._c
+        a_zero = self._a_is_zero
+        before = self.params.state_update == "before-output"
+        stall_limit = self.params.stall_iterations
+        patience = self.params.patience
+        since_best = 0
+        lower, upper = self.chain.lower, self.chain.upper
+        n = self.chain.n
+        x = np.zeros(n)
+        dq = np.empty(n)
+        prev = np.empty(n)
+        be = np.empty(n)
+        self._last_x = x
+        best = math.inf
+        idle = 0
+        pose = problem.dim == 6
+        for k in range(problem.max_iterations):
+            e, pos_err, ori_err = problem.error(q)
+            if problem.converged(pos_err, ori_err):
+                return Status.CONVERGED, k
+            if problem.timed_out():
+                return Status.TIMEOUT, k
+            score = pos_err + ori_err if pose else pos_err
+            improved = score < best
+            if improved:
+                best = score
+            np.dot(b, e, out=be)
+            if before:
+                x = be if a_zero else a @ x + be
+                np.dot(c, x, out=dq)
+            else:
+                np.dot(c, x, out=dq)
+                x = be.copy() if a_zero else a @ x + be
+            prev[:] = q
+            q += dq
+            np.clip(q, lower, upper, out=q)
+            if improved:
+                idle = since_best = 0
+                continue
+            since_best += 1
+            if since_best >= patience:
+                self._last_x = x
+                return Status.STALLED, k + 1
+            moved = float(np.abs(q - prev).max()) if n else 0.0
+            held = bool(np.any((dq != 0.0) & (q == prev)))
+            if moved < 1e-12 or held:
+                idle += 1
+                if idle >= stall_limit:
+                    self._last_x = x
+                    return Status.STALLED, k + 1
+            else:
+                idle = 0
+        self._last_x = x
+        e, pos_err, ori_err = problem.error(q)
+        if problem.converged(pos_err, ori_err):
+            return Status.CONVERGED, problem.max_iterations
+        return Status.ITERATION_LIMIT, problem.max_iterations

@@ -1,0 +1,237 @@
+"""IK-PID (Algorithm I): the algorithm's details on hand-checkable cases, and counts."""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+
+from hydrolek_ik.exceptions import InvalidOption, PresetNotFound
+from hydrolek_ik.model import Chain
+from hydrolek_ik.results import Status
+from hydrolek_ik.solvers import SolveOptions, create_solver
+from hydrolek_ik.solvers.ik_pid import IKPIDSolver
+from hydrolek_ik.targets import Target, sample_targets
+
+DEG = math.pi / 180.0
+
+
+def planar_fk(q: np.ndarray) -> np.ndarray:
+    """Table III arm (three links of 2 m in the x-y plane), written out by hand."""
+    angles = np.cumsum(q)
+    return np.array([2.0 * np.cos(angles).sum(), 2.0 * np.sin(angles).sum(), 0.0])
+
+
+def reference_passes(
+    q0: np.ndarray,
+    target: np.ndarray,
+    passes: int,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    kp: float = 0.012,
+    ki: float = 1e-7,
+    kd: float = 0.08,
+) -> tuple[np.ndarray, int, list[int]]:
+    """Algorithm I on the planar arm, independent of the solver (mm and degrees).
+
+    Returns the joints after ``passes`` passes, the joint-move count and the sequence of
+    joints tried.
+    """
+    q = q0.astype(float).copy()
+    err = float(np.linalg.norm(target - planar_fk(q))) * 1000.0
+    prev, sigma, k, tried = err, 0.0, 0, []
+    for _ in range(passes):
+        for i in (2, 1, 0):
+            k += 1
+            tried.append(i)
+            sigma += err
+            d = abs(kp * err + ki * sigma + kd * (err - prev)) * DEG
+            prev = err
+            options = [(err, q[i])]
+            for value in (min(q[i] + d, upper[i]), max(q[i] - d, lower[i])):
+                trial = q.copy()
+                trial[i] = value
+                options.append((float(np.linalg.norm(target - planar_fk(trial))) * 1000.0, value))
+            best_err, best_val = options[0]
+            for e, v in options[1:]:
+                if e < best_err:  # strict: ties keep the earlier candidate (no move first)
+                    best_err, best_val = e, v
+            q[i], err = best_val, best_err
+    return q, k, tried
+
+
+def test_presets_and_default(right_arm: Chain) -> None:
+    solver = create_solver("ik-pid", right_arm)
+    assert set(solver.presets()) == {"paper", "paper-p"}
+    assert solver.preset == "paper"
+    p = solver.params
+    assert (p.kp, p.ki, p.kd) == (0.012, 1e-7, 0.08)
+    assert p.length_unit == 1e-3 and p.angle_unit == pytest.approx(DEG)
+    pp = create_solver("ik-pid", right_arm, preset="paper-p").params
+    assert (pp.kp, pp.ki, pp.kd) == (0.02, 0.0, 0.0)
+
+
+def test_unknown_preset_lists_names(right_arm: Chain) -> None:
+    with pytest.raises(PresetNotFound) as info:
+        create_solver("ik-pid", right_arm, preset="nope")
+    assert "paper" in str(info.value) and "paper-p" in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "override",
+    [
+        {"kp": -1.0},
+        {"kp": 0.0, "ki": 0.0, "kd": 0.0},
+        {"ki": math.nan},
+        {"length_unit": 0.0},
+        {"angle_unit": -1.0},
+        {"orientation_scale": -0.1},
+        {"kd": "big"},
+        {"kp": True},
+        {"gain": 1.0},
+    ],
+)
+def test_invalid_parameters(right_arm: Chain, override: dict[str, Any]) -> None:
+    with pytest.raises(InvalidOption):
+        IKPIDSolver(right_arm, **override)
+
+
+def test_parameters_round_trip(right_arm: Chain) -> None:
+    solver = IKPIDSolver(right_arm, preset="paper-p", kd=0.01)
+    params = solver.parameters_dict()
+    json.dumps(params)
+    again = IKPIDSolver(right_arm, **params)
+    assert again.parameters_dict() == params
+
+
+@pytest.mark.parametrize(
+    ("q0", "q_target", "passes"),
+    [
+        ((0.0, 0.0, 0.0), (0.0, 0.0, 0.3), 1),
+        ((0.1, -0.2, 0.3), (0.5, 0.4, -0.6), 4),
+        # Joint 3 starts near its upper limit, far from the target: +dtheta saturates.
+        ((0.0, 0.0, 1.0), (0.6, 0.0, 60.0 * DEG), 3),
+    ],
+)
+def test_matches_hand_written_algorithm(
+    planar: Chain, q0: tuple[float, ...], q_target: tuple[float, ...], passes: int
+) -> None:
+    target = planar_fk(np.array(q_target))
+    expected, moves, tried = reference_passes(
+        np.array(q0), target, passes, planar.lower, planar.upper
+    )
+    assert tried[:3] == [2, 1, 0]  # the joint nearest the tip first, then towards the base
+    result = IKPIDSolver(planar).solve(
+        target,
+        q0=np.array(q0),
+        options=SolveOptions(max_iterations=passes, position_tolerance=1e-9),
+    )
+    assert result.status in (Status.ITERATION_LIMIT, Status.STALLED)
+    np.testing.assert_allclose(result.q, expected, atol=1e-12)
+    assert result.extras["joint_moves"] == moves
+    assert result.iterations == passes
+    assert planar.within_limits(result.q, slack=0.0)
+
+
+def test_saturates_exactly_at_the_limit(planar: Chain) -> None:
+    target = planar_fk(np.array([0.6, 0.0, 60.0 * DEG]))
+    result = IKPIDSolver(planar).solve(
+        target, q0=np.array([0.0, 0.0, 1.0]), options=SolveOptions(max_iterations=1)
+    )
+    expected, _, _ = reference_passes(
+        np.array([0.0, 0.0, 1.0]), target, 1, planar.lower, planar.upper
+    )
+    assert expected[2] == planar.upper[2]  # the saturated +dtheta trial won
+    assert result.q[2] == planar.upper[2]
+
+
+def test_first_trials_move_the_last_joint(planar: Chain, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Spy on the FK calls: the first trial pair changes only joint 3, the next only joint 2."""
+    import hydrolek_ik.solvers.ik_pid as mod
+
+    seen: list[np.ndarray] = []
+    real = mod.pin.forwardKinematics
+
+    def spy(model, data, q):  # type: ignore[no-untyped-def]
+        seen.append(np.array(q, dtype=float))
+        return real(model, data, q)
+
+    monkeypatch.setattr(mod.pin, "forwardKinematics", spy)
+    q0 = np.array([0.1, -0.2, 0.3])
+    IKPIDSolver(planar).solve(
+        planar_fk(np.array([0.5, 0.4, -0.6])), q0=q0, options=SolveOptions(max_iterations=1)
+    )
+    # seen[0]: Problem.error of the start, seen[1]: the start's |e|, then the trials.
+    trials = seen[2:]
+    changed = [set(np.flatnonzero(t != q0)) for t in trials[:2]]
+    assert changed == [{2}, {2}]
+    kept = trials[2].copy()
+    assert set(np.flatnonzero(trials[3] != kept)) <= {1}
+
+
+def test_full_pass_without_movement_stalls(planar: Chain) -> None:
+    """Section 6.4's singular case: every +/- trial is worse than staying, in one pass."""
+    q0 = np.zeros(3)
+    result = IKPIDSolver(planar).solve([5.0, 0.0, 0.0], q0=q0)
+    assert result.status is Status.STALLED
+    assert result.iterations == 1
+    assert result.extras == {"joint_moves": 3, "passes": 1}
+    np.testing.assert_array_equal(result.q, q0)
+
+
+def test_ties_keep_the_joint(right_arm: Chain) -> None:
+    """The wrist roll (joint 6) does not move the tool position: +/- tie, joint stays."""
+    targets = sample_targets(right_arm, 10, seed=3)
+    q0 = right_arm.mid_configuration + 0.1
+    batch = IKPIDSolver(right_arm).solve_batch(targets, q0=q0)
+    assert batch.successes >= 9
+    np.testing.assert_array_equal(batch.q[:, 5], q0[5])
+
+
+def test_negative_pid_output_uses_its_magnitude(planar: Chain) -> None:
+    """A derivative gain alone gives a negative output when the error drops: it still moves."""
+    target = planar_fk(np.array([0.5, 0.4, -0.6]))
+    q0 = np.array([0.1, -0.2, 0.3])
+    solver = IKPIDSolver(planar, kp=0.012, ki=0.0, kd=0.2)
+    result = solver.solve(target, q0=q0, options=SolveOptions(max_iterations=3))
+    expected, _, _ = reference_passes(q0, target, 3, planar.lower, planar.upper, 0.012, 0.0, 0.2)
+    np.testing.assert_allclose(result.q, expected, atol=1e-12)
+
+
+def test_trace_has_one_point_per_pass(right_arm: Chain) -> None:
+    target = sample_targets(right_arm, 1, seed=5)[0]
+    result = IKPIDSolver(right_arm).solve(target, options=SolveOptions(record_trace=True))
+    assert result.success and result.trace is not None
+    assert result.trace.shape == (result.iterations + 1, 2)
+    assert result.trace[-1, 0] <= 1e-3
+
+
+def test_pose_target(right_arm: Chain) -> None:
+    q_goal = right_arm.mid_configuration + 0.15
+    pos, rot = right_arm.fk_pose(q_goal)
+    result = IKPIDSolver(right_arm).solve(Target(pos.copy(), rot.copy()))
+    assert result.success, result
+    assert result.orientation_error is not None and result.orientation_error <= 1e-3
+
+
+def test_counts_on_100_targets(right_arm: Chain) -> None:
+    targets = sample_targets(right_arm, 100, seed=0)
+    q0 = right_arm.zero_configuration
+    paper = IKPIDSolver(right_arm).solve_batch(targets, q0=q0)
+    assert paper.successes >= 97
+    p_only = IKPIDSolver(right_arm, preset="paper-p").solve_batch(targets, q0=q0)
+    assert 85 <= p_only.successes <= 99
+    assert p_only.successes < paper.successes
+
+
+@pytest.mark.slow
+def test_paper_counts_on_1000_targets(right_arm: Chain) -> None:
+    targets = sample_targets(right_arm, 1000, seed=0)
+    q0 = right_arm.zero_configuration
+    paper = IKPIDSolver(right_arm).solve_batch(targets, q0=q0)
+    assert paper.successes >= 990  # the paper: 994
+    p_only = IKPIDSolver(right_arm, preset="paper-p").solve_batch(targets, q0=q0)
+    assert 940 <= p_only.successes <= 990  # the paper: 960
