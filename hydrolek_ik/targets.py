@@ -202,10 +202,9 @@ def read_targets(path: str | os.PathLike[str]) -> TargetSet:
         raise InvalidTarget(f"target file not found: {p}")
     if p.suffix.lower() == ".npy":
         try:
-            data = np.load(p, allow_pickle=False)
-        except (ValueError, OSError) as exc:
-            raise InvalidTarget(f"{p}: not a readable .npy array: {exc}") from exc
-        data = np.asarray(data, dtype=float)
+            data = np.asarray(np.load(p, allow_pickle=False), dtype=float)
+        except (ValueError, TypeError, OSError) as exc:
+            raise InvalidTarget(f"{p}: not a readable numeric .npy array: {exc}") from exc
         if data.ndim != 2 or data.shape[1] not in (3, 7):
             raise InvalidTarget(f"{p}: array must have shape (N, 3) or (N, 7); got {data.shape}")
     else:
@@ -219,8 +218,13 @@ def read_targets(path: str | os.PathLike[str]) -> TargetSet:
 
 
 def _read_csv(path: Path) -> FloatArray:
-    with path.open(newline="") as fh:
-        rows = list(csv.reader(fh))
+    try:
+        with path.open(newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except UnicodeDecodeError as exc:
+        raise InvalidTarget(f"{path}: not UTF-8 text ({exc.reason})") from exc
+    except csv.Error as exc:
+        raise InvalidTarget(f"{path}: not valid CSV: {exc}") from exc
     if not rows:
         raise InvalidTarget(f"{path}: empty file")
     header = [h.strip() for h in rows[0]]

@@ -1,0 +1,385 @@
+"""``hydrolek-ik sweep`` and ``hydrolek-ik reproduce``: thin click layers over
+:mod:`hydrolek_ik.sweep` and :mod:`hydrolek_ik.reproduce`.
+
+Registered under the ``hydrolek_ik.commands`` entry-point group as ``sweep`` and
+``reproduce``. Stdout carries the result (a table, or one JSON document with ``--json``);
+the progress bar and messages go to stderr.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import click
+
+from hydrolek_ik.cli.common import CLIContext, echo_json, handle_errors, parse_floats
+from hydrolek_ik.exceptions import InvalidTarget, UsageError
+from hydrolek_ik.solvers.registry import solver_names
+from hydrolek_ik.targets import TargetSet, read_targets, sample_targets
+
+
+def _positive_metres(
+    ctx: click.Context, param: click.Parameter, values: tuple[float, ...]
+) -> tuple[float, ...]:
+    for v in values:
+        if not math.isfinite(v) or v <= 0:
+            raise click.BadParameter(f"tolerance must be a finite number of metres > 0; got {v:g}")
+    return values
+
+
+def _positive(ctx: click.Context, param: click.Parameter, value: float | None) -> float | None:
+    if value is not None and (not math.isfinite(value) or value <= 0):
+        raise click.BadParameter(f"must be finite and > 0; got {value:g}")
+    return value
+
+
+def _explicit(ctx: click.Context, name: str) -> bool:
+    source = ctx.get_parameter_source(name)
+    return source is not None and source.name not in ("DEFAULT", "DEFAULT_MAP")
+
+
+class _Progress:
+    """A click progress bar on stderr, created on the first report (when the total is known)."""
+
+    def __init__(self, label: str, enabled: bool) -> None:
+        self.label = label
+        self.enabled = enabled
+        self._bar: Any = None
+        self._shown = 0
+
+    def __call__(self, completed: int, total: int) -> None:
+        if not self.enabled:
+            return
+        if self._bar is None:
+            self._bar = click.progressbar(length=total, label=self.label, file=sys.stderr)
+            self._bar.__enter__()
+        self._bar.update(completed - self._shown)
+        self._shown = completed
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.__exit__(None, None, None)
+            self._bar = None
+            self._shown = 0
+
+
+def _progress_enabled(flag: bool | None) -> bool:
+    return sys.stderr.isatty() if flag is None else flag
+
+
+def load_target_file(path: str) -> TargetSet:
+    """:func:`read_targets` with every unreadable-file case mapped to :class:`InvalidTarget`."""
+    try:
+        return read_targets(path)
+    except UsageError:
+        raise
+    except (UnicodeDecodeError, csv.Error, OSError, ValueError, TypeError) as exc:
+        raise InvalidTarget(f"{path}: cannot read targets: {exc}") from exc
+
+
+def _parse_presets(values: tuple[str, ...]) -> str | dict[str, str] | None:
+    if not values:
+        return None
+    glob = [v for v in values if "=" not in v]
+    per = dict(v.split("=", 1) for v in values if "=" in v)
+    if len(glob) > 1:
+        raise click.BadParameter("give one preset for all solvers, or SOLVER=PRESET pairs")
+    if glob and per:
+        raise click.BadParameter("mix of a preset for all solvers and SOLVER=PRESET pairs")
+    if any(not k or not v for k, v in per.items()):
+        raise click.BadParameter("SOLVER=PRESET expected")
+    return glob[0] if glob else per
+
+
+def _table(results: list[dict[str, Any]]) -> str:
+    head = f"{'solver':<24} {'tol mm':>7} {'solved':>11} {'median ms':>10} {'p95 ms':>9} {'mean ms':>9} {'med it':>7}"
+    lines = [head, "-" * len(head)]
+    for r in results:
+        lines.append(
+            f"{r['solver']:<24} {r['tolerance_m'] * 1e3:>7g} {r['successes']:>5}/{r['n']:<5} "
+            f"{r['median_time_s'] * 1e3:>10.3f} {r['p95_time_s'] * 1e3:>9.3f} "
+            f"{r['mean_time_s'] * 1e3:>9.3f} {r['median_iterations']:>7g}"
+        )
+    return "\n".join(lines)
+
+
+@click.command("sweep")
+@click.option(
+    "--solver",
+    "solvers",
+    multiple=True,
+    metavar="NAME[:PRESET]",
+    help="Solver to run (repeatable), `all` for every registered one [default: all]. "
+    "NAME:PRESET selects a preset for that entry.",
+)
+@click.option(
+    "--n",
+    "n",
+    type=click.IntRange(min=1),
+    default=1000,
+    show_default=True,
+    help="Number of sampled targets (uniform in joint space within the limits, FK'd).",
+)
+@click.option(
+    "--seed",
+    type=click.IntRange(min=0),
+    default=0,
+    show_default=True,
+    help="Seed of the target sampling (numpy default_rng).",
+)
+@click.option(
+    "--targets",
+    "targets_file",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Target file instead of sampling: CSV `x,y,z[,qx,qy,qz,qw]` in metres in the "
+    "chain's base frame, or .npy (N,3)/(N,7).",
+)
+@click.option(
+    "--tol",
+    "tolerances",
+    type=float,
+    multiple=True,
+    callback=_positive_metres,
+    metavar="METRES",
+    help="Position tolerance in metres (repeatable) [default: 0.001]. "
+    "The paper's: --tol 0.005 --tol 0.002 --tol 0.001 --tol 0.0001.",
+)
+@click.option(
+    "--orientation-tol",
+    type=float,
+    default=1e-3,
+    show_default=True,
+    callback=_positive,
+    metavar="RAD",
+    help="Orientation tolerance for pose targets.",
+)
+@click.option(
+    "--q0",
+    default=None,
+    metavar="Q1,Q2,...",
+    help="Start configuration in rad/m, one value per joint (clipped to the limits).",
+)
+@click.option(
+    "--start",
+    type=click.Choice(["mid", "zero"]),
+    default=None,
+    help="Start at mid-range of the limits or at zero clipped to them [default: mid].",
+)
+@click.option(
+    "--attempts",
+    type=click.IntRange(1, 100_000),
+    default=1,
+    show_default=True,
+    help="Starts per solve: the start, then seeded random restarts.",
+)
+@click.option(
+    "--restart-seed",
+    type=click.IntRange(min=0),
+    default=0,
+    show_default=True,
+    help="Seed of the random restarts.",
+)
+@click.option(
+    "--preset",
+    "presets",
+    multiple=True,
+    metavar="[SOLVER=]NAME",
+    help="Preset for every solver, or SOLVER=NAME for one (repeatable).",
+)
+@click.option(
+    "--max-iterations",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Iteration limit per attempt [default: each solver's].",
+)
+@click.option(
+    "--timeout",
+    type=float,
+    default=10.0,
+    show_default=True,
+    callback=_positive,
+    metavar="SECONDS",
+    help="Wall-clock budget per solve.",
+)
+@click.option(
+    "--trace-index",
+    "trace_indices",
+    type=click.IntRange(min=0),
+    multiple=True,
+    help="Target index whose error trace is plotted (repeatable) [default: 0].",
+)
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="Directory for run.json, solutions.csv, summary.json and the plots.",
+)
+@click.option("--resume", is_flag=True, help="Complete the interrupted sweep in --out.")
+@click.option("--overwrite", is_flag=True, help="Replace a sweep already in --out.")
+@click.option("--plots/--no-plots", default=True, show_default=True, help="Write PNG plots.")
+@click.option(
+    "--progress/--no-progress",
+    "progress",
+    default=None,
+    help="Progress bar on stderr [default: when stderr is a terminal].",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON on stdout.")
+@click.pass_context
+@handle_errors
+def sweep(
+    ctx: click.Context,
+    solvers: tuple[str, ...],
+    n: int,
+    seed: int,
+    targets_file: str | None,
+    tolerances: tuple[float, ...],
+    orientation_tol: float,
+    q0: str | None,
+    start: str | None,
+    attempts: int,
+    restart_seed: int,
+    presets: tuple[str, ...],
+    max_iterations: int | None,
+    timeout: float,
+    trace_indices: tuple[int, ...],
+    out_dir: str | None,
+    resume: bool,
+    overwrite: bool,
+    plots: bool,
+    progress: bool | None,
+    as_json: bool,
+) -> None:
+    """Solve many targets with several solvers at several tolerances, timed per solve.
+
+    Example: hydrolek-ik sweep --solver dls --solver pinv --n 1000 --tol 0.001 --out runs/a
+    """
+    from hydrolek_ik.sweep import run_sweep
+
+    obj = ctx.ensure_object(CLIContext)
+    if targets_file is not None and (_explicit(ctx, "n") or _explicit(ctx, "seed")):
+        raise click.UsageError("give either --targets FILE or --n/--seed, not both")
+    if q0 is not None and start is not None:
+        raise click.UsageError("give either --q0 or --start, not both")
+    if resume and overwrite:
+        raise click.UsageError("--resume and --overwrite exclude each other")
+    if (resume or overwrite) and out_dir is None:
+        raise click.UsageError("--resume and --overwrite need --out DIR")
+    preset_arg = _parse_presets(presets)
+    chain = obj.chain()
+    names = list(solvers) or ["all"]
+    if "all" in names:
+        names = [x for x in names if x != "all"] + [s for s in solver_names() if s not in names]
+    start_arg: Any = start or "mid"
+    if q0 is not None:
+        start_arg = parse_floats(q0, "--q0", chain.n)
+    targets = load_target_file(targets_file) if targets_file else sample_targets(chain, n, seed)
+    bar = _Progress("sweep", _progress_enabled(progress))
+    try:
+        summary = run_sweep(
+            chain,
+            names,
+            targets,
+            tolerances or (1e-3,),
+            start=start_arg,
+            attempts=attempts,
+            restart_seed=restart_seed,
+            presets=preset_arg,
+            out_dir=out_dir,
+            resume=resume,
+            progress=bar,
+            orientation_tolerance=orientation_tol,
+            max_iterations=max_iterations,
+            timeout=timeout,
+            overwrite=overwrite,
+            plots=plots,
+            trace_indices=trace_indices or (0,),
+        )
+    except KeyboardInterrupt:
+        bar.close()
+        if out_dir is not None:
+            click.echo(
+                f"interrupted: the finished rows are in {Path(out_dir) / 'solutions.csv'}; "
+                f"rerun the same command with --resume to complete the sweep",
+                err=True,
+            )
+        sys.exit(130)
+    finally:
+        bar.close()
+    if as_json:
+        echo_json(summary.to_dict())
+        return
+    click.echo(_table(summary.results))
+    if summary.rows_skipped:
+        click.echo(f"(resumed: {summary.rows_skipped} rows were already done)")
+    if out_dir is not None:
+        click.echo(f"wrote {Path(out_dir) / 'summary.json'} and solutions.csv")
+
+
+@click.command("reproduce")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    required=True,
+    help="Directory for report.md, the figures and the sweeps' files.",
+)
+@click.option(
+    "--quick",
+    is_flag=True,
+    help="Reduced run (few targets, two tolerances, small searches) for tests.",
+)
+@click.option(
+    "--n",
+    "n",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Number of sampled targets [default: 1000, or 12 with --quick].",
+)
+@click.option(
+    "--seed",
+    type=click.IntRange(min=0),
+    default=0,
+    show_default=True,
+    help="Seed of the target sampling.",
+)
+@click.option(
+    "--progress/--no-progress",
+    "progress",
+    default=None,
+    help="Progress messages on stderr [default: when stderr is a terminal].",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print the collected numbers as JSON.")
+@click.pass_context
+@handle_errors
+def reproduce(
+    ctx: click.Context,
+    out_dir: str,
+    quick: bool,
+    n: int | None,
+    seed: int,
+    progress: bool | None,
+    as_json: bool,
+) -> None:
+    """Run the paper's experiments (sections 6.1-6.4, Figs. 4-6, Table II) and write report.md.
+
+    Uses the chain of the global options (default: the bundled right HydroLek arm) and the
+    bundled planar_3dof arm for section 6.4.
+    """
+    from hydrolek_ik.reproduce import reproduce as run
+
+    obj = ctx.ensure_object(CLIContext)
+    chain = obj.chain()
+    enabled = _progress_enabled(progress)
+    log: Callable[[str], None] | None = (lambda msg: click.echo(msg, err=True)) if enabled else None
+    result = run(out_dir, chain=chain, n=n, seed=seed, quick=quick, log=log)
+    if as_json:
+        echo_json(result.data)
+        return
+    click.echo(f"wrote {result.report} in {result.elapsed_s:.1f} s")

@@ -1,0 +1,382 @@
+"""Figures of sweeps and of the paper reproduction (matplotlib, Agg canvas, PNG).
+
+The functions build figures with matplotlib's object-oriented API on an Agg canvas, so
+they never touch pyplot's global state or the user's interactive backend. Quantities
+arrive in SI (m, s, rad) and are shown in mm and ms, as the paper does, with the unit in
+every axis label.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from hydrolek_ik.model import Chain
+    from hydrolek_ik.solvers.base import Solver
+    from hydrolek_ik.sweep import SolverSpec, SweepSummary
+    from hydrolek_ik.targets import TargetSet
+
+DPI = 110
+_FLOOR_MM = 1e-6  # errors are drawn on a log axis: exact zeros are shown at this floor
+
+
+def _figure(width: float, height: float) -> Figure:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _save(fig: Figure, path: str | Path) -> Path:
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(p, format="png")
+    return p
+
+
+def safe_name(label: str) -> str:
+    """A file-name-safe form of a solver label (``ik-pid:paper-p`` -> ``ik-pid_paper-p``)."""
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", label).strip("_") or "solver"
+
+
+# ---------------------------------------------------------------------------- traces
+@dataclass
+class TraceSeries:
+    """One error trace to draw.
+
+    Attributes:
+        label: Legend entry.
+        trace: ``(k, 2)`` per-iteration errors: position [m], orientation [rad] (NaN if none).
+        style: Extra matplotlib line keywords (``linestyle``, ``linewidth``, ``color``...).
+    """
+
+    label: str
+    trace: npt.NDArray[np.float64]
+    style: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class TracePanel:
+    """A subplot of :func:`plot_traces`."""
+
+    title: str
+    series: list[TraceSeries]
+    tolerance_m: float | None = None
+    xlabel: str = "iteration"
+
+
+def plot_traces(
+    panels: Sequence[TracePanel], path: str | Path, title: str, log: bool = True
+) -> Path:
+    """Tip position error [mm] against iteration, one subplot per panel (Figs. 4, 5).
+
+    Orientation errors, when any series has them, are drawn in a second column [deg].
+    """
+    with_ori = any(
+        s.trace.size and np.isfinite(s.trace[:, 1]).any() for p in panels for s in p.series
+    )
+    from matplotlib.ticker import MaxNLocator
+
+    cols = 2 if with_ori else 1
+    fig = _figure(7.5 * cols if with_ori else 8.0, 3.4 * len(panels) + 0.6)
+    axes = np.atleast_2d(np.asarray(fig.subplots(len(panels), cols, squeeze=False)))
+    fig.suptitle(title)
+    for row, panel in enumerate(panels):
+        ax: Axes = axes[row, 0]
+        for s in panel.series:
+            err = np.maximum(np.asarray(s.trace[:, 0], dtype=float) * 1e3, _FLOOR_MM)
+            ax.plot(np.arange(len(err)), err, label=f"{s.label} ({len(err)} samples)", **s.style)
+        if panel.tolerance_m is not None:
+            ax.axhline(
+                panel.tolerance_m * 1e3,
+                color="0.3",
+                linestyle=":",
+                linewidth=1,
+                label=f"tolerance {panel.tolerance_m * 1e3:g} mm",
+            )
+        if log:
+            ax.set_yscale("log")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.set_xlabel(panel.xlabel)
+        ax.set_ylabel("position error (mm)")
+        ax.set_title(panel.title)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize="small", loc="best")
+        if with_ori:
+            ax2: Axes = axes[row, 1]
+            for s in panel.series:
+                ori = np.degrees(np.asarray(s.trace[:, 1], dtype=float))
+                if np.isfinite(ori).any():
+                    ax2.plot(
+                        np.arange(len(ori)), np.maximum(ori, _FLOOR_MM), label=s.label, **s.style
+                    )
+            ax2.set_yscale("log")
+            ax2.set_xlabel(panel.xlabel)
+            ax2.set_ylabel("orientation error (deg)")
+            ax2.set_title(panel.title + ": orientation")
+            ax2.grid(True, which="both", alpha=0.3)
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------------------- workspace
+def plot_workspace(
+    positions: npt.ArrayLike,
+    failed: npt.ArrayLike,
+    path: str | Path,
+    title: str,
+    cloud: npt.ArrayLike | None = None,
+    start: npt.ArrayLike | None = None,
+    failed_label: str = "failed targets",
+) -> Path:
+    """Targets in 3-D with the failed ones circled (Fig. 6); positions in metres, drawn in mm.
+
+    Args:
+        positions: Target positions ``(N, 3)`` [m] in the chain's base frame.
+        failed: ``(N,)`` bool, True where the solver failed.
+        path: PNG to write.
+        title: Figure title.
+        cloud: Optional extra reachable points ``(M, 3)`` [m] (FK of random configurations).
+        start: Optional tip position of the start configuration ``(3,)`` [m].
+        failed_label: Legend entry of the failed targets.
+    """
+    p = np.asarray(positions, dtype=float) * 1e3
+    bad = np.asarray(failed, dtype=bool)
+    fig = _figure(8.5, 7.0)
+    ax: Any = fig.add_subplot(projection="3d")
+    if cloud is not None:
+        c = np.asarray(cloud, dtype=float) * 1e3
+        ax.scatter(
+            c[:, 0], c[:, 1], c[:, 2], s=1, c="0.75", alpha=0.25, label="reachable (FK samples)"
+        )
+    good = ~bad
+    ax.scatter(
+        p[good, 0],
+        p[good, 1],
+        p[good, 2],
+        s=6,
+        c="tab:blue",
+        alpha=0.7,
+        label=f"solved targets ({int(good.sum())})",
+    )
+    if bad.any():
+        ax.scatter(
+            p[bad, 0],
+            p[bad, 1],
+            p[bad, 2],
+            s=60,
+            facecolors="none",
+            edgecolors="tab:red",
+            linewidths=1.5,
+            label=f"{failed_label} ({int(bad.sum())})",
+        )
+    if start is not None:
+        s = np.asarray(start, dtype=float) * 1e3
+        ax.scatter([s[0]], [s[1]], [s[2]], s=90, marker="*", c="k", label="tip at start")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_zlabel("z (mm)")
+    ax.set_title(title)
+    ax.legend(loc="upper left", fontsize="small")
+    pts = p if cloud is None else np.vstack([p, np.asarray(cloud, dtype=float) * 1e3])
+    ax.set_box_aspect(tuple(np.maximum(np.ptp(pts, axis=0), 1e-9)))  # equal scale on x, y, z
+    ax.view_init(elev=22, azim=-60)
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------------------- per-solver charts
+def _by_solver(results: Sequence[dict[str, Any]]) -> tuple[list[str], list[float]]:
+    labels = list(dict.fromkeys(r["solver"] for r in results))
+    tols = sorted({float(r["tolerance_m"]) for r in results}, reverse=True)
+    return labels, tols
+
+
+def _lookup(results: Sequence[dict[str, Any]], label: str, tol: float) -> dict[str, Any] | None:
+    for r in results:
+        if r["solver"] == label and float(r["tolerance_m"]) == tol:
+            return r
+    return None
+
+
+def plot_success(results: Sequence[dict[str, Any]], path: str | Path, title: str) -> Path:
+    """Successes per solver, one bar per tolerance (grouped bar chart)."""
+    labels, tols = _by_solver(results)
+    fig = _figure(max(7.0, 1.1 * len(labels) + 3), 4.6)
+    ax = fig.add_subplot()
+    width = 0.8 / max(len(tols), 1)
+    x = np.arange(len(labels))
+    n_max = 0
+    for k, tol in enumerate(tols):
+        vals = []
+        for label in labels:
+            r = _lookup(results, label, tol)
+            vals.append(np.nan if r is None else r["successes"])
+            n_max = max(n_max, 0 if r is None else r["n"])
+        bars = ax.bar(x + (k - (len(tols) - 1) / 2) * width, vals, width, label=f"{tol * 1e3:g} mm")
+        ax.bar_label(bars, fmt="%g", fontsize=6, rotation=90, padding=2)
+    ax.set_xticks(x, labels, rotation=25, ha="right")
+    ax.set_ylabel(f"targets solved (of {n_max})")
+    ax.set_ylim(0, n_max * 1.15 if n_max else 1)
+    ax.set_xlabel("solver")
+    ax.set_title(title)
+    ax.legend(title="tolerance", fontsize="small", loc="lower right")
+    ax.grid(True, axis="y", alpha=0.3)
+    return _save(fig, path)
+
+
+def plot_times(results: Sequence[dict[str, Any]], path: str | Path, title: str) -> Path:
+    """Median (left) and 95th-percentile (right) time per solve [ms] against tolerance."""
+    labels, tols = _by_solver(results)
+    fig = _figure(11.0, 4.8)
+    axes = fig.subplots(1, 2, sharey=True)
+    x = np.arange(len(tols))
+    markers = "osD^v<>pPX*h"
+    for k, label in enumerate(labels):
+        style = {"color": f"C{k % 10}", "marker": markers[k % len(markers)]}
+        for ax, key in zip(axes, ("median_time_s", "p95_time_s"), strict=True):
+            vals = []
+            for tol in tols:
+                r = _lookup(results, label, tol)
+                vals.append(np.nan if r is None else r[key] * 1e3)
+            ax.plot(x, vals, label=label, **style)
+    for ax, what in zip(axes, ("median", "95th percentile"), strict=True):
+        ax.set_xticks(x, [f"{t * 1e3:g}" for t in tols])
+        ax.set_xlabel("position tolerance (mm)")
+        ax.set_yscale("log")
+        ax.set_title(f"{what} over all targets")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("time per solve (ms)")
+    axes[1].legend(fontsize="small", loc="center left", bbox_to_anchor=(1.02, 0.5), title="solver")
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------------------- sweep bundle
+def reachable_cloud(chain: Chain, count: int = 4000, seed: int = 12345) -> npt.NDArray[np.float64]:
+    """Tip positions [m] of ``count`` configurations uniform within the limits."""
+    rng = np.random.default_rng(seed)
+    return np.asarray(chain.fk_batch(chain.random_configurations(count, rng))[:, :3, 3])
+
+
+def record_traces(
+    solver: Solver,
+    targets: TargetSet,
+    indices: Sequence[int],
+    q_start: npt.ArrayLike,
+    tolerance: float,
+    orientation_tolerance: float = 1e-3,
+    max_iterations: int | None = None,
+    timeout: float = 10.0,
+) -> list[npt.NDArray[np.float64]]:
+    """Re-solve ``indices`` with ``record_trace=True``; the ``(k, 2)`` traces (untimed)."""
+    from hydrolek_ik.solvers.base import SolveOptions
+
+    opts = SolveOptions(
+        position_tolerance=tolerance,
+        orientation_tolerance=orientation_tolerance,
+        max_iterations=max_iterations,
+        timeout=timeout,
+        record_trace=True,
+    )
+    out = []
+    for i in indices:
+        res = solver.solve(targets[int(i)], q0=q_start, options=opts)
+        out.append(np.zeros((0, 2)) if res.trace is None else np.asarray(res.trace))
+    return out
+
+
+def sweep_plots(
+    out: Path,
+    chain: Chain,
+    targets: TargetSet,
+    summary: SweepSummary,
+    solvers: Sequence[Solver],
+    specs: Sequence[SolverSpec],
+    q_start: npt.ArrayLike,
+    trace_indices: Sequence[int],
+    orientation_tolerance: float,
+    max_iterations: int | None,
+    timeout: float,
+) -> dict[str, Path]:
+    """The plots of a sweep directory: success, time, workspace per solver, traces."""
+    written: dict[str, Path] = {}
+    n = len(targets)
+    written["success_plot"] = plot_success(
+        summary.results, out / "success.png", f"Targets solved per solver and tolerance (n = {n})"
+    )
+    written["time_plot"] = plot_times(
+        summary.results, out / "time.png", f"Time per solve (n = {n}, all targets)"
+    )
+    tightest = min(float(t) for t in summary.run["tolerances_m"])
+    cloud = reachable_cloud(chain)
+    start_tip = chain.fk_position(np.asarray(q_start, dtype=float)).copy()
+    for spec in specs:
+        rows = summary.rows_for(spec.label, tightest)
+        failed = np.zeros(n, dtype=bool)
+        for r in rows:
+            failed[r.index] = not r.success
+        key = f"workspace_{safe_name(spec.label)}"
+        written[key] = plot_workspace(
+            targets.positions,
+            failed,
+            out / f"{key}.png",
+            f"{spec.label}: targets at {tightest * 1e3:g} mm tolerance",
+            cloud=cloud,
+            start=start_tip,
+            failed_label=f"failed ({spec.label})",
+        )
+    if trace_indices:
+        panels = []
+        traces = {
+            spec.label: record_traces(
+                solver,
+                targets,
+                trace_indices,
+                q_start,
+                tightest,
+                orientation_tolerance,
+                max_iterations,
+                timeout,
+            )
+            for spec, solver in zip(specs, solvers, strict=True)
+        }
+        for k, i in enumerate(trace_indices):
+            pos = targets.positions[int(i)] * 1e3
+            series = [TraceSeries(label, tr[k]) for label, tr in traces.items()]
+            panels.append(
+                TracePanel(
+                    f"target {int(i)} at ({pos[0]:.1f}, {pos[1]:.1f}, {pos[2]:.1f}) mm",
+                    series,
+                    tightest,
+                    "iteration (one trace sample per error evaluation)",
+                )
+            )
+        written["traces_plot"] = plot_traces(
+            panels, out / "traces.png", "Error against iteration from the sweep's start"
+        )
+    return written
+
+
+__all__ = [
+    "TracePanel",
+    "TraceSeries",
+    "plot_success",
+    "plot_times",
+    "plot_traces",
+    "plot_workspace",
+    "reachable_cloud",
+    "record_traces",
+    "safe_name",
+    "sweep_plots",
+]

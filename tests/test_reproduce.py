@@ -1,0 +1,102 @@
+"""Tests of ``hydrolek-ik reproduce --quick`` and the pieces of :mod:`hydrolek_ik.reproduce`."""
+
+from __future__ import annotations
+
+import json
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from hydrolek_ik.cli import main
+from hydrolek_ik.model import Chain
+from hydrolek_ik.reproduce import (
+    PAPER_GOAL,
+    search_goal_readings,
+    singularity_case,
+    substitute_goal,
+)
+from hydrolek_ik.solvers import solver_names
+
+
+def _runner() -> CliRunner:
+    """A runner with stderr kept apart from stdout (click 8.1 needs mix_stderr=False)."""
+    try:
+        return CliRunner(mix_stderr=False)  # type: ignore[call-arg]
+    except TypeError:  # click >= 8.2 always separates them
+        return CliRunner()
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict, float]:
+    out = tmp_path_factory.mktemp("repro")
+    t0 = time.perf_counter()
+    res = _runner().invoke(
+        main, ["reproduce", "--quick", "--out", str(out), "--json"], catch_exceptions=False
+    )
+    elapsed = time.perf_counter() - t0
+    assert res.exit_code == 0, res.output
+    return out, json.loads(res.stdout), elapsed
+
+
+def test_quick_reproduce_writes_the_report(quick_run: tuple[Path, dict, float]) -> None:
+    out, data, elapsed = quick_run
+    assert elapsed < 45, f"--quick took {elapsed:.1f} s"
+    report = (out / "report.md").read_text()
+    for heading in (
+        "Sections 6.1-6.2",
+        "Table II",
+        "Figs. 4 and 5",
+        "Fig. 6",
+        "Section 6.4",
+        "Deviations from the paper",
+        "Environment",
+    ):
+        assert heading in report, heading
+    # Every image the report links exists and is a PNG.
+    images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", report)
+    assert images
+    for name in images:
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
+    assert {"environment", "results", "goal_search", "singularity"} <= set(data)
+    assert (out / "sweep" / "solutions.csv").is_file()
+    assert json.loads((out / "data.json").read_text())["n"] == data["n"]
+    # Paper numbers quoted beside ours.
+    assert "994" in report and "665" in report and "0.823" in report
+    if "state-space" in solver_names():
+        assert ("state-space:tuned" in data["missing"]) != ("state-space:tuned" in data["solvers"])
+
+
+def test_quick_report_summary_matches_the_sweep_rows(quick_run: tuple[Path, dict, float]) -> None:
+    out, data, _ = quick_run
+    summary = json.loads((out / "sweep" / "summary.json").read_text())
+    assert summary["results"] == data["results"]
+    assert {r["n"] for r in data["results"]} == {data["n"]}
+
+
+def test_single_goal_is_not_reachable(right_arm: Chain) -> None:
+    readings = search_goal_readings(right_arm, PAPER_GOAL, samples=20_000, refine_starts=2)
+    assert len(readings) == 2 * 48
+    assert min(r["distance_m"] for r in readings) > 1e-3  # not within the paper's 1 mm
+    pos, q = substitute_goal(right_arm, readings[0]["q_nearest"])
+    assert right_arm.within_limits(q)
+    assert np.all(q > right_arm.lower) and np.all(q < right_arm.upper)
+    assert np.linalg.norm(right_arm.fk_position(q) - pos) < 1e-12
+
+
+@pytest.mark.skipif(
+    not {"transpose", "pinv", "state-space"} <= set(solver_names()), reason="solvers not installed"
+)
+def test_singularity_case(tmp_path: Path) -> None:
+    data = singularity_case(tmp_path, tolerances=(1e-3,))
+    by = {r["solver"]: r for r in data["runs"]}
+    for name in ("transpose", "pinv", "dls"):
+        assert not by[name]["success"]
+        assert np.allclose(by[name]["q_deg"], 0.0)
+    ss = by["state-space:paper-planar"]
+    assert ss["success"]
+    assert np.allclose(ss["q_deg"], data["exact_branch_deg"], atol=1.0)
+    assert np.allclose(data["jacobian_at_start"], [[0, 0, 0], [6, 4, 2]])

@@ -1,0 +1,344 @@
+"""Tests of ``hydrolek-ik sweep`` and :mod:`hydrolek_ik.sweep`: files, JSON schema,
+re-derivable summaries, interrupt + resume, bad inputs."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from hydrolek_ik.cli import main
+from hydrolek_ik.model import Chain
+from hydrolek_ik.solvers import solver_names
+from hydrolek_ik.sweep import (
+    LEADING_COLUMNS,
+    SweepMismatch,
+    read_solutions,
+    run_sweep,
+    summarize,
+)
+from hydrolek_ik.targets import TargetSet, sample_targets, write_targets
+
+
+def _runner() -> CliRunner:
+    """A runner with stderr kept apart from stdout (click 8.1 needs mix_stderr=False)."""
+    try:
+        return CliRunner(mix_stderr=False)  # type: ignore[call-arg]
+    except TypeError:  # click >= 8.2 always separates them
+        return CliRunner()
+
+
+N = 10
+TOLS = (5e-3, 1e-3)
+
+
+def _solvers() -> list[str]:
+    """Two solver entries that exist in any install with the built-in dls."""
+    return ["dls", "pinv" if "pinv" in solver_names() else "dls:default"]
+
+
+def _read_csv(path: Path) -> tuple[list[str], list[dict[str, str]]]:
+    with path.open(newline="") as fh:
+        reader = csv.DictReader(fh)
+        return list(reader.fieldnames or []), list(reader)
+
+
+def _without_time(path: Path) -> list[list[str]]:
+    with path.open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    k = rows[0].index("time_s")
+    return [r[:k] + r[k + 1 :] for r in rows]
+
+
+def _run(args: list[str]):
+    return _runner().invoke(main, args, catch_exceptions=False)
+
+
+# ---------------------------------------------------------------------------- CLI end to end
+def test_sweep_cli_writes_files_and_json(tmp_path: Path, right_arm: Chain) -> None:
+    out = tmp_path / "run"
+    args = ["sweep", "--n", str(N), "--seed", "3", "--out", str(out), "--json"]
+    for s in _solvers():
+        args += ["--solver", s]
+    for t in TOLS:
+        args += ["--tol", str(t)]
+    res = _run(args)
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.stdout)  # stdout is exactly one JSON document
+    assert set(doc) >= {"results", "environment"}
+    env = doc["environment"]
+    assert {"python", "cpu", "packages", "platform"} <= set(env)
+    assert env["packages"]["pin"]
+    assert len(doc["results"]) == len(_solvers()) * len(TOLS)
+    for r in doc["results"]:
+        for key in (
+            "solver",
+            "tolerance_m",
+            "n",
+            "successes",
+            "median_time_s",
+            "p95_time_s",
+            "median_iterations",
+        ):
+            assert key in r
+        assert r["n"] == N
+    for name in (
+        "summary.json",
+        "solutions.csv",
+        "run.json",
+        "success.png",
+        "time.png",
+        "traces.png",
+    ):
+        assert (out / name).is_file(), name
+    assert list(out.glob("workspace_*.png"))
+    assert json.loads((out / "summary.json").read_text())["results"] == doc["results"]
+
+    header, rows = _read_csv(out / "solutions.csv")
+    n = right_arm.n
+    assert header[: len(LEADING_COLUMNS) + n] == [
+        *LEADING_COLUMNS,
+        *(f"q_{i}" for i in range(1, n + 1)),
+    ]
+    assert len(rows) == len(_solvers()) * len(TOLS) * N
+    assert {r["success"] for r in rows} <= {"true", "false"}
+    assert sorted({int(r["index"]) for r in rows}) == list(range(N))
+
+    # Every summary number re-derived from solutions.csv alone.
+    for r in doc["results"]:
+        group = [
+            x
+            for x in rows
+            if x["solver"] == r["solver"] and float(x["tolerance_m"]) == r["tolerance_m"]
+        ]
+        times = np.array([float(x["time_s"]) for x in group])
+        iters = np.array([int(x["iterations"]) for x in group])
+        assert len(group) == r["n"]
+        assert sum(x["success"] == "true" for x in group) == r["successes"]
+        assert r["median_time_s"] == pytest.approx(float(np.median(times)), rel=1e-12)
+        assert r["p95_time_s"] == pytest.approx(float(np.percentile(times, 95)), rel=1e-12)
+        assert r["mean_time_s"] == pytest.approx(float(times.mean()), rel=1e-12)
+        assert r["median_iterations"] == pytest.approx(float(np.median(iters)))
+        for x in group:  # success is the tolerance test, and q is within the limits
+            q = np.array([float(x[f"q_{i}"]) for i in range(1, n + 1)])
+            assert right_arm.within_limits(q)
+            if x["success"] == "true":
+                assert float(x["position_error_m"]) <= r["tolerance_m"]
+                err = np.linalg.norm(
+                    right_arm.fk_position(q)
+                    - sample_targets(right_arm, N, 3).positions[int(x["index"])]
+                )
+                assert err == pytest.approx(float(x["position_error_m"]), abs=1e-12)
+
+
+def test_sweep_cli_table_and_target_files(tmp_path: Path, right_arm: Chain) -> None:
+    targets = sample_targets(right_arm, 4, 11)
+    csv_file = tmp_path / "t.csv"
+    write_targets(csv_file, targets)
+    npy_file = tmp_path / "t.npy"
+    np.save(npy_file, targets.positions)
+    for f in (csv_file, npy_file):
+        res = _run(
+            ["sweep", "--solver", "dls", "--targets", str(f), "--tol", "0.002", "--start", "zero"]
+        )
+        assert res.exit_code == 0, res.output
+        assert "dls" in res.stdout and "/4" in res.stdout
+
+
+def test_sweep_all_solvers_and_q0(tmp_path: Path, right_arm: Chain) -> None:
+    q0 = ",".join(str(v) for v in right_arm.mid_configuration)
+    res = _run(["sweep", "--solver", "dls", "--n", "3", "--q0", q0, "--json", "--attempts", "2"])
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.stdout)
+    assert doc["run"]["start"]["kind"] == "q0"
+    assert doc["run"]["attempts"] == 2
+
+
+# ---------------------------------------------------------------------------- resume
+@pytest.fixture(scope="module")
+def small_targets(right_arm: Chain) -> TargetSet:
+    return sample_targets(right_arm, N, 5)
+
+
+def _full_run(chain: Chain, targets: TargetSet, out: Path) -> Path:
+    run_sweep(chain, _solvers(), targets, TOLS, out_dir=out, plots=False)
+    return out / "solutions.csv"
+
+
+def test_interrupted_sweep_resumes_to_the_same_file(
+    tmp_path: Path, right_arm: Chain, small_targets: TargetSet
+) -> None:
+    reference = _full_run(right_arm, small_targets, tmp_path / "ref")
+    out = tmp_path / "cut"
+    k = 13  # stops inside the second (solver, tolerance) block
+
+    def stop(done: int, total: int) -> None:
+        if done == k:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(
+            right_arm, _solvers(), small_targets, TOLS, out_dir=out, plots=False, progress=stop
+        )
+    assert len(read_solutions(out / "solutions.csv")) == k
+    summary = run_sweep(
+        right_arm, _solvers(), small_targets, TOLS, out_dir=out, plots=False, resume=True
+    )
+    assert summary.rows_skipped == k
+    assert _without_time(out / "solutions.csv") == _without_time(reference)
+    # The summary covers every row, not only the resumed ones.
+    assert sum(r["n"] for r in summary.results) == len(_solvers()) * len(TOLS) * N
+
+
+def test_truncated_file_resumes_through_the_cli(tmp_path: Path, right_arm: Chain) -> None:
+    out = tmp_path / "trunc"
+    base = ["sweep", "--n", str(N), "--seed", "5", "--out", str(out), "--no-plots"]
+    for s in _solvers():
+        base += ["--solver", s]
+    for t in TOLS:
+        base += ["--tol", str(t)]
+    assert _run(base).exit_code == 0
+    path = out / "solutions.csv"
+    reference = _without_time(path)
+    lines = path.read_text().splitlines(keepends=True)
+    k = 7
+    path.write_text("".join(lines[: 1 + k]) + lines[1 + k][:25])  # k rows + half a line
+    res = _run([*base, "--resume", "--json"])
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["rows_skipped"] == k
+    assert _without_time(path) == reference
+    rows = read_solutions(path)
+    again = summarize(rows)
+    on_disk = json.loads((out / "summary.json").read_text())["results"]
+    assert [r["successes"] for r in again] == [r["successes"] for r in on_disk]
+
+
+def test_resume_refuses_other_settings(
+    tmp_path: Path, right_arm: Chain, small_targets: TargetSet
+) -> None:
+    out = tmp_path / "a"
+    _full_run(right_arm, small_targets, out)
+    with pytest.raises(SweepMismatch, match="tolerances_m"):
+        run_sweep(
+            right_arm, _solvers(), small_targets, (2e-3,), out_dir=out, plots=False, resume=True
+        )
+    other = sample_targets(right_arm, N, 6)
+    with pytest.raises(SweepMismatch, match="targets"):
+        run_sweep(right_arm, _solvers(), other, TOLS, out_dir=out, plots=False, resume=True)
+    res = _runner().invoke(
+        main,
+        ["sweep", "--solver", "dls", "--n", str(N), "--seed", "6", "--out", str(out), "--resume"],
+    )
+    assert res.exit_code == 2
+    assert "cannot resume" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    # Without --resume an existing run is not silently replaced.
+    res = _runner().invoke(main, ["sweep", "--solver", "dls", "--n", "2", "--out", str(out)])
+    assert res.exit_code == 2 and "--resume" in res.stderr
+    res = _runner().invoke(
+        main,
+        ["sweep", "--solver", "dls", "--n", "2", "--out", str(out), "--overwrite", "--no-plots"],
+    )
+    assert res.exit_code == 0, res.output
+    assert len(read_solutions(out / "solutions.csv")) == 2
+
+
+# ---------------------------------------------------------------------------- bad inputs
+def _invoke(args: list[str]):
+    return _runner().invoke(main, args)
+
+
+def test_unknown_solver_lists_available() -> None:
+    res = _invoke(["sweep", "--solver", "nope", "--n", "2"])
+    assert res.exit_code == 2
+    assert "nope" in res.stderr and "dls" in res.stderr and "available" in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1
+
+
+def test_unknown_preset_is_a_usage_error() -> None:
+    res = _invoke(["sweep", "--solver", "dls:nonexistent", "--n", "2"])
+    assert res.exit_code == 2
+    assert "preset" in res.stderr and "default" in res.stderr
+
+
+@pytest.mark.parametrize(
+    "content",
+    [
+        b"a,b,c\n1,2,3\n",
+        b"x,y,z\n1,2\n",
+        b"x,y,z\n1,2,zz\n",
+        b"\xff\xfe\x00\x01garbage",
+        b"",
+        b"x,y,z\n",
+    ],
+    ids=["header", "short-row", "not-a-number", "binary", "empty", "no-rows"],
+)
+def test_bad_targets_file(tmp_path: Path, content: bytes) -> None:
+    f = tmp_path / "bad.csv"
+    f.write_bytes(content)
+    res = _invoke(["sweep", "--solver", "dls", "--targets", str(f)])
+    assert res.exit_code == 2, res.output
+    assert len(res.stderr.strip().splitlines()) == 1
+    assert res.stderr.startswith("error:")
+
+
+def test_bad_npy_and_missing_targets(tmp_path: Path) -> None:
+    f = tmp_path / "s.npy"
+    np.save(f, np.array([["a", "b", "c"]]))
+    g = tmp_path / "wrong.npy"
+    np.save(g, np.zeros((3, 4)))
+    for path in (f, g, tmp_path / "missing.csv"):
+        res = _invoke(["sweep", "--solver", "dls", "--targets", str(path)])
+        assert res.exit_code == 2, res.output
+        assert len(res.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("tol", ["0", "-0.001", "nan", "inf"])
+def test_non_positive_tolerance_rejected(tol: str) -> None:
+    res = _invoke(["sweep", "--solver", "dls", "--n", "2", "--tol", tol])
+    assert res.exit_code == 2
+    assert "tolerance" in res.stderr
+
+
+def test_conflicting_and_malformed_options(tmp_path: Path) -> None:
+    f = tmp_path / "t.csv"
+    f.write_text("x,y,z\n0.9,0,-0.3\n")
+    assert _invoke(["sweep", "--targets", str(f), "--n", "5"]).exit_code == 2
+    assert _invoke(["sweep", "--q0", "0,0", "--n", "2", "--solver", "dls"]).exit_code == 2
+    assert _invoke(["sweep", "--q0", "0,0,0,0,0,0", "--start", "mid", "--n", "2"]).exit_code == 2
+    assert _invoke(["sweep", "--resume", "--n", "2"]).exit_code == 2
+    assert _invoke(["sweep", "--solver", "dls", "--solver", "dls", "--n", "2"]).exit_code == 2
+    assert (
+        _invoke(
+            [
+                "sweep",
+                "--solver",
+                "dls",
+                "--n",
+                "2",
+                "--trace-index",
+                "5",
+                "--out",
+                str(tmp_path / "o"),
+            ]
+        ).exit_code
+        == 2
+    )
+
+
+def test_library_rejects_bad_arguments(right_arm: Chain, small_targets: TargetSet) -> None:
+    from hydrolek_ik.exceptions import UsageError
+
+    for tols in ((), (0.0,), (-1e-3,), (float("nan"),)):
+        with pytest.raises(UsageError):
+            run_sweep(right_arm, ["dls"], small_targets, tols)
+    with pytest.raises(UsageError):
+        run_sweep(right_arm, [], small_targets, (1e-3,))
+    with pytest.raises(UsageError):
+        run_sweep(right_arm, ["dls"], small_targets, (1e-3,), start="sideways")
+    summary = run_sweep(right_arm, ["dls"], small_targets, (1e-3, 1e-3))  # in memory, deduped
+    assert [r["tolerance_m"] for r in summary.results] == [1e-3]
+    assert summary.out_dir is None and len(summary.rows) == N
