@@ -1,0 +1,67 @@
+"""Compiled kernels against Pinocchio: FK, Jacobian, log3, and the LM attempt."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from hydrolek_ik import kernels
+from hydrolek_ik.model import Chain
+from hydrolek_ik.solvers import SolveOptions, create_solver
+from hydrolek_ik.targets import sample_targets
+
+
+@pytest.mark.parametrize("name", ["right_arm", "left_arm", "planar", "panda", "ur5"])
+def test_fk_jacobian_equals_pinocchio(name: str, request: pytest.FixtureRequest) -> None:
+    chain: Chain = request.getfixturevalue(name)
+    geom = kernels.ChainGeometry(chain)
+    for q in chain.random_configurations(200, np.random.default_rng(4)):
+        pos, rot, jac = geom.fk_jacobian(q)
+        pose = chain.fk(q)
+        np.testing.assert_allclose(pos, pose[:3, 3], atol=1e-12)
+        np.testing.assert_allclose(rot, pose[:3, :3], atol=1e-12)
+        np.testing.assert_allclose(jac, chain.jacobian(q), atol=1e-12)
+
+
+@given(
+    st.lists(st.floats(-1, 1), min_size=3, max_size=3),
+    st.sampled_from([1e-9, 1e-5, 1e-3, 0.5, 2.0, np.pi - 1e-2, np.pi - 1e-4, np.pi]),
+)
+@settings(max_examples=300, deadline=None)
+def test_log3_equals_pinocchio(axis: list[float], angle: float) -> None:
+    v = np.asarray(axis)
+    if np.linalg.norm(v) < 1e-3:
+        return
+    v = v / np.linalg.norm(v) * angle
+    rot = pin.exp3(v)
+    out = np.empty(3)
+    kernels.log3(rot, out)
+    if angle < np.pi - 1e-3:
+        np.testing.assert_allclose(out, pin.log3(rot), atol=1e-9)
+    else:  # near pi the sign of the axis is ambiguous: compare the rotations
+        np.testing.assert_allclose(pin.exp3(out), rot, atol=1e-6)
+
+
+def test_batch_reproduces_single_solves(panda: Chain) -> None:
+    targets = sample_targets(panda, 80, seed=21, orientation=True)
+    solver = create_solver("lm", panda)
+    opts = SolveOptions(attempts=25, seed=9)
+    batch = solver.solve_batch(targets, options=opts)
+    for i in range(len(targets)):
+        single = solver.solve(targets[i], options=opts)
+        assert single.success == bool(batch.success[i])
+        assert single.attempts == batch.attempts[i]
+        assert single.iterations == batch.iterations[i]
+        np.testing.assert_allclose(single.q, batch.q[i], atol=1e-9)
+
+
+def test_timeout_is_checked_between_chunks(right_arm: Chain) -> None:
+    # A target 10 m away never converges; a huge iteration limit must still stop on time.
+    solver = create_solver("lm", right_arm, patience=10**9)
+    opts = SolveOptions(max_iterations=10**9, timeout=0.02)
+    result = solver.solve(np.array([10.0, 0.0, 0.0]), options=opts)
+    assert result.status.value == "timeout"
+    assert result.time_s < 0.5
