@@ -97,6 +97,33 @@ def _is_int(value: object) -> bool:
     return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
 
 
+def check_positive(solver: str, name: str, value: Any) -> float:
+    """``value`` as a float if it is a finite number > 0, else :class:`InvalidOption`."""
+    return _check_number(solver, name, value, strict=True)
+
+
+def check_nonnegative(solver: str, name: str, value: Any) -> float:
+    """``value`` as a float if it is a finite number >= 0, else :class:`InvalidOption`."""
+    return _check_number(solver, name, value, strict=False)
+
+
+def _check_number(solver: str, name: str, value: Any, strict: bool) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise InvalidOption(f"{solver}: {name} must be a number; got {value!r}")
+    bad = value <= 0 if strict else value < 0
+    if not math.isfinite(value) or bad:
+        bound = "> 0" if strict else ">= 0"
+        raise InvalidOption(f"{solver}: {name} must be finite and {bound}; got {value!r}")
+    return float(value)
+
+
+def check_integer(solver: str, name: str, value: Any, minimum: int = 1) -> int:
+    """``value`` as an int if it is an integer >= ``minimum``, else :class:`InvalidOption`."""
+    if not _is_int(value) or value < minimum:
+        raise InvalidOption(f"{solver}: {name} must be an integer >= {minimum}; got {value!r}")
+    return int(value)
+
+
 @dataclass
 class EmptyParams:
     """Parameters of a solver that has none."""
@@ -466,4 +493,7 @@ __all__ = [
     "Solver",
     "as_target",
     "as_target_set",
+    "check_integer",
+    "check_nonnegative",
+    "check_positive",
 ]

@@ -6,16 +6,14 @@ saturates the joints at their limits (as the paper does for every method).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
-from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers.base import Problem, Solver
+from hydrolek_ik.solvers.base import Problem, Solver, check_integer, check_positive
 
 
 @dataclass
@@ -70,19 +68,8 @@ class DLSSolver(Solver):
 
     def validate_params(self, params: DLSParams) -> DLSParams:
         for field in ("damping", "max_step", "orientation_weight"):
-            value = getattr(params, field)
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, (int, float))
-                or not math.isfinite(value)
-                or value <= 0
-            ):
-                raise InvalidOption(f"dls: {field} must be a finite number > 0; got {value!r}")
-        stall = params.stall_steps
-        if isinstance(stall, bool) or not isinstance(stall, int) or stall < 1:
-            raise InvalidOption(
-                f"dls: stall_steps must be an integer >= 1; got {params.stall_steps!r}"
-            )
+            setattr(params, field, check_positive(self.name, field, getattr(params, field)))
+        params.stall_steps = check_integer(self.name, "stall_steps", params.stall_steps)
         return params
 
     def _solve_once(self, problem: Problem, q: FloatArray) -> tuple[Status, int]:

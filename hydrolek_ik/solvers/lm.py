@@ -30,7 +30,14 @@ from hydrolek_ik import kernels
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import STATUS_CODES, BatchResult, Status
-from hydrolek_ik.solvers.base import Problem, SolveOptions, Solver, as_target_set
+from hydrolek_ik.solvers.base import (
+    Problem,
+    SolveOptions,
+    Solver,
+    as_target_set,
+    check_integer,
+    check_positive,
+)
 
 #: Kernel status codes -> statuses.
 _STATUS = {
@@ -73,16 +80,6 @@ class LMParams:
     attempt_iterations: int = 60
 
 
-def _positive(name: str, value: object) -> None:
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, (int, float))
-        or not math.isfinite(value)
-        or value <= 0
-    ):
-        raise InvalidOption(f"lm: {name} must be a finite number > 0; got {value!r}")
-
-
 class LMSolver(Solver):
     """Levenberg-Marquardt with adaptive damping, limit-aware steps, early restarts."""
 
@@ -95,11 +92,9 @@ class LMSolver(Solver):
     def validate_params(self, params: LMParams) -> LMParams:
         fields = ("error_damping", "pose_error_damping", "bias_damping", "orientation_weight")
         for field in (*fields, "max_step"):
-            _positive(field, getattr(params, field))
+            setattr(params, field, check_positive(self.name, field, getattr(params, field)))
         for field in ("patience", "attempt_iterations"):
-            value = getattr(params, field)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise InvalidOption(f"lm: {field} must be an integer >= 1; got {value!r}")
+            setattr(params, field, check_integer(self.name, field, getattr(params, field)))
         if not 0 < params.progress_ratio < 1:
             raise InvalidOption(
                 f"lm: progress_ratio must be in (0, 1); got {params.progress_ratio!r}"

@@ -23,7 +23,6 @@ vectors map between the two models by joint name.
 
 from __future__ import annotations
 
-import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from typing import Any
@@ -34,7 +33,13 @@ import pinocchio as pin
 from hydrolek_ik.exceptions import InvalidOption, ModelError
 from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers.base import Problem, Solver
+from hydrolek_ik.solvers.base import (
+    Problem,
+    Solver,
+    check_integer,
+    check_nonnegative,
+    check_positive,
+)
 
 #: A joint move below this size [rad or m] counts as "no movement" for stall detection.
 STILL_THRESHOLD = 1e-12
@@ -144,33 +149,12 @@ class MinkSolver(Solver):
 
     def validate_params(self, params: MinkParams) -> MinkParams:
         for field in ("orientation_cost", "lm_damping", "damping"):
-            value = getattr(params, field)
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, (int, float))
-                or not math.isfinite(value)
-                or value < 0
-            ):
-                raise InvalidOption(f"mink: {field} must be a finite number >= 0; got {value!r}")
+            setattr(params, field, check_nonnegative(self.name, field, getattr(params, field)))
         for field in ("dt", "max_step", "limit_gain"):
-            value = getattr(params, field)
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, (int, float))
-                or not math.isfinite(value)
-                or value <= 0
-            ):
-                raise InvalidOption(f"mink: {field} must be a finite number > 0; got {value!r}")
+            setattr(params, field, check_positive(self.name, field, getattr(params, field)))
         if params.limit_gain > 1:
             raise InvalidOption(f"mink: limit_gain must be in (0, 1]; got {params.limit_gain!r}")
-        if (
-            isinstance(params.stall_steps, bool)
-            or not isinstance(params.stall_steps, int)
-            or params.stall_steps < 1
-        ):
-            raise InvalidOption(
-                f"mink: stall_steps must be an integer >= 1; got {params.stall_steps!r}"
-            )
+        params.stall_steps = check_integer(self.name, "stall_steps", params.stall_steps)
         import qpsolvers
 
         if params.qp_solver not in qpsolvers.available_solvers:

@@ -9,7 +9,6 @@ singularity, or every moving joint pinned at a limit) ends the attempt as stalle
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,7 +16,12 @@ import numpy as np
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers.base import Problem, Solver
+from hydrolek_ik.solvers.base import (
+    Problem,
+    Solver,
+    check_integer,
+    check_positive,
+)
 from hydrolek_ik.solvers.dls import apply_step, jacobian_rows
 
 #: A joint move below this size [rad or m] counts as "no movement" for stall detection.
@@ -45,16 +49,6 @@ class PinvParams:
     stall_steps: int = 3
 
 
-def _positive(solver: str, field: str, value: object) -> None:
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, (int, float))
-        or not math.isfinite(value)
-        or value <= 0
-    ):
-        raise InvalidOption(f"{solver}: {field} must be a finite number > 0; got {value!r}")
-
-
 class PinvSolver(Solver):
     """Jacobian pseudo-inverse steps on Pinocchio's Jacobian, saturating at the limits."""
 
@@ -65,19 +59,12 @@ class PinvSolver(Solver):
 
     def validate_params(self, params: PinvParams) -> PinvParams:
         for field in ("rcond", "gain", "max_step", "orientation_weight"):
-            _positive("pinv", field, getattr(params, field))
+            setattr(params, field, check_positive(self.name, field, getattr(params, field)))
         if params.rcond >= 1:
             raise InvalidOption(f"pinv: rcond must be < 1; got {params.rcond!r}")
         if params.gain > 1:
             raise InvalidOption(f"pinv: gain must be in (0, 1]; got {params.gain!r}")
-        if (
-            isinstance(params.stall_steps, bool)
-            or not isinstance(params.stall_steps, int)
-            or params.stall_steps < 1
-        ):
-            raise InvalidOption(
-                f"pinv: stall_steps must be an integer >= 1; got {params.stall_steps!r}"
-            )
+        params.stall_steps = check_integer(self.name, "stall_steps", params.stall_steps)
         return params
 
     def _solve_once(self, problem: Problem, q: FloatArray) -> tuple[Status, int]:

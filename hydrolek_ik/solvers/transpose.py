@@ -12,7 +12,6 @@ stalled instead of producing NaN.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,7 +19,12 @@ import numpy as np
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers.base import Problem, Solver
+from hydrolek_ik.solvers.base import (
+    Problem,
+    Solver,
+    check_integer,
+    check_positive,
+)
 from hydrolek_ik.solvers.dls import apply_step, jacobian_rows
 
 #: A joint move below this size [rad or m] counts as "no movement" for stall detection.
@@ -58,26 +62,10 @@ class TransposeSolver(Solver):
 
     def validate_params(self, params: TransposeParams) -> TransposeParams:
         for field in ("gain", "max_step", "orientation_weight"):
-            value = getattr(params, field)
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, (int, float))
-                or not math.isfinite(value)
-                or value <= 0
-            ):
-                raise InvalidOption(
-                    f"transpose: {field} must be a finite number > 0; got {value!r}"
-                )
+            setattr(params, field, check_positive(self.name, field, getattr(params, field)))
         if params.gain > 1:
             raise InvalidOption(f"transpose: gain must be in (0, 1]; got {params.gain!r}")
-        if (
-            isinstance(params.stall_steps, bool)
-            or not isinstance(params.stall_steps, int)
-            or params.stall_steps < 1
-        ):
-            raise InvalidOption(
-                f"transpose: stall_steps must be an integer >= 1; got {params.stall_steps!r}"
-            )
+        params.stall_steps = check_integer(self.name, "stall_steps", params.stall_steps)
         return params
 
     def _solve_once(self, problem: Problem, q: FloatArray) -> tuple[Status, int]:
