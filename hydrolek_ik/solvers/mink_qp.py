@@ -40,9 +40,8 @@ from hydrolek_ik.solvers.base import (
     check_nonnegative,
     check_positive,
 )
+from hydrolek_ik.solvers.jacobian import STILL_THRESHOLD
 
-#: A joint move below this size [rad or m] counts as "no movement" for stall detection.
-STILL_THRESHOLD = 1e-12
 #: Name of the site added at the tip frame.
 TIP_SITE = "hydrolek_ik_tip"
 #: Largest allowed disagreement between MuJoCo and Pinocchio FK at setup [m or rad].

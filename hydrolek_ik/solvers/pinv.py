@@ -15,17 +15,8 @@ import numpy as np
 
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
-from hydrolek_ik.results import Status
-from hydrolek_ik.solvers.base import (
-    Problem,
-    Solver,
-    check_integer,
-    check_positive,
-)
-from hydrolek_ik.solvers.dls import apply_step, jacobian_rows
-
-#: A joint move below this size [rad or m] counts as "no movement" for stall detection.
-STILL_THRESHOLD = 1e-12
+from hydrolek_ik.solvers.base import check_positive
+from hydrolek_ik.solvers.jacobian import JacobianStepSolver
 
 
 @dataclass
@@ -49,7 +40,7 @@ class PinvParams:
     stall_steps: int = 3
 
 
-class PinvSolver(Solver):
+class PinvSolver(JacobianStepSolver):
     """Jacobian pseudo-inverse steps on Pinocchio's Jacobian, saturating at the limits."""
 
     name = "pinv"
@@ -58,45 +49,17 @@ class PinvSolver(Solver):
     default_max_iterations = 500
 
     def validate_params(self, params: PinvParams) -> PinvParams:
-        for field in ("rcond", "gain", "max_step", "orientation_weight"):
+        for field in ("rcond", "gain"):
             setattr(params, field, check_positive(self.name, field, getattr(params, field)))
         if params.rcond >= 1:
             raise InvalidOption(f"pinv: rcond must be < 1; got {params.rcond!r}")
         if params.gain > 1:
             raise InvalidOption(f"pinv: gain must be in (0, 1]; got {params.gain!r}")
-        params.stall_steps = check_integer(self.name, "stall_steps", params.stall_steps)
-        return params
+        return super().validate_params(params)
 
-    def _solve_once(self, problem: Problem, q: FloatArray) -> tuple[Status, int]:
-        p = self.params
-        lower, upper = self.chain.lower, self.chain.upper
-        dim = problem.dim
-        weights = np.ones(dim)
-        if dim == 6:
-            weights[3:] = p.orientation_weight
-        row_weights = weights[:, None]
-        we = np.empty(dim)
-        still = 0
-        for k in range(problem.max_iterations):
-            e, pos_err, ori_err = problem.error(q)
-            if problem.converged(pos_err, ori_err):
-                return Status.CONVERGED, k
-            if problem.timed_out():
-                return Status.TIMEOUT, k
-            jac = jacobian_rows(problem, q) * row_weights
-            np.multiply(e, weights, out=we)
-            # Minimum-norm least squares = J^+ e, without forming J^+ explicitly.
-            dq = np.asarray(np.linalg.lstsq(jac, we, rcond=p.rcond)[0], dtype=np.float64)
-            if p.gain != 1.0:
-                dq *= p.gain
-            largest = float(np.abs(dq).max())
-            if largest > p.max_step:
-                dq *= p.max_step / largest
-            moved = apply_step(q, dq, lower, upper)
-            still = still + 1 if moved < STILL_THRESHOLD else 0
-            if still >= p.stall_steps:
-                return Status.STALLED, k + 1
-        e, pos_err, ori_err = problem.error(q)
-        if problem.converged(pos_err, ori_err):
-            return Status.CONVERGED, problem.max_iterations
-        return Status.ITERATION_LIMIT, problem.max_iterations
+    def step(self, jac: FloatArray, error: FloatArray) -> FloatArray:
+        # Minimum-norm least squares = J^+ e, without forming J^+ explicitly.
+        dq = np.asarray(np.linalg.lstsq(jac, error, rcond=self.params.rcond)[0], dtype=np.float64)
+        if self.params.gain != 1.0:
+            dq *= self.params.gain
+        return dq

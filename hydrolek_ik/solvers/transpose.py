@@ -18,17 +18,9 @@ import numpy as np
 
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
-from hydrolek_ik.results import Status
-from hydrolek_ik.solvers.base import (
-    Problem,
-    Solver,
-    check_integer,
-    check_positive,
-)
-from hydrolek_ik.solvers.dls import apply_step, jacobian_rows
+from hydrolek_ik.solvers.base import check_positive
+from hydrolek_ik.solvers.jacobian import JacobianStepSolver
 
-#: A joint move below this size [rad or m] counts as "no movement" for stall detection.
-STILL_THRESHOLD = 1e-12
 #: ``|J J^T e|^2`` below this is treated as the 0/0 case of eq. (12) [m^2].
 DEGENERATE = 1e-300
 
@@ -51,7 +43,7 @@ class TransposeParams:
     stall_steps: int = 3
 
 
-class TransposeSolver(Solver):
+class TransposeSolver(JacobianStepSolver):
     """Jacobian transpose with the eq. (12) step length, saturating at the limits."""
 
     name = "transpose"
@@ -61,52 +53,18 @@ class TransposeSolver(Solver):
     default_max_iterations = 2000
 
     def validate_params(self, params: TransposeParams) -> TransposeParams:
-        for field in ("gain", "max_step", "orientation_weight"):
-            setattr(params, field, check_positive(self.name, field, getattr(params, field)))
+        params.gain = check_positive(self.name, "gain", params.gain)
         if params.gain > 1:
             raise InvalidOption(f"transpose: gain must be in (0, 1]; got {params.gain!r}")
-        params.stall_steps = check_integer(self.name, "stall_steps", params.stall_steps)
-        return params
+        return super().validate_params(params)
 
-    def _solve_once(self, problem: Problem, q: FloatArray) -> tuple[Status, int]:
-        p = self.params
-        lower, upper = self.chain.lower, self.chain.upper
-        dim, n = problem.dim, self.chain.n
-        weights = np.ones(dim)
-        if dim == 6:
-            weights[3:] = p.orientation_weight
-        row_weights = weights[:, None]
-        we = np.empty(dim)
-        grad = np.empty(n)  # J^T e
-        jgrad = np.empty(dim)  # J J^T e
-        zero_step = np.zeros(n)
-        still = 0
-        for k in range(problem.max_iterations):
-            e, pos_err, ori_err = problem.error(q)
-            if problem.converged(pos_err, ori_err):
-                return Status.CONVERGED, k
-            if problem.timed_out():
-                return Status.TIMEOUT, k
-            jac = jacobian_rows(problem, q) * row_weights
-            np.multiply(e, weights, out=we)
-            np.dot(jac.T, we, out=grad)
-            np.dot(jac, grad, out=jgrad)
-            grad_sq = float(grad @ grad)
-            jgrad_sq = float(jgrad @ jgrad)
-            if jgrad_sq <= DEGENERATE or grad_sq == 0.0:
-                # Eq. (12) is 0/0 (|J J^T e| = 0 implies J^T e = 0): no step.
-                dq = zero_step
-            else:
-                dq = grad
-                dq *= p.gain * grad_sq / jgrad_sq
-                largest = float(np.abs(dq).max())
-                if largest > p.max_step:
-                    dq *= p.max_step / largest
-            moved = apply_step(q, dq, lower, upper)
-            still = still + 1 if moved < STILL_THRESHOLD else 0
-            if still >= p.stall_steps:
-                return Status.STALLED, k + 1
-        e, pos_err, ori_err = problem.error(q)
-        if problem.converged(pos_err, ori_err):
-            return Status.CONVERGED, problem.max_iterations
-        return Status.ITERATION_LIMIT, problem.max_iterations
+    def step(self, jac: FloatArray, error: FloatArray) -> FloatArray:
+        grad = jac.T @ error  # J^T e
+        jgrad = jac @ grad  # J J^T e
+        grad_sq = float(grad @ grad)
+        jgrad_sq = float(jgrad @ jgrad)
+        if jgrad_sq <= DEGENERATE or grad_sq == 0.0:
+            # Eq. (12) is 0/0 (|J J^T e| = 0 implies J^T e = 0): no step.
+            return np.zeros(jac.shape[1])
+        grad *= self.params.gain * grad_sq / jgrad_sq
+        return np.asarray(grad, dtype=np.float64)
