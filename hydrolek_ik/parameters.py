@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -79,9 +80,20 @@ def save_parameter_file(path: str | os.PathLike[str], pfile: ParameterFile) -> P
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     tmp = p.with_name(p.name + ".tmp")
-    tmp.write_text(json.dumps(pfile.to_json(), indent=2, sort_keys=False) + "\n")
+    tmp.write_text(_compact_json(pfile.to_json()) + "\n")
     os.replace(tmp, p)
     return p
+
+
+_NUMBER_LIST = re.compile(r"\[\s*([-+0-9.eE]+(?:,\s*[-+0-9.eE]+)*)\s*\]")
+
+
+def _compact_json(doc: dict[str, Any]) -> str:
+    """Indented JSON with every innermost list of numbers on one line (matrix rows)."""
+    text = json.dumps(doc, indent=2, sort_keys=False)
+    return _NUMBER_LIST.sub(
+        lambda m: "[" + ", ".join(v.strip() for v in m.group(1).split(",")) + "]", text
+    )
 
 
 def load_parameter_file(

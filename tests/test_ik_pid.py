@@ -63,10 +63,15 @@ def reference_passes(
     return q, k, tried
 
 
-def test_presets_and_default(right_arm: Chain) -> None:
-    solver = create_solver("ik-pid", right_arm)
+def test_presets_and_default(right_arm: Chain, planar: Chain) -> None:
+    # The bundled HydroLek ships a tuned preset, which is then the default; elsewhere
+    # the paper's gains are.
+    assert create_solver("ik-pid", right_arm).preset == "tuned"
+    assert set(create_solver("ik-pid", planar).available_presets()) == {"paper", "paper-p"}
+    assert create_solver("ik-pid", planar).preset == "paper"
+    solver = create_solver("ik-pid", right_arm, preset="paper")
     assert set(solver.presets()) == {"paper", "paper-p"}
-    assert solver.preset == "paper"
+    assert set(solver.available_presets()) == {"paper", "paper-p", "tuned"}
     p = solver.params
     assert (p.kp, p.ki, p.kd) == (0.012, 1e-7, 0.08)
     assert p.length_unit == 1e-3 and p.angle_unit == pytest.approx(DEG)
@@ -186,7 +191,7 @@ def test_ties_keep_the_joint(right_arm: Chain) -> None:
     """The wrist roll (joint 6) does not move the tool position: +/- tie, joint stays."""
     targets = sample_targets(right_arm, 10, seed=3)
     q0 = right_arm.mid_configuration + 0.1
-    batch = IKPIDSolver(right_arm).solve_batch(targets, q0=q0)
+    batch = IKPIDSolver(right_arm, preset="paper").solve_batch(targets, q0=q0)
     assert batch.successes >= 9
     np.testing.assert_array_equal(batch.q[:, 5], q0[5])
 
@@ -220,7 +225,7 @@ def test_pose_target(right_arm: Chain) -> None:
 def test_counts_on_100_targets(right_arm: Chain) -> None:
     targets = sample_targets(right_arm, 100, seed=0)
     q0 = right_arm.zero_configuration
-    paper = IKPIDSolver(right_arm).solve_batch(targets, q0=q0)
+    paper = IKPIDSolver(right_arm, preset="paper").solve_batch(targets, q0=q0)
     assert paper.successes >= 97
     p_only = IKPIDSolver(right_arm, preset="paper-p").solve_batch(targets, q0=q0)
     assert 85 <= p_only.successes <= 99
@@ -231,7 +236,7 @@ def test_counts_on_100_targets(right_arm: Chain) -> None:
 def test_paper_counts_on_1000_targets(right_arm: Chain) -> None:
     targets = sample_targets(right_arm, 1000, seed=0)
     q0 = right_arm.zero_configuration
-    paper = IKPIDSolver(right_arm).solve_batch(targets, q0=q0)
+    paper = IKPIDSolver(right_arm, preset="paper").solve_batch(targets, q0=q0)
     assert paper.successes >= 990  # the paper: 994
     p_only = IKPIDSolver(right_arm, preset="paper-p").solve_batch(targets, q0=q0)
     assert 940 <= p_only.successes <= 990  # the paper: 960

@@ -50,7 +50,8 @@ def test_state_update_before_output(planar: Chain) -> None:
 
 def test_paper_preset_units_and_frame_by_hand(right_arm: Chain) -> None:
     """Two iterations of the ``paper`` preset computed with numpy: dm, rad, y-up frame."""
-    solver = StateSpaceSolver(right_arm)
+    assert StateSpaceSolver(right_arm).preset == "tuned"  # shipped, hence the default
+    solver = StateSpaceSolver(right_arm, preset="paper")
     p = solver.params
     assert solver.preset == "paper"
     assert (p.length_unit, p.angle_unit) == (0.1, 1.0)
@@ -122,11 +123,13 @@ def test_target_dimension_checked_at_solve_time(right_arm: Chain) -> None:
     pos, rot = right_arm.fk_pose(right_arm.mid_configuration + 0.1)
     pose = Target(pos.copy(), rot.copy())
     with pytest.raises(InvalidOption, match=r"\(6, 6\)"):
-        StateSpaceSolver(right_arm).solve(pose)
-    six = StateSpaceSolver(right_arm, B=np.zeros((6, 6)).tolist())
+        StateSpaceSolver(right_arm, preset="paper").solve(pose)
+    six = StateSpaceSolver(right_arm, preset="paper", B=np.zeros((6, 6)).tolist())
     with pytest.raises(InvalidOption, match=r"\(6, 3\)"):
         six.solve(pos.copy())
-    rows = StateSpaceSolver(right_arm, B=np.zeros((6, 2)).tolist(), error_rows=[0, 4])
+    rows = StateSpaceSolver(
+        right_arm, preset="paper", B=np.zeros((6, 2)).tolist(), error_rows=[0, 4]
+    )
     with pytest.raises(InvalidOption, match="pose target"):
         rows.solve(pos.copy())
 
@@ -157,7 +160,8 @@ def test_no_movement_stalls(planar: Chain) -> None:
 
 def test_failures_are_stalls_at_a_limit(right_arm: Chain) -> None:
     targets = sample_targets(right_arm, 40, seed=0)
-    batch = StateSpaceSolver(right_arm).solve_batch(targets, q0=right_arm.zero_configuration)
+    solver = StateSpaceSolver(right_arm, preset="paper")
+    batch = solver.solve_batch(targets, q0=right_arm.zero_configuration)
     failed = np.flatnonzero(~batch.success)
     assert failed.size > 0
     for i in failed:
@@ -180,7 +184,7 @@ def test_pose_with_six_column_b(right_arm: Chain) -> None:
 def test_counts_on_100_targets(right_arm: Chain, panda: Chain) -> None:
     targets = sample_targets(right_arm, 100, seed=0)
     q0 = right_arm.zero_configuration
-    paper = StateSpaceSolver(right_arm).solve_batch(targets, q0=q0)
+    paper = StateSpaceSolver(right_arm, preset="paper").solve_batch(targets, q0=q0)
     assert 58 <= paper.successes <= 80
     jac = StateSpaceSolver(right_arm, preset="jacobian").solve_batch(targets)
     assert jac.successes >= 90
@@ -191,7 +195,7 @@ def test_counts_on_100_targets(right_arm: Chain, panda: Chain) -> None:
 @pytest.mark.slow
 def test_paper_preset_on_1000_targets(right_arm: Chain) -> None:
     targets = sample_targets(right_arm, 1000, seed=0)
-    batch = StateSpaceSolver(right_arm).solve_batch(targets, q0=right_arm.zero_configuration)
+    batch = StateSpaceSolver(right_arm, preset="paper").solve_batch(targets, q0=right_arm.zero_configuration)
     assert 650 <= batch.successes <= 750  # the paper: 665
     jac = StateSpaceSolver(right_arm, preset="jacobian").solve_batch(targets)
     assert jac.successes >= 950

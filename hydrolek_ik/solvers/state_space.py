@@ -40,10 +40,18 @@ and either no joint moved (``max |dtheta| < 1e-12`` after saturation) or at leas
 joint was commanded past a limit and held there. ``stall_iterations`` consecutive idle
 iterations end the attempt with ``STALLED``; so do ``patience`` iterations in a row
 without any improvement of the best error (a limit cycle away from the target).
+
+**Gain scheduling (optional, beyond the paper).** ``schedule`` replaces the single ``B``
+by a small table of ``B`` matrices, one per cell of a grid over some joints: each
+iteration picks the cell that the *current* configuration lies in (a few comparisons of
+joint values with the cell edges; no Jacobian at solve time). ``hydrolek-ik tune
+--strategy scheduled`` builds such tables (see :mod:`hydrolek_ik.tuning`). Without
+``schedule`` (the default) the solver is exactly the constant-``B`` Algorithm II.
 """
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -110,6 +118,13 @@ class StateSpaceParams:
             while nothing moves or a joint is held at a limit) that count as a stall.
         patience: Iterations without any improvement of the best error (e.g. a limit
             cycle) that also count as a stall.
+        schedule: Optional gain schedule ``{"joints": [j1, ...], "edges": [[...], ...],
+            "B": [B_0, ..., B_{K-1}]}``: ``edges[i]`` are increasing joint values [rad or
+            m] splitting joint ``joints[i]`` into ``len(edges[i]) + 1`` bins; the cell of
+            a configuration is ``sum_i bin_i * stride_i`` (C order: the last listed
+            joint varies fastest) and ``B_cell`` (same shape, units and frame as ``B``)
+            is used in place of ``B`` while the configuration is in that cell. None =
+            constant ``B`` (the paper's algorithm).
     """
 
     A: Any = None
@@ -123,6 +138,7 @@ class StateSpaceParams:
     state_update: str = "after-output"
     stall_iterations: int = 25
     patience: int = 200
+    schedule: Any = None
 
 
 def _matrix(name: str, value: Any, shape: tuple[int | None, int | None], hint: str) -> FloatArray:
@@ -147,6 +163,54 @@ def _matrix(name: str, value: Any, shape: tuple[int | None, int | None], hint: s
     if not np.all(np.isfinite(arr)):
         raise InvalidOption(f"state-space: {name} has non-finite entries")
     return arr
+
+
+def _check_schedule(value: Any, n: int, b_shape: tuple[int, ...]) -> dict[str, Any]:
+    """Validate a gain schedule (see :class:`StateSpaceParams`); returns it normalised."""
+    if not isinstance(value, dict) or set(value) != {"joints", "edges", "B"}:
+        raise InvalidOption(
+            "state-space: schedule must be a mapping with keys 'joints', 'edges' and 'B'"
+        )
+    joints = value["joints"]
+    edges = value["edges"]
+    if (
+        not isinstance(joints, (list, tuple))
+        or not joints
+        or any(isinstance(j, bool) or not isinstance(j, (int, np.integer)) for j in joints)
+        or any(not 0 <= int(j) < n for j in joints)
+        or len(set(int(j) for j in joints)) != len(joints)
+    ):
+        raise InvalidOption(
+            f"state-space: schedule joints must be distinct joint indices in 0..{n - 1}; "
+            f"got {joints!r}"
+        )
+    if not isinstance(edges, (list, tuple)) or len(edges) != len(joints):
+        raise InvalidOption("state-space: schedule edges must give one list per scheduled joint")
+    clean_edges: list[list[float]] = []
+    cells = 1
+    for e in edges:
+        try:
+            arr = np.asarray(e, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise InvalidOption(f"state-space: schedule edges must be numbers: {exc}") from exc
+        if arr.ndim != 1 or not np.all(np.isfinite(arr)) or np.any(np.diff(arr) <= 0):
+            raise InvalidOption(
+                "state-space: each schedule edge list must be finite and strictly increasing"
+            )
+        clean_edges.append(arr.tolist())
+        cells *= arr.size + 1
+    try:
+        table = np.asarray(value["B"], dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidOption(f"state-space: schedule B must be numeric matrices: {exc}") from exc
+    if table.shape != (cells, *b_shape):
+        raise InvalidOption(
+            f"state-space: schedule B must hold {cells} matrices of shape {tuple(b_shape)} "
+            f"(one per cell); got shape {table.shape} (pass schedule=None for a constant B)"
+        )
+    if not np.all(np.isfinite(table)):
+        raise InvalidOption("state-space: schedule B has non-finite entries")
+    return {"joints": [int(j) for j in joints], "edges": clean_edges, "B": table}
 
 
 def is_hydrolek_arm(chain: Chain) -> bool:
@@ -352,6 +416,8 @@ class StateSpaceSolver(Solver):
         if isinstance(pa, bool) or not isinstance(pa, (int, np.integer)) or pa < 1:
             raise InvalidOption(f"state-space: patience must be an integer >= 1; got {pa!r}")
         params.patience = int(pa)
+        if params.schedule is not None:
+            params.schedule = _check_schedule(params.schedule, n, params.B.shape)
         return params
 
     def setup(self) -> None:
@@ -362,6 +428,17 @@ class StateSpaceSolver(Solver):
         self._b_cache: dict[int, FloatArray] = {}
         self._a_is_zero = not np.any(self._a)
         self._last_x: FloatArray | None = None
+        self._table_cache: dict[int, FloatArray] = {}
+        sched = p.schedule
+        if sched is not None:
+            self._sched_joints = [int(j) for j in sched["joints"]]
+            self._sched_edges = [[float(v) for v in e] for e in sched["edges"]]
+            strides = []
+            stride = 1
+            for edges in reversed(self._sched_edges):
+                strides.append(stride)
+                stride *= len(edges) + 1
+            self._sched_strides = strides[::-1]
 
     def effective_input_matrix(self, dim: int) -> FloatArray:
         """``B`` acting on the SI error ``e`` (``(dim,)``, m then rad), shape ``(n, dim)``.
@@ -399,7 +476,44 @@ class StateSpaceSolver(Solver):
             selected = mapping
         b_eff = np.ascontiguousarray(p.B @ selected)
         self._b_cache[dim] = b_eff
+        self._selected = selected
         return b_eff
+
+    def effective_input_table(self, dim: int) -> FloatArray | None:
+        """The scheduled ``B`` table acting on the SI error, ``(K, n, dim)``; None unscheduled."""
+        if self.params.schedule is None:
+            return None
+        cached = self._table_cache.get(dim)
+        if cached is not None:
+            return cached
+        self._b_cache.pop(dim, None)
+        self.effective_input_matrix(dim)  # validates dim, sets the SI mapping
+        table = np.ascontiguousarray(np.asarray(self.params.schedule["B"]) @ self._selected)
+        self._table_cache[dim] = table
+        return table
+
+    def schedule_cell(self, q: FloatArray) -> int:
+        """Index of the schedule cell containing ``q`` (0 when unscheduled)."""
+        if self.params.schedule is None:
+            return 0
+        cell = 0
+        for j, edges, stride in zip(
+            self._sched_joints, self._sched_edges, self._sched_strides, strict=True
+        ):
+            cell += stride * bisect.bisect_right(edges, float(q[j]))
+        return cell
+
+    def parameters_dict(self) -> dict[str, Any]:
+        """The parameters as JSON-ready values (the schedule's ``B`` table as nested lists)."""
+        out = super().parameters_dict()
+        sched = out.get("schedule")
+        if sched is not None:
+            out["schedule"] = {
+                "joints": list(sched["joints"]),
+                "edges": [list(e) for e in sched["edges"]],
+                "B": np.asarray(sched["B"]).tolist(),
+            }
+        return out
 
     def attempt_extras(self) -> dict[str, Any]:
         """Final controller state ``x`` of the last attempt (``state``)."""
@@ -408,6 +522,7 @@ class StateSpaceSolver(Solver):
 
     def _solve_once(self, problem: Problem, q: FloatArray) -> tuple[Status, int]:
         b = self.effective_input_matrix(problem.dim)
+        table = self.effective_input_table(problem.dim)
         a, c = self._a, self._c
         a_zero = self._a_is_zero
         before = self.params.state_update == "before-output"
@@ -434,6 +549,8 @@ class StateSpaceSolver(Solver):
             improved = score < best
             if improved:
                 best = score
+            if table is not None:
+                b = table[self.schedule_cell(q)]
             np.dot(b, e, out=be)
             if before:
                 x = be if a_zero else a @ x + be

@@ -1,0 +1,194 @@
+"""``hydrolek-ik tune``: tune ``ik-pid`` or ``state-space`` and write a parameter file."""
+
+from __future__ import annotations
+
+import math
+import shlex
+
+import click
+
+from hydrolek_ik.cli.common import (
+    EXIT_USAGE,
+    CLIContext,
+    echo_json,
+    fail,
+    handle_errors,
+    pass_context,
+)
+from hydrolek_ik.parameters import save_parameter_file
+from hydrolek_ik.tuning import (
+    OPTIMIZERS,
+    PARAMETERISATIONS,
+    STRATEGIES,
+    TUNABLE_SOLVERS,
+    TuneConfig,
+)
+from hydrolek_ik.tuning import tune as run_tune
+
+
+def _command_line(ctx: CLIContext) -> str:
+    """The full command that reproduces this run (every option spelled out)."""
+    click_ctx = click.get_current_context()
+    words = ["hydrolek-ik"]
+    if ctx.urdf is not None:
+        words += ["--urdf", ctx.urdf]
+    words += ["--base", ctx.base, "--tip", ctx.tip, "tune"]
+    for param in click_ctx.command.params:
+        if not isinstance(param, click.Option) or param.name is None:
+            continue
+        value = click_ctx.params.get(param.name)
+        flag = param.opts[0]
+        if param.is_flag:
+            if value:
+                words.append(flag)
+        elif value is not None:
+            words += [flag, str(value)]
+    return shlex.join(words)
+
+
+def _fmt(v: float | None) -> str:
+    return "-" if v is None or not math.isfinite(v) else f"{v:.0f}"
+
+
+@click.command("tune")
+@click.option(
+    "--solver", "solver_name", required=True, help=f"Solver to tune: {', '.join(TUNABLE_SOLVERS)}."
+)
+@click.option(
+    "--budget",
+    type=int,
+    default=300,
+    show_default=True,
+    help="Objective evaluations per optimiser.",
+)
+@click.option(
+    "--time-limit", type=float, default=600.0, show_default=True, help="Hard bound on the run [s]."
+)
+@click.option(
+    "--seed",
+    type=int,
+    default=0,
+    show_default=True,
+    help="Training seed (held-out: seed + 1000003).",
+)
+@click.option(
+    "--out",
+    "out",
+    type=click.Path(dir_okay=False),
+    required=True,
+    help="Parameter file to write (JSON).",
+)
+@click.option(
+    "--train", "n_train", type=int, default=200, show_default=True, help="Training targets."
+)
+@click.option(
+    "--holdout", "n_holdout", type=int, default=1000, show_default=True, help="Held-out targets."
+)
+@click.option("--tol", type=float, default=1e-3, show_default=True, help="Position tolerance [m].")
+@click.option(
+    "--max-iterations",
+    "cap",
+    type=int,
+    default=300,
+    show_default=True,
+    help="Iteration cap per training solve.",
+)
+@click.option(
+    "--optimizer",
+    default="pso",
+    show_default=True,
+    help=f"Optimiser, or a comma-separated list compared at equal budget (best training score wins): {', '.join(OPTIMIZERS)}.",
+)
+@click.option(
+    "--strategy",
+    default=None,
+    help="Search strategy (default: the solver's first): "
+    + "; ".join(f"{k}: {', '.join(v)}" for k, v in STRATEGIES.items())
+    + ".",
+)
+@click.option(
+    "--parameterisation",
+    type=click.Choice(PARAMETERISATIONS),
+    default="diag",
+    show_default=True,
+    help="state-space plain strategy: which elements of A, B, C are searched.",
+)
+@click.option(
+    "--preset-name", default="tuned", show_default=True, help="Preset name recorded in the file."
+)
+@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON on stdout.")
+@pass_context
+@handle_errors
+def tune(
+    ctx: CLIContext,
+    solver_name: str,
+    budget: int,
+    time_limit: float,
+    seed: int,
+    out: str,
+    n_train: int,
+    n_holdout: int,
+    tol: float,
+    cap: int,
+    optimizer: str,
+    strategy: str | None,
+    parameterisation: str,
+    preset_name: str,
+    as_json: bool,
+) -> None:
+    """Tune a solver's parameters on sampled targets and score them on held-out ones.
+
+    Optimises success rate first and iterations second on --train targets (seed
+    --seed), then reports the winner on --holdout other targets (seed --seed + 1000003),
+    both solved from mid-range with one attempt. Progress goes to stderr.
+    """
+    if solver_name not in TUNABLE_SOLVERS:
+        fail(
+            f"cannot tune solver {solver_name!r}; tunable solvers: {', '.join(TUNABLE_SOLVERS)}",
+            EXIT_USAGE,
+        )
+    if budget < 1:
+        fail(f"--budget must be >= 1; got {budget}", EXIT_USAGE)
+    if not math.isfinite(time_limit) or time_limit <= 0:
+        fail(f"--time-limit must be > 0; got {time_limit}", EXIT_USAGE)
+    if seed < 0:
+        fail(f"--seed must be >= 0; got {seed}", EXIT_USAGE)
+    optimizers = tuple(o.strip().lower() for o in optimizer.split(",") if o.strip())
+    config = TuneConfig(
+        solver=solver_name,
+        strategy=strategy,
+        optimizers=optimizers,
+        budget=budget,
+        time_limit=time_limit,
+        seed=seed,
+        train=n_train,
+        holdout=n_holdout,
+        tol=tol,
+        cap=cap,
+        parameterisation=parameterisation,
+    )
+    config.validate()
+    chain = ctx.chain()
+    result = run_tune(chain, config, progress=lambda msg: click.echo(msg, err=True))
+    command = _command_line(ctx)
+    pfile = result.parameter_file(chain, preset_name=preset_name or None, command=command)
+    path = save_parameter_file(out, pfile)
+    if as_json:
+        echo_json({"file": str(path), **pfile.to_json()["tuning"]})
+        return
+    h, b = result.holdout, result.baseline_holdout
+    click.echo(f"wrote {path}")
+    for run in result.runs:
+        ho = run.holdout
+        mark = "  <- winner" if run.optimizer == result.winner else ""
+        if ho is not None:
+            click.echo(
+                f"  {run.optimizer:<10} train {run.train.successes}/{run.train.count}  held-out "
+                f"{ho.successes}/{ho.count}  median {_fmt(ho.median_iterations)}  p95 "
+                f"{_fmt(ho.p95_iterations)} it  ({run.evaluations} evals, {run.wall_time_s:.0f} s){mark}"
+            )
+    click.echo(
+        f"held-out: tuned {h.successes}/{h.count} (median {_fmt(h.median_iterations)}, p95 "
+        f"{_fmt(h.p95_iterations)} it) vs start {b.successes}/{b.count} (median "
+        f"{_fmt(b.median_iterations)} it); {result.wall_time_s:.0f} s"
+    )

@@ -1,0 +1,936 @@
+"""Numerical tuning of the feedback-control solvers (``ik-pid``, ``state-space``).
+
+The paper tunes its state-space matrices with particle-swarm optimisation (section 6.2)
+and the IK-PID gains by trial and error (section 6.1). This module does both with the
+derivative-free optimisers of `nevergrad <https://facebookresearch.github.io/nevergrad/>`_
+(particle swarm, CMA-ES, differential evolution, ...) on a *training* set of sampled
+targets and reports the result on a separate *held-out* set.
+
+**Objective.** Each candidate parameter vector builds a solver and runs it on the
+training targets from the mid-range start with ``SolveOptions(attempts=1,
+position_tolerance=tol, max_iterations=cap)``. The score is::
+
+    score = failures * cap + mean iterations over the successes
+
+so one more success always outweighs any saving of iterations (the mean over successes
+is below ``cap``): success rate first, speed second. A candidate that is already worse
+than the best so far after a chunk of targets is abandoned early (its failure count is
+extrapolated to the whole set); this keeps bad particles cheap.
+
+**Train/held-out split.** Training targets use ``seed``, held-out targets
+``seed + HOLDOUT_SEED_OFFSET``; :func:`split_targets` refuses sets that share a target.
+The held-out set is only evaluated after the search (never used to select anything).
+
+**Search spaces** (every optimiser works on ``u`` in ``[-1, 1]^d``, mapped to the
+parameters around a start point; ``u = 0`` is the start, evaluated first):
+
+* ``ik-pid`` / ``plain``: ``log10`` of ``Kp``, ``Ki``, ``Kd`` around the ``paper`` preset
+  (+-1.5 decades; mm/deg units as in the paper).
+* ``state-space`` / ``plain`` (the paper's approach): the elements of ``A``, ``B``, ``C``
+  around the method's default preset (``paper`` on the HydroLek), in its units and
+  error frame. ``parameterisation`` = ``full`` (all ``n^2 + 3n + n^2`` elements: 90 for
+  six joints), ``diag`` (diagonal ``A`` and ``C`` plus ``B``: 30) or ``scalar``
+  (``A = aI``, ``C = cI`` plus ``B``: 20).
+* ``state-space`` / ``jacobian`` (beyond the paper): ``B`` is built from the model, not
+  searched element by element. With ``J`` the position Jacobian at a reference
+  configuration ``q_ref``, ``W = diag(w)`` joint weights and damping ``lambda``::
+
+      B = g (1 - a) W J^T (J W J^T + lambda s^2 I)^-1,   A = a I,   C = I
+
+  in SI units (``s`` = largest singular value of ``J W^1/2``), with the state update
+  before the output (no one-step delay). The optimiser searches the loop gain ``g``,
+  the momentum ``a``, the weights ``w`` (how much each joint is used), the damping and
+  ``q_ref`` itself: ``2n + 3`` numbers (15 for six joints) whose every point is a
+  sensible controller, instead of 90 raw elements. Still a constant matrix: no Jacobian
+  is evaluated at solve time.
+* ``state-space`` / ``scheduled`` (beyond the paper, the default): the same
+  Jacobian-derived ``B``, but one per cell of a grid over the joints that move the tip
+  (:func:`schedule_layout`: up to 1024 cells), evaluated at the cell centre; the solver
+  picks the cell of the current configuration each iteration (``schedule`` parameter of
+  ``state-space``; a table look-up, no Jacobian at solve time). Searched: gain, ``a``,
+  weights, damping and the reference values of the unscheduled joints.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from hydrolek_ik.exceptions import InvalidOption, UsageError
+from hydrolek_ik.model import Chain, FloatArray
+from hydrolek_ik.parameters import ParameterFile, chain_signature
+from hydrolek_ik.solvers.base import SolveOptions, Solver
+from hydrolek_ik.solvers.registry import get_solver_class
+from hydrolek_ik.targets import TargetSet, sample_targets
+
+#: Solvers this module knows how to tune.
+TUNABLE_SOLVERS = ("ik-pid", "state-space")
+
+#: Strategies per solver (the first is the default).
+STRATEGIES: dict[str, tuple[str, ...]] = {
+    "ik-pid": ("plain",),
+    "state-space": ("scheduled", "jacobian", "plain"),
+}
+
+#: Parameterisations of the ``plain`` state-space strategy.
+PARAMETERISATIONS = ("diag", "scalar", "full")
+
+#: Optimiser names accepted by :func:`tune` -> nevergrad registry names.
+OPTIMIZERS: dict[str, str] = {
+    "pso": "PSO",
+    "cma": "CMA",
+    "de": "TwoPointsDE",
+    "ngopt": "NGOpt",
+    "oneplusone": "OnePlusOne",
+}
+
+#: Held-out seed = training seed + this offset (a large prime).
+HOLDOUT_SEED_OFFSET = 1000003
+
+#: Targets per chunk of the early-abandoning objective.
+CHUNK = 50
+
+
+# ----------------------------------------------------------------------------- scores
+@dataclass
+class Score:
+    """Success and speed of one parameter set on one target set.
+
+    Attributes:
+        count: Targets evaluated.
+        successes: Targets reached within tolerance (re-checked by FK).
+        median_iterations: Median iterations of the successes (NaN if none).
+        p95_iterations: 95th percentile of the successes' iterations (NaN if none).
+        mean_iterations: Mean iterations of the successes (NaN if none).
+        mean_time_ms: Mean wall time per solve [ms].
+        score: The objective (lower is better), see the module docstring.
+        complete: False when the evaluation was abandoned early (counts extrapolated).
+    """
+
+    count: int
+    successes: int
+    median_iterations: float
+    p95_iterations: float
+    mean_iterations: float
+    mean_time_ms: float
+    score: float
+    complete: bool = True
+
+    @property
+    def failures(self) -> int:
+        """Targets not reached."""
+        return self.count - self.successes
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary."""
+
+        def num(v: float) -> float | None:
+            return None if not math.isfinite(v) else round(float(v), 4)
+
+        return {
+            "count": self.count,
+            "successes": self.successes,
+            "failures": self.failures,
+            "median_iterations": num(self.median_iterations),
+            "p95_iterations": num(self.p95_iterations),
+            "mean_iterations": num(self.mean_iterations),
+            "mean_time_ms": num(self.mean_time_ms),
+        }
+
+
+def objective_value(failures: float, mean_iterations: float, cap: int) -> float:
+    """``failures * cap + mean iterations of the successes`` (``cap`` when none succeed)."""
+    mean = mean_iterations if math.isfinite(mean_iterations) else float(cap)
+    return float(failures) * cap + mean
+
+
+def evaluate(
+    solver: Solver,
+    targets: TargetSet,
+    tol: float = 1e-3,
+    cap: int | None = None,
+    timeout: float = 1.0,
+    abandon_above: float = math.inf,
+) -> Score:
+    """Run ``solver`` once per target from the mid-range start and score it.
+
+    Args:
+        solver: The solver (its parameters are what is scored).
+        targets: Targets to solve.
+        tol: Position tolerance [m].
+        cap: Iteration limit per target (None = the solver's default); also the weight
+            of one failure in the score.
+        timeout: Wall-clock limit per solve [s].
+        abandon_above: Stop after any chunk of :data:`CHUNK` targets once the failures so
+            far alone give a score above this (the result is then marked incomplete and
+            its counts extrapolated to the whole set).
+    """
+    opts = SolveOptions(
+        position_tolerance=tol, max_iterations=cap, attempts=1, timeout=timeout, seed=0
+    )
+    weight = cap if cap is not None else solver.default_max_iterations
+    total = len(targets)
+    success_parts: list[np.ndarray] = []
+    iteration_parts: list[np.ndarray] = []
+    elapsed = 0.0
+    done = 0
+    complete = True
+    for start in range(0, total, CHUNK):
+        stop = min(start + CHUNK, total)
+        chunk = TargetSet(targets.positions[start:stop])
+        t0 = time.perf_counter()
+        batch = solver.solve_batch(chunk, options=opts)
+        elapsed += time.perf_counter() - t0
+        success_parts.append(np.asarray(batch.success, dtype=bool))
+        iteration_parts.append(np.asarray(batch.iterations, dtype=float))
+        done = stop
+        failures_so_far = int(done - sum(int(s.sum()) for s in success_parts))
+        if stop < total and failures_so_far * weight > abandon_above:
+            complete = False
+            break
+    success = np.concatenate(success_parts)
+    iterations = np.concatenate(iteration_parts)
+    ok_iters = iterations[success]
+    if ok_iters.size:
+        median = float(np.median(ok_iters))
+        p95 = float(np.percentile(ok_iters, 95))
+        mean = float(ok_iters.mean())
+    else:
+        median = p95 = mean = math.nan
+    failures = float(done - int(success.sum()))
+    if not complete:
+        failures = failures * total / done
+    successes = int(success.sum()) if complete else round(total - failures)
+    return Score(
+        count=total,
+        successes=successes,
+        median_iterations=median,
+        p95_iterations=p95,
+        mean_iterations=mean,
+        mean_time_ms=1000.0 * elapsed / max(done, 1),
+        score=objective_value(failures, mean, weight),
+        complete=complete,
+    )
+
+
+# ----------------------------------------------------------------------------- targets
+def split_targets(chain: Chain, train: int, holdout: int, seed: int) -> tuple[TargetSet, TargetSet]:
+    """Training targets (``seed``) and held-out targets (``seed + HOLDOUT_SEED_OFFSET``).
+
+    Raises:
+        InvalidOption: Non-positive counts or negative seed.
+        RuntimeError: The two sets share a target (never expected; checked anyway).
+    """
+    for name, value in (("train", train), ("holdout", holdout)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise InvalidOption(f"{name} must be a positive integer; got {value!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InvalidOption(f"seed must be an integer >= 0; got {seed!r}")
+    training = sample_targets(chain, int(train), int(seed))
+    held_out = sample_targets(chain, int(holdout), int(seed) + HOLDOUT_SEED_OFFSET)
+    assert_disjoint(training, held_out)
+    return training, held_out
+
+
+def assert_disjoint(a: TargetSet, b: TargetSet, atol: float = 1e-9) -> None:
+    """Raise ``RuntimeError`` when a target of ``a`` is also in ``b`` (within ``atol`` m)."""
+    pa, pb = a.positions, b.positions
+    for start in range(0, len(pa), 256):
+        d = np.abs(pa[start : start + 256, None, :] - pb[None, :, :]).max(axis=2)
+        if np.any(d <= atol):
+            raise RuntimeError("training and held-out targets overlap")
+
+
+# ----------------------------------------------------------------------------- spaces
+@dataclass
+class SearchSpace:
+    """A box ``u in [-1, 1]^d`` and its map to solver parameters.
+
+    Attributes:
+        solver: Solver name.
+        strategy: Strategy name.
+        base_preset: Preset the candidates are built on (overrides on top of it).
+        names: One label per coordinate.
+        decode: ``u -> parameter overrides``.
+        description: One line for reports.
+    """
+
+    solver: str
+    strategy: str
+    base_preset: str
+    names: list[str]
+    decode: Callable[[FloatArray], dict[str, Any]]
+    description: str
+    parameterisation: str | None = None
+
+    @property
+    def dimension(self) -> int:
+        """Number of searched numbers."""
+        return len(self.names)
+
+
+def _ikpid_space(solver_cls: type[Solver], chain: Chain) -> SearchSpace:
+    probe = solver_cls(chain, "paper")
+    start = probe.parameters_dict()
+    floor = {"kp": 1e-6, "ki": 1e-10, "kd": 1e-6}
+    logs = np.array([math.log10(max(float(start[k]), floor[k])) for k in ("kp", "ki", "kd")])
+    span = 1.5
+
+    def decode(u: FloatArray) -> dict[str, Any]:
+        v = logs + span * np.clip(u, -1.0, 1.0)
+        return {"kp": 10.0 ** v[0], "ki": 10.0 ** v[1], "kd": 10.0 ** v[2]}
+
+    return SearchSpace(
+        "ik-pid",
+        "plain",
+        "paper",
+        ["log10 kp", "log10 ki", "log10 kd"],
+        decode,
+        "log10 Kp, Ki, Kd within +-1.5 decades of the paper's gains (mm/deg)",
+    )
+
+
+def _plain_state_space(solver_cls: type[Solver], chain: Chain, param: str) -> SearchSpace:
+    # Start from the method's own default preset, never from a shipped `tuned` file, so
+    # that re-tuning is reproducible.
+    base = solver_cls(chain).default_preset()
+    probe = solver_cls(chain, base)
+    a0 = np.asarray(probe.params.A, dtype=float)
+    b0 = np.asarray(probe.params.B, dtype=float)
+    c0 = np.asarray(probe.params.C, dtype=float)
+    n = chain.n
+    b_span = 1.5 * max(float(np.abs(b0).max()), 1e-9)
+    c_span = 1.5 * max(float(np.abs(np.diag(c0)).max()), 1e-9)
+    names: list[str] = []
+    if param == "full":
+        names += [f"A[{i},{j}]" for i in range(n) for j in range(n)]
+    elif param == "diag":
+        names += [f"A[{i},{i}]" for i in range(n)]
+    else:
+        names += ["a"]
+    names += [f"B[{i},{j}]" for i in range(b0.shape[0]) for j in range(b0.shape[1])]
+    if param == "full":
+        names += [f"C[{i},{j}]" for i in range(n) for j in range(n)]
+    elif param == "diag":
+        names += [f"C[{i},{i}]" for i in range(n)]
+    else:
+        names += ["c"]
+    nb = b0.size
+
+    def decode(u: FloatArray) -> dict[str, Any]:
+        u = np.clip(u, -1.0, 1.0)
+        k = 0
+        if param == "full":
+            off = np.where(np.eye(n, dtype=bool), 0.9, 0.3)
+            a = a0 + off * u[: n * n].reshape(n, n)
+            k = n * n
+        elif param == "diag":
+            a = np.diag(np.clip(np.diag(a0) + 0.9 * u[:n], -0.99, 0.99))
+            k = n
+        else:
+            a = float(np.clip(np.mean(np.diag(a0)) + 0.9 * u[0], -0.99, 0.99)) * np.eye(n)
+            k = 1
+        b = b0 + b_span * u[k : k + nb].reshape(b0.shape)
+        k += nb
+        if param == "full":
+            off = np.where(np.eye(n, dtype=bool), 1.0, 0.3)
+            c = c0 + c_span * off * u[k : k + n * n].reshape(n, n)
+        elif param == "diag":
+            c = np.diag(np.diag(c0) + c_span * u[k : k + n])
+        else:
+            c = (float(np.mean(np.diag(c0))) + c_span * float(u[k])) * np.eye(n)
+        return {"A": a.tolist(), "B": b.tolist(), "C": c.tolist()}
+
+    return SearchSpace(
+        "state-space",
+        "plain",
+        base,
+        names,
+        decode,
+        f"elements of A, B, C ({param}: {len(names)} numbers) around the {base!r} preset",
+        parameterisation=param,
+    )
+
+
+def weighted_pinv_matrix(
+    chain: Chain,
+    q_ref: FloatArray,
+    weights: FloatArray,
+    damping: float,
+) -> FloatArray:
+    """``W J^T (J W J^T + damping s^2 I)^-1`` for the position Jacobian ``J`` at ``q_ref``.
+
+    ``s`` is the largest singular value of ``J W^1/2`` (so ``damping`` is relative).
+    Shape ``(n, 3)``, SI units (rad or m per m).
+    """
+    jac = chain.jacobian(np.asarray(q_ref, dtype=float))[:3].copy()
+    w = np.asarray(weights, dtype=float)
+    jw = jac * w[None, :]
+    s = float(np.linalg.norm(jac * np.sqrt(w)[None, :], 2))
+    m = jw @ jac.T + damping * max(s * s, 1e-12) * np.eye(3)
+    return np.asarray(jw.T @ np.linalg.inv(m), dtype=float)
+
+
+def _jacobian_state_space(chain: Chain) -> SearchSpace:
+    n = chain.n
+    lower, upper = chain.lower, chain.upper
+    names = (
+        ["log10 gain", "a"]
+        + [f"log10 w[{i}]" for i in range(n)]
+        + ["log10 damping"]
+        + [f"q_ref[{i}] (fraction of range)" for i in range(n)]
+    )
+
+    def decode(u: FloatArray) -> dict[str, Any]:
+        u = np.clip(u, -1.0, 1.0)
+        gain = 10.0 ** (math.log10(0.5) + 0.6 * float(u[0]))
+        a = 0.9 * float(u[1])
+        weights = 10.0 ** (1.5 * u[2 : 2 + n])
+        damping = 10.0 ** (-3.0 + 2.0 * float(u[2 + n]))
+        frac = 0.5 + 0.5 * u[3 + n : 3 + 2 * n]
+        q_ref = lower + frac * (upper - lower)
+        b = gain * (1.0 - a) * weighted_pinv_matrix(chain, q_ref, weights, damping)
+        return {
+            "A": (a * np.eye(n)).tolist(),
+            "B": b.tolist(),
+            "C": np.eye(n).tolist(),
+            "length_unit": 1.0,
+            "angle_unit": 1.0,
+            "error_frame": None,
+            "orientation_frame": None,
+            "error_rows": None,
+            "state_update": "before-output",
+        }
+
+    return SearchSpace(
+        "state-space",
+        "jacobian",
+        "jacobian",
+        names,
+        decode,
+        f"B = g(1-a) W J(q_ref)^T (J W J^T + lambda)^-1, A = aI, C = I; searched: gain, a, "
+        f"joint weights, damping, q_ref ({len(names)} numbers)",
+    )
+
+
+#: Upper bound on the number of cells of a gain schedule.
+MAX_CELLS = 1024
+
+
+def schedule_layout(chain: Chain, max_cells: int = MAX_CELLS) -> tuple[list[int], int]:
+    """Joints to schedule on and bins per joint.
+
+    The scheduled joints are those whose position-Jacobian column is not negligible
+    (some joint, e.g. a final roll about the tool axis, may not move the tip at all);
+    the bins per joint are the largest ``b <= 4`` with ``b^k <= max_cells``.
+    """
+    qs = chain.random_configurations(64, np.random.default_rng(0))
+    cols = np.linalg.norm(chain.jacobian_batch(qs)[:, :3, :], axis=1).max(axis=0)
+    joints = [int(j) for j in np.flatnonzero(cols > 1e-6 * max(float(cols.max()), 1e-12))]
+    bins = 4
+    while bins > 2 and bins ** len(joints) > max_cells:
+        bins -= 1
+    while len(joints) > 1 and bins ** len(joints) > max_cells:
+        joints = joints[:-1]  # drop the joint nearest the tip
+    return joints, bins
+
+
+def weighted_pinv_batch(
+    chain: Chain, qs: FloatArray, weights: FloatArray, damping: float
+) -> FloatArray:
+    """:func:`weighted_pinv_matrix` at many configurations ``(K, n)`` -> ``(K, n, 3)``."""
+    jac = chain.jacobian_batch(qs)[:, :3, :]
+    w = np.asarray(weights, dtype=float)
+    jw = jac * w[None, None, :]
+    s = np.linalg.norm(jac * np.sqrt(w)[None, None, :], ord=2, axis=(1, 2))
+    m = jw @ np.swapaxes(jac, 1, 2) + (damping * np.maximum(s * s, 1e-12))[:, None, None] * np.eye(
+        3
+    )
+    return np.asarray(np.swapaxes(jw, 1, 2) @ np.linalg.inv(m), dtype=float)
+
+
+def _scheduled_state_space(chain: Chain) -> SearchSpace:
+    n = chain.n
+    lower, upper = chain.lower, chain.upper
+    joints, bins = schedule_layout(chain)
+    free = [j for j in range(n) if j not in joints]
+    width = (upper - lower) / bins
+    edges = [(lower[j] + width[j] * np.arange(1, bins)).tolist() for j in joints]
+    centres = (
+        np.array(
+            np.meshgrid(
+                *[lower[j] + width[j] * (np.arange(bins) + 0.5) for j in joints], indexing="ij"
+            )
+        )
+        .reshape(len(joints), -1)
+        .T
+    )  # (cells, k), C order: last joint fastest
+    names = (
+        ["log10 gain", "a"]
+        + [f"log10 w[{i}]" for i in range(n)]
+        + ["log10 damping"]
+        + [f"q_ref[{j}] (fraction of range)" for j in free]
+    )
+
+    def decode(u: FloatArray) -> dict[str, Any]:
+        u = np.clip(u, -1.0, 1.0)
+        gain = 10.0 ** (math.log10(0.5) + 0.6 * float(u[0]))
+        a = 0.9 * float(u[1])
+        weights = 10.0 ** (1.5 * u[2 : 2 + n])
+        damping = 10.0 ** (-3.0 + 2.0 * float(u[2 + n]))
+        q_ref = chain.mid_configuration.copy()
+        for i, j in enumerate(free):
+            q_ref[j] = lower[j] + (0.5 + 0.5 * float(u[3 + n + i])) * (upper[j] - lower[j])
+        qs = np.tile(q_ref, (centres.shape[0], 1))
+        qs[:, joints] = centres
+        table = gain * (1.0 - a) * weighted_pinv_batch(chain, qs, weights, damping)
+        table = np.round(table, 6)  # keeps the parameter file compact
+        mid_cell = int(sum(bins ** (len(joints) - 1 - i) * (bins // 2) for i in range(len(joints))))
+        return {
+            "A": (a * np.eye(n)).tolist(),
+            "B": table[mid_cell].tolist(),
+            "C": np.eye(n).tolist(),
+            "length_unit": 1.0,
+            "angle_unit": 1.0,
+            "error_frame": None,
+            "orientation_frame": None,
+            "error_rows": None,
+            "state_update": "before-output",
+            "schedule": {"joints": joints, "edges": edges, "B": table},
+        }
+
+    return SearchSpace(
+        "state-space",
+        "scheduled",
+        "jacobian",
+        names,
+        decode,
+        f"B table over joints {joints} ({bins} bins each, {centres.shape[0]} cells) from "
+        f"g(1-a) W J^T (J W J^T + lambda)^-1 at the cell centres, A = aI, C = I; searched: "
+        f"gain, a, joint weights, damping, reference of the other joints ({len(names)} numbers)",
+    )
+
+
+def search_space(
+    solver: str, chain: Chain, strategy: str | None = None, parameterisation: str = "diag"
+) -> SearchSpace:
+    """The search space of ``solver`` with ``strategy`` on ``chain``.
+
+    Raises:
+        UsageError: Unknown solver, strategy or parameterisation.
+    """
+    if solver not in TUNABLE_SOLVERS:
+        raise UsageError(
+            f"cannot tune solver {solver!r}; tunable solvers: {', '.join(TUNABLE_SOLVERS)}"
+        )
+    strategies = STRATEGIES[solver]
+    strategy = strategy or strategies[0]
+    if strategy not in strategies:
+        raise UsageError(
+            f"unknown strategy {strategy!r} for {solver}; choose one of {', '.join(strategies)}"
+        )
+    if parameterisation not in PARAMETERISATIONS:
+        raise UsageError(
+            f"unknown parameterisation {parameterisation!r}; choose one of "
+            f"{', '.join(PARAMETERISATIONS)}"
+        )
+    cls = get_solver_class(solver)
+    if solver == "ik-pid":
+        return _ikpid_space(cls, chain)
+    if strategy == "plain":
+        return _plain_state_space(cls, chain, parameterisation)
+    if strategy == "scheduled":
+        return _scheduled_state_space(chain)
+    return _jacobian_state_space(chain)
+
+
+# ----------------------------------------------------------------------------- tuning
+@dataclass
+class TuneConfig:
+    """Settings of one tuning run.
+
+    Attributes:
+        solver: ``ik-pid`` or ``state-space``.
+        strategy: See :data:`STRATEGIES` (None = the solver's first).
+        optimizers: Optimiser names (:data:`OPTIMIZERS`); each gets the full budget and
+            the best on the *training* score wins.
+        budget: Objective evaluations per optimiser, >= 1.
+        time_limit: Wall-clock bound of the whole run [s] (searches stop early to leave
+            time for the held-out evaluation).
+        seed: Training seed (held-out: ``seed + HOLDOUT_SEED_OFFSET``); also seeds the
+            optimisers.
+        train: Number of training targets.
+        holdout: Number of held-out targets.
+        tol: Position tolerance [m].
+        cap: Iteration limit per training solve (and the failure weight).
+        holdout_cap: Iteration limit per held-out solve (None = the solver's default).
+        parameterisation: For ``state-space``/``plain``: ``diag``, ``scalar`` or ``full``.
+    """
+
+    solver: str
+    strategy: str | None = None
+    optimizers: tuple[str, ...] = ("pso",)
+    budget: int = 300
+    time_limit: float = 600.0
+    seed: int = 0
+    train: int = 200
+    holdout: int = 1000
+    tol: float = 1e-3
+    cap: int = 300
+    holdout_cap: int | None = None
+    parameterisation: str = "diag"
+
+    def validate(self) -> None:
+        """Raise :class:`UsageError` for invalid settings."""
+        if self.solver not in TUNABLE_SOLVERS:
+            raise UsageError(
+                f"cannot tune solver {self.solver!r}; tunable solvers: {', '.join(TUNABLE_SOLVERS)}"
+            )
+        if not self.optimizers:
+            raise UsageError("give at least one optimizer")
+        for name in self.optimizers:
+            if name not in OPTIMIZERS:
+                raise UsageError(f"unknown optimizer {name!r}; choose from {', '.join(OPTIMIZERS)}")
+        for name in ("budget", "train", "holdout", "cap"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise UsageError(f"{name} must be an integer >= 1; got {value!r}")
+        if self.holdout_cap is not None and self.holdout_cap < 1:
+            raise UsageError(f"holdout_cap must be >= 1; got {self.holdout_cap!r}")
+        if not (isinstance(self.seed, (int, np.integer)) and self.seed >= 0):
+            raise UsageError(f"seed must be an integer >= 0; got {self.seed!r}")
+        for name in ("time_limit", "tol"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                raise UsageError(f"{name} must be a finite number > 0; got {value!r}")
+
+
+@dataclass
+class OptimizerRun:
+    """One optimiser's search.
+
+    Attributes:
+        optimizer: Name (:data:`OPTIMIZERS` key).
+        evaluations: Objective evaluations made.
+        wall_time_s: Search time [s].
+        best_u: Best point in ``[-1, 1]^d``.
+        train: Training score of the best point (complete evaluation).
+        history: ``(evaluation, best score so far)`` at each improvement.
+        stopped: ``"budget"`` or ``"time-limit"``.
+    """
+
+    optimizer: str
+    evaluations: int
+    wall_time_s: float
+    best_u: FloatArray
+    train: Score
+    history: list[tuple[int, float]] = field(default_factory=list)
+    stopped: str = "budget"
+    holdout: Score | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary."""
+        return {
+            "optimizer": self.optimizer,
+            "nevergrad_name": OPTIMIZERS[self.optimizer],
+            "evaluations": self.evaluations,
+            "wall_time_s": round(self.wall_time_s, 2),
+            "stopped": self.stopped,
+            "train": self.train.to_dict(),
+            "holdout": None if self.holdout is None else self.holdout.to_dict(),
+        }
+
+
+@dataclass
+class TuneResult:
+    """Outcome of :func:`tune`.
+
+    Attributes:
+        config: The settings.
+        space: The search space.
+        params: Full parameter set of the winner (JSON values).
+        winner: Name of the winning optimiser (best training score).
+        runs: One entry per optimiser.
+        baseline_train: Score of the start point on the training set.
+        baseline_holdout: Score of the start point on the held-out set.
+        holdout: Score of the winner on the held-out set.
+        wall_time_s: Whole run [s].
+    """
+
+    config: TuneConfig
+    space: SearchSpace
+    params: dict[str, Any]
+    winner: str
+    runs: list[OptimizerRun]
+    baseline_train: Score
+    baseline_holdout: Score
+    holdout: Score
+    wall_time_s: float
+    train_seed: int = 0
+    holdout_seed: int = 0
+
+    def tuning_section(self, command: str | None = None) -> dict[str, Any]:
+        """The ``tuning`` section of the parameter file."""
+        import nevergrad
+
+        c = self.config
+        return {
+            "command": command,
+            "solver": c.solver,
+            "strategy": self.space.strategy,
+            "parameterisation": self.space.parameterisation,
+            "search_space": self.space.description,
+            "dimension": self.space.dimension,
+            "start_preset": self.space.base_preset,
+            "optimizer": self.winner,
+            "optimizers_compared": [r.to_dict() for r in self.runs],
+            "nevergrad": nevergrad.__version__,
+            "budget": c.budget,
+            "time_limit_s": c.time_limit,
+            "objective": f"failures * {c.cap} + mean iterations of successes (training set)",
+            "tolerance_m": c.tol,
+            "start": "mid-range of the joint limits, one attempt",
+            "iteration_cap_train": c.cap,
+            "iteration_cap_holdout": c.holdout_cap,
+            "train": {"count": c.train, "seed": self.train_seed},
+            "holdout_targets": {"count": c.holdout, "seed": self.holdout_seed},
+            "baseline_train": self.baseline_train.to_dict(),
+            "baseline_holdout": self.baseline_holdout.to_dict(),
+            "holdout": self.holdout.to_dict(),
+            "wall_time_s": round(self.wall_time_s, 1),
+            "date": time.strftime("%Y-%m-%d"),
+        }
+
+    def parameter_file(
+        self, chain: Chain, preset_name: str | None = "tuned", command: str | None = None
+    ) -> ParameterFile:
+        """A :class:`ParameterFile` ready for :func:`~hydrolek_ik.parameters.save_parameter_file`."""
+        return ParameterFile(
+            solver=self.config.solver,
+            chain=chain_signature(chain),
+            params=self.params,
+            tuning=self.tuning_section(command),
+            preset=preset_name,
+        )
+
+
+Progress = Callable[[str], None]
+
+
+def _build(solver_cls: type[Solver], chain: Chain, space: SearchSpace, u: FloatArray) -> Solver:
+    return solver_cls(chain, space.base_preset, **space.decode(np.asarray(u, dtype=float)))
+
+
+def _run_optimizer(
+    name: str,
+    solver_cls: type[Solver],
+    chain: Chain,
+    space: SearchSpace,
+    training: TargetSet,
+    config: TuneConfig,
+    deadline: float,
+    seed: int,
+    progress: Progress | None,
+) -> OptimizerRun:
+    import nevergrad as ng
+
+    d = space.dimension
+    param = ng.p.Array(init=np.zeros(d), lower=-1.0, upper=1.0)
+    param.set_mutation(sigma=0.3)
+    param.random_state = np.random.RandomState(seed)
+    opt = ng.optimizers.registry[OPTIMIZERS[name]](parametrization=param, budget=config.budget)
+    opt.suggest(np.zeros(d))  # the start point is the first candidate
+    with warnings.catch_warnings():
+        # cma warns when a suggested point (our start point) is told out of order.
+        warnings.filterwarnings("ignore", message=".*orphanated injected solution")
+        return _search(opt, name, solver_cls, chain, space, training, config, deadline, progress)
+
+
+def _search(
+    opt: Any,
+    name: str,
+    solver_cls: type[Solver],
+    chain: Chain,
+    space: SearchSpace,
+    training: TargetSet,
+    config: TuneConfig,
+    deadline: float,
+    progress: Progress | None,
+) -> OptimizerRun:
+    d = space.dimension
+    t0 = time.perf_counter()
+    best_u = np.zeros(d)
+    best: Score | None = None
+    history: list[tuple[int, float]] = []
+    stopped = "budget"
+    last_report = 0.0
+    evals = 0
+    for evals in range(1, config.budget + 1):
+        if time.perf_counter() > deadline:
+            stopped = "time-limit"
+            evals -= 1
+            break
+        cand = opt.ask()
+        u = np.asarray(cand.value, dtype=float)
+        try:
+            solver = _build(solver_cls, chain, space, u)
+            score = evaluate(
+                solver,
+                training,
+                config.tol,
+                config.cap,
+                abandon_above=math.inf if best is None else best.score,
+            )
+            value = score.score
+        except UsageError:
+            score, value = None, math.inf
+        opt.tell(cand, value if math.isfinite(value) else 1e12)
+        if score is not None and score.complete and (best is None or value < best.score):
+            best, best_u = score, u.copy()
+            history.append((evals, value))
+        now = time.perf_counter()
+        if progress is not None and (now - last_report > 2.0 or evals == config.budget):
+            last_report = now
+            b = best
+            progress(
+                f"[{name}] eval {evals}/{config.budget}  best: "
+                + (
+                    f"{b.successes}/{b.count} ok, median {b.median_iterations:.0f} it, "
+                    f"score {b.score:.1f}"
+                    if b is not None
+                    else "-"
+                )
+                + f"  ({now - t0:.0f} s)"
+            )
+    if best is None:  # nothing completed: fall back to the start point
+        best_u = np.zeros(d)
+        best = evaluate(_build(solver_cls, chain, space, best_u), training, config.tol, config.cap)
+    return OptimizerRun(
+        optimizer=name,
+        evaluations=evals,
+        wall_time_s=time.perf_counter() - t0,
+        best_u=best_u,
+        train=best,
+        history=history,
+        stopped=stopped,
+    )
+
+
+def tune(chain: Chain, config: TuneConfig, progress: Progress | None = None) -> TuneResult:
+    """Tune ``config.solver`` on ``chain``; see the module docstring.
+
+    Args:
+        chain: Chain to tune for.
+        config: Settings (validated here).
+        progress: Called with one-line progress messages (e.g. print to stderr).
+
+    Raises:
+        UsageError: Invalid settings, unknown solver/strategy/optimiser.
+    """
+    config.validate()
+    t_start = time.perf_counter()
+    space = search_space(config.solver, chain, config.strategy, config.parameterisation)
+    config.strategy = space.strategy
+    solver_cls = get_solver_class(config.solver)
+    training, held_out = split_targets(chain, config.train, config.holdout, config.seed)
+
+    def say(msg: str) -> None:
+        if progress is not None:
+            progress(msg)
+
+    say(
+        f"tuning {config.solver} ({space.strategy}: {space.description}) on {chain.robot.name} "
+        f"{chain.base_frame}->{chain.tip_frame}; train {config.train} targets (seed "
+        f"{config.seed}), held-out {config.holdout} (seed {config.seed + HOLDOUT_SEED_OFFSET})"
+    )
+    start_solver = _build(solver_cls, chain, space, np.zeros(space.dimension))
+    baseline_train = evaluate(start_solver, training, config.tol, config.cap)
+    say(
+        f"start point: train {baseline_train.successes}/{baseline_train.count}, median "
+        f"{baseline_train.median_iterations:.0f} it"
+    )
+    # Leave time for the two held-out evaluations (start point and winner).
+    per_target = max(baseline_train.mean_time_ms, 0.5) / 1000.0
+    reserve = min(0.3 * config.time_limit, 3.0 * per_target * config.holdout * 2.0)
+    deadline = t_start + config.time_limit - reserve
+    runs: list[OptimizerRun] = []
+    for i, name in enumerate(config.optimizers):
+        remaining = len(config.optimizers) - i
+        share = (deadline - time.perf_counter()) / remaining
+        run = _run_optimizer(
+            name,
+            solver_cls,
+            chain,
+            space,
+            training,
+            config,
+            time.perf_counter() + share,
+            config.seed + i,
+            progress,
+        )
+        runs.append(run)
+        say(
+            f"[{name}] done: {run.evaluations} evaluations in {run.wall_time_s:.0f} s "
+            f"({run.stopped}); train {run.train.successes}/{run.train.count}, median "
+            f"{run.train.median_iterations:.0f} it"
+        )
+    winner = min(runs, key=lambda r: r.train.score)
+    hold_cap = config.holdout_cap
+    baseline_holdout = evaluate(start_solver, held_out, config.tol, hold_cap)
+    for run in runs:
+        run.holdout = evaluate(
+            _build(solver_cls, chain, space, run.best_u), held_out, config.tol, hold_cap
+        )
+        say(
+            f"[{run.optimizer}] held-out {run.holdout.successes}/{run.holdout.count}, median "
+            f"{run.holdout.median_iterations:.0f} it, p95 {run.holdout.p95_iterations:.0f} it"
+        )
+    best_solver = _build(solver_cls, chain, space, winner.best_u)
+    if winner.holdout is None:  # set above; keeps mypy happy
+        raise RuntimeError("winner has no held-out score")
+    say(
+        f"winner: {winner.optimizer} (best training score); start point held-out "
+        f"{baseline_holdout.successes}/{baseline_holdout.count}"
+    )
+    return TuneResult(
+        config=config,
+        space=space,
+        params=best_solver.parameters_dict(),
+        winner=winner.optimizer,
+        runs=runs,
+        baseline_train=baseline_train,
+        baseline_holdout=baseline_holdout,
+        holdout=winner.holdout,
+        wall_time_s=time.perf_counter() - t_start,
+        train_seed=config.seed,
+        holdout_seed=config.seed + HOLDOUT_SEED_OFFSET,
+    )
+
+
+__all__ = [
+    "HOLDOUT_SEED_OFFSET",
+    "OPTIMIZERS",
+    "PARAMETERISATIONS",
+    "STRATEGIES",
+    "TUNABLE_SOLVERS",
+    "OptimizerRun",
+    "Score",
+    "SearchSpace",
+    "TuneConfig",
+    "TuneResult",
+    "assert_disjoint",
+    "evaluate",
+    "objective_value",
+    "schedule_layout",
+    "search_space",
+    "split_targets",
+    "tune",
+    "weighted_pinv_batch",
+    "weighted_pinv_matrix",
+]

@@ -1,0 +1,254 @@
+"""Tuning (hydrolek_ik.tuning, `hydrolek-ik tune`) and tuned-parameter files."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from hydrolek_ik.cli import main
+from hydrolek_ik.exceptions import InvalidOption, ParameterFileError, UsageError
+from hydrolek_ik.model import Chain
+from hydrolek_ik.parameters import (
+    BUNDLED_PRESETS_DIR,
+    ParameterFile,
+    chain_signature,
+    load_parameter_file,
+    save_parameter_file,
+)
+from hydrolek_ik.solvers.base import SolveOptions
+from hydrolek_ik.solvers.ik_pid import IKPIDSolver
+from hydrolek_ik.solvers.state_space import StateSpaceSolver
+from hydrolek_ik.targets import TargetSet, sample_targets
+from hydrolek_ik.tuning import (
+    HOLDOUT_SEED_OFFSET,
+    TuneConfig,
+    assert_disjoint,
+    evaluate,
+    objective_value,
+    schedule_layout,
+    search_space,
+    split_targets,
+    tune,
+)
+
+OPTS = SolveOptions(max_iterations=300, timeout=5.0)
+
+
+def _save(tmp_path: Path, solver: StateSpaceSolver | IKPIDSolver, chain: Chain) -> Path:
+    pfile = ParameterFile(
+        solver.name, chain_signature(chain), solver.parameters_dict(), {"note": "test"}, "x"
+    )
+    return save_parameter_file(tmp_path / f"{solver.name}.json", pfile)
+
+
+# ----------------------------------------------------------------------------- file format
+def test_round_trip_state_space(tmp_path: Path, right_arm: Chain) -> None:
+    b = np.array(StateSpaceSolver(right_arm, "paper").params.B) * 1.3
+    original = StateSpaceSolver(right_arm, "paper", B=b.tolist(), A=(-0.4 * np.eye(6)).tolist())
+    path = _save(tmp_path, original, right_arm)
+    loaded = StateSpaceSolver(right_arm, preset=str(path))
+    assert loaded.parameters_dict() == original.parameters_dict()
+    targets = sample_targets(right_arm, 20, 7)
+    r1 = original.solve_batch(targets, options=OPTS)
+    r2 = loaded.solve_batch(targets, options=OPTS)
+    np.testing.assert_array_equal(r1.q, r2.q)
+    np.testing.assert_array_equal(r1.iterations, r2.iterations)
+
+
+def test_round_trip_scheduled_and_ikpid(tmp_path: Path, right_arm: Chain) -> None:
+    space = search_space("state-space", right_arm, "scheduled")
+    original = StateSpaceSolver(
+        right_arm, "jacobian", **space.decode(np.full(space.dimension, 0.1))
+    )
+    path = _save(tmp_path, original, right_arm)
+    doc = json.loads(path.read_text())
+    assert doc["params"]["schedule"]["joints"] == schedule_layout(right_arm)[0]
+    loaded = StateSpaceSolver(right_arm, preset=str(path))
+    targets = sample_targets(right_arm, 20, 8)
+    np.testing.assert_array_equal(
+        original.solve_batch(targets, options=OPTS).q, loaded.solve_batch(targets, options=OPTS).q
+    )
+    pid = IKPIDSolver(right_arm, "paper", kp=0.02, kd=0.05)
+    pid_loaded = IKPIDSolver(right_arm, preset=str(_save(tmp_path, pid, right_arm)))
+    assert pid_loaded.parameters_dict() == pid.parameters_dict()
+
+
+def test_mismatched_chain_refused(tmp_path: Path, right_arm: Chain, panda: Chain) -> None:
+    path = _save(tmp_path, IKPIDSolver(right_arm, "paper"), right_arm)
+    with pytest.raises(ParameterFileError, match="tuned for joints"):
+        IKPIDSolver(panda, preset=str(path))
+    with pytest.raises(ParameterFileError, match="not 'state-space'"):
+        StateSpaceSolver(right_arm, preset=str(path))
+    runner = CliRunner()
+    res = runner.invoke(main, ["--base", "left_base", "--tip", "left_tool0", "solve", "--solver", "ik-pid", "--preset", str(path), "--target", "0.9", "0", "-0.3"])  # fmt: skip
+    assert res.exit_code == 2
+    assert "tuned for joints" in res.output
+
+
+# ----------------------------------------------------------------------------- targets, score
+def test_holdout_never_overlaps_training(right_arm: Chain) -> None:
+    train, held = split_targets(right_arm, 150, 400, 5)
+    assert train.seed == 5 and held.seed == 5 + HOLDOUT_SEED_OFFSET
+    d = np.abs(train.positions[:, None, :] - held.positions[None, :, :]).max(axis=2)
+    assert d.min() > 1e-6
+    with pytest.raises(RuntimeError, match="overlap"):
+        assert_disjoint(train, TargetSet(np.vstack([held.positions, train.positions[3:4]])))
+    with pytest.raises(InvalidOption):
+        split_targets(right_arm, 0, 10, 0)
+
+
+def test_objective_prefers_successes() -> None:
+    assert objective_value(1, 1.0, 300) > objective_value(0, 299.0, 300)
+    assert objective_value(2, 10.0, 300) < objective_value(2, 11.0, 300)
+
+
+def test_evaluate_early_abandon(right_arm: Chain) -> None:
+    targets = sample_targets(right_arm, 150, 3)
+    full = evaluate(StateSpaceSolver(right_arm, "paper"), targets, cap=100)
+    assert full.complete and full.count == 150
+    cut = evaluate(StateSpaceSolver(right_arm, "paper"), targets, cap=100, abandon_above=0.0)
+    assert not cut.complete and cut.score > 0
+
+
+# ----------------------------------------------------------------------------- tuning
+def test_small_tuning_run_beats_untuned_default(tmp_path: Path, right_arm: Chain) -> None:
+    out = tmp_path / "ss.json"
+    args = ["tune", "--solver", "state-space", "--budget", "8", "--train", "60", "--holdout", "300", "--seed", "11", "--time-limit", "60", "--out", str(out)]  # fmt: skip
+    res = CliRunner().invoke(main, args)
+    assert res.exit_code == 0, res.output
+    assert "held-out" in res.output
+    pfile = load_parameter_file(out, solver="state-space", chain=right_arm)
+    tuning = pfile.tuning
+    assert (
+        tuning["train"]["seed"] == 11
+        and tuning["holdout_targets"]["seed"] == 11 + HOLDOUT_SEED_OFFSET
+    )
+    assert tuning["command"].startswith("hydrolek-ik --base right_base --tip right_tool0 tune")
+    assert "--solver state-space --budget 8" in tuning["command"]
+    assert pfile.chain["model_hash"] == right_arm.robot.model_hash
+    held = sample_targets(right_arm, 300, 11 + HOLDOUT_SEED_OFFSET)
+    untuned = evaluate(StateSpaceSolver(right_arm, "paper"), held)
+    tuned = evaluate(StateSpaceSolver(right_arm, preset=str(out)), held)
+    assert tuned.successes == tuning["holdout"]["successes"]
+    assert tuned.successes > untuned.successes
+
+
+def test_ikpid_tuning_library(right_arm: Chain) -> None:
+    config = TuneConfig(
+        "ik-pid", optimizers=("pso", "cma"), budget=4, train=15, holdout=20, cap=150
+    )
+    messages: list[str] = []
+    result = tune(right_arm, config, progress=messages.append)
+    assert {r.optimizer for r in result.runs} == {"pso", "cma"}
+    assert result.winner in ("pso", "cma")
+    assert all(result.params[k] > 0 for k in ("kp", "ki", "kd"))
+    assert any("held-out" in m for m in messages)
+    best = min(r.train.score for r in result.runs)
+    assert best <= result.baseline_train.score
+
+
+def test_plain_parameterisations(right_arm: Chain) -> None:
+    dims = {p: search_space("state-space", right_arm, "plain", p).dimension for p in ("full", "diag", "scalar")}  # fmt: skip
+    assert dims == {"full": 90, "diag": 30, "scalar": 20}
+    space = search_space("state-space", right_arm, "plain", "diag")
+    assert space.base_preset == "paper"
+    start = StateSpaceSolver(right_arm, "paper", **space.decode(np.zeros(30)))
+    assert start.parameters_dict() == StateSpaceSolver(right_arm, "paper").parameters_dict()
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--solver", "dls"], "cannot tune solver"),
+        (["--solver", "nope"], "cannot tune solver"),
+        (["--solver", "ik-pid", "--budget", "0"], "budget"),
+        (["--solver", "ik-pid", "--budget", "-3"], "budget"),
+        (["--solver", "ik-pid", "--optimizer", "sgd"], "unknown optimizer"),
+        (["--solver", "ik-pid", "--strategy", "scheduled"], "unknown strategy"),
+        (["--solver", "state-space", "--train", "0"], "train"),
+        (["--solver", "ik-pid", "--time-limit", "0"], "time-limit"),
+    ],
+)
+def test_bad_inputs_exit_2(tmp_path: Path, args: list[str], message: str) -> None:
+    res = CliRunner().invoke(main, ["tune", *args, "--out", str(tmp_path / "x.json")])
+    assert res.exit_code == 2, res.output
+    assert message in res.output
+    assert not (tmp_path / "x.json").exists()
+
+
+def test_bad_config_library(right_arm: Chain) -> None:
+    with pytest.raises(UsageError):
+        tune(right_arm, TuneConfig("lm"))
+    with pytest.raises(UsageError):
+        tune(right_arm, TuneConfig("ik-pid", budget=0))
+
+
+# ----------------------------------------------------------------------------- schedule
+def test_schedule_with_identical_cells_is_the_constant_solver(right_arm: Chain) -> None:
+    base = StateSpaceSolver(right_arm, "jacobian")
+    b = np.array(base.params.B)
+    sched = {"joints": [1, 2], "edges": [[0.2], [-0.5, 0.0]], "B": [b.tolist()] * 6}
+    scheduled = StateSpaceSolver(right_arm, "jacobian", schedule=sched)
+    targets = sample_targets(right_arm, 25, 4)
+    r1 = base.solve_batch(targets, options=OPTS)
+    r2 = scheduled.solve_batch(targets, options=OPTS)
+    np.testing.assert_array_equal(r1.q, r2.q)
+    assert scheduled.schedule_cell(right_arm.mid_configuration) in range(6)
+
+
+@pytest.mark.parametrize(
+    "sched",
+    [
+        {"joints": [1], "edges": [[0.2]], "B": [np.zeros((6, 3)).tolist()]},  # 2 cells needed
+        {"joints": [9], "edges": [[0.2]], "B": [np.zeros((6, 3)).tolist()] * 2},
+        {"joints": [1], "edges": [[0.2, 0.1]], "B": [np.zeros((6, 3)).tolist()] * 3},
+        {"joints": [1], "edges": [[0.2]]},
+        "table",
+    ],
+)
+def test_bad_schedule_refused(right_arm: Chain, sched: object) -> None:
+    with pytest.raises(InvalidOption, match="schedule"):
+        StateSpaceSolver(right_arm, "jacobian", schedule=sched)
+
+
+def test_panda_search_spaces(panda: Chain) -> None:
+    space = search_space("state-space", panda, "scheduled")
+    solver = StateSpaceSolver(panda, "jacobian", **space.decode(np.zeros(space.dimension)))
+    cells = np.asarray(solver.params.schedule["B"]).shape[0]
+    assert cells <= 1024
+    assert evaluate(solver, sample_targets(panda, 20, 1), cap=200).successes >= 15
+    assert search_space("ik-pid", panda).dimension == 3
+
+
+# ----------------------------------------------------------------------------- shipped presets
+@pytest.mark.parametrize("solver_cls", [StateSpaceSolver, IKPIDSolver])
+def test_shipped_tuned_presets(right_arm: Chain, solver_cls: type) -> None:
+    path = BUNDLED_PRESETS_DIR / f"{solver_cls.name}_brokk_hydrolek_right.json"
+    if not path.is_file():
+        pytest.skip("tuned preset not shipped")
+    pfile = load_parameter_file(path, solver=solver_cls.name, chain=right_arm)
+    assert pfile.preset == "tuned" and not pfile.warnings
+    assert pfile.tuning["command"].startswith("hydrolek-ik ")
+    solver = solver_cls(right_arm)
+    assert solver.preset == "tuned"
+    assert "paper" in solver.available_presets()
+    held = pfile.tuning["holdout"]
+    assert held["count"] == 1000 and held["successes"] >= 993
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["state-space", "ik-pid"])
+def test_shipped_tuned_presets_reproduce_holdout(right_arm: Chain, name: str) -> None:
+    path = BUNDLED_PRESETS_DIR / f"{name}_brokk_hydrolek_right.json"
+    if not path.is_file():
+        pytest.skip("tuned preset not shipped")
+    pfile = load_parameter_file(path)
+    seed = pfile.tuning["holdout_targets"]["seed"]
+    held = sample_targets(right_arm, 1000, seed)
+    cls = StateSpaceSolver if name == "state-space" else IKPIDSolver
+    score = evaluate(cls(right_arm, "tuned"), held, tol=pfile.tuning["tolerance_m"])
+    assert score.successes == pfile.tuning["holdout"]["successes"]
