@@ -195,7 +195,9 @@ def test_counts_on_100_targets(right_arm: Chain, panda: Chain) -> None:
 @pytest.mark.slow
 def test_paper_preset_on_1000_targets(right_arm: Chain) -> None:
     targets = sample_targets(right_arm, 1000, seed=0)
-    batch = StateSpaceSolver(right_arm, preset="paper").solve_batch(targets, q0=right_arm.zero_configuration)
+    batch = StateSpaceSolver(right_arm, preset="paper").solve_batch(
+        targets, q0=right_arm.zero_configuration
+    )
     assert 650 <= batch.successes <= 750  # the paper: 665
     jac = StateSpaceSolver(right_arm, preset="jacobian").solve_batch(targets)
     assert jac.successes >= 950

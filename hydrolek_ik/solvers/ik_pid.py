@@ -53,7 +53,12 @@ import pinocchio as pin
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers.base import Problem, Solver
+from hydrolek_ik.solvers.base import (
+    Problem,
+    Solver,
+    check_nonnegative,
+    check_positive,
+)
 
 #: Radians per degree.
 DEGREE = math.pi / 180.0
@@ -95,24 +100,6 @@ def joint_unit_scales(chain: Chain, length_unit: float, angle_unit: float) -> Fl
         revolute = model.joints[j].shortname().startswith("JointModelR")
         scales[i] = angle_unit if revolute else length_unit
     return scales
-
-
-def check_positive(solver: str, name: str, value: Any) -> float:
-    """A finite number > 0 as float, else :class:`InvalidOption`."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise InvalidOption(f"{solver}: {name} must be a number; got {value!r}")
-    if not math.isfinite(value) or value <= 0:
-        raise InvalidOption(f"{solver}: {name} must be finite and > 0; got {value!r}")
-    return float(value)
-
-
-def check_nonnegative(solver: str, name: str, value: Any) -> float:
-    """A finite number >= 0 as float, else :class:`InvalidOption`."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise InvalidOption(f"{solver}: {name} must be a number; got {value!r}")
-    if not math.isfinite(value) or value < 0:
-        raise InvalidOption(f"{solver}: {name} must be finite and >= 0; got {value!r}")
-    return float(value)
 
 
 class IKPIDSolver(Solver):

@@ -61,8 +61,8 @@ import numpy as np
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers.base import Problem, Solver
-from hydrolek_ik.solvers.ik_pid import check_positive, joint_unit_scales
+from hydrolek_ik.solvers.base import Problem, Solver, check_integer, check_positive
+from hydrolek_ik.solvers.ik_pid import joint_unit_scales
 
 #: The paper's y-up error frame: paper axes = (x, z, -y) of the HydroLek DH base frame.
 PAPER_ERROR_FRAME: list[list[float]] = [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]
@@ -406,16 +406,10 @@ class StateSpaceSolver(Solver):
                 f"state-space: state_update must be one of {', '.join(_STATE_UPDATES)}; "
                 f"got {params.state_update!r}"
             )
-        si = params.stall_iterations
-        if isinstance(si, bool) or not isinstance(si, (int, np.integer)) or si < 1:
-            raise InvalidOption(
-                f"state-space: stall_iterations must be an integer >= 1; got {si!r}"
-            )
-        params.stall_iterations = int(si)
-        pa = params.patience
-        if isinstance(pa, bool) or not isinstance(pa, (int, np.integer)) or pa < 1:
-            raise InvalidOption(f"state-space: patience must be an integer >= 1; got {pa!r}")
-        params.patience = int(pa)
+        params.stall_iterations = check_integer(
+            self.name, "stall_iterations", params.stall_iterations
+        )
+        params.patience = check_integer(self.name, "patience", params.patience)
         if params.schedule is not None:
             params.schedule = _check_schedule(params.schedule, n, params.B.shape)
         return params
