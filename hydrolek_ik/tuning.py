@@ -579,7 +579,7 @@ class TuneConfig:
     budget: int = 300
     time_limit: float = 600.0
     seed: int = 0
-    train: int = 200
+    train: int = 500
     holdout: int = 1000
     tol: float = 1e-3
     cap: int = 300

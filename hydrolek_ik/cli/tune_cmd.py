@@ -79,7 +79,7 @@ def _fmt(v: float | None) -> str:
     help="Parameter file to write (JSON).",
 )
 @click.option(
-    "--train", "n_train", type=int, default=200, show_default=True, help="Training targets."
+    "--train", "n_train", type=int, default=500, show_default=True, help="Training targets."
 )
 @click.option(
     "--holdout", "n_holdout", type=int, default=1000, show_default=True, help="Held-out targets."
@@ -95,7 +95,7 @@ def _fmt(v: float | None) -> str:
 )
 @click.option(
     "--optimizer",
-    default="pso",
+    default="pso,cma",
     show_default=True,
     help=f"Optimiser, or a comma-separated list compared at equal budget (best training score wins): {', '.join(OPTIMIZERS)}.",
 )
