@@ -11,6 +11,7 @@ from lxml import etree
 
 from hydrolek_ik.description import BUNDLED, bundled_urdf
 from hydrolek_ik.exceptions import ModelFileNotFound, URDFError
+from hydrolek_ik.model import RobotModel
 from hydrolek_ik.validate import require_valid_urdf, validate_urdf_file, validate_urdf_text
 
 INERTIAL = (
@@ -60,6 +61,10 @@ def assert_one_problem(xml: str, *needles: str) -> str:
         require_valid_urdf(xml, "test.urdf")
     assert info.value.problems == problems
     assert str(info.value).startswith("test.urdf: ")
+    # Loading the document as a robot model fails the same way (before Pinocchio sees it).
+    with pytest.raises(URDFError) as loaded:
+        RobotModel(xml, "test.urdf")
+    assert loaded.value.problems == problems
     return joined
 
 
