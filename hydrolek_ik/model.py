@@ -12,6 +12,7 @@ Internally a chain owns a Pinocchio model reduced to its own joints whose world 
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 from dataclasses import dataclass
 from functools import cached_property
@@ -206,6 +207,22 @@ class Chain:
         self._geometry = self._joint_geometry()
 
     # ------------------------------------------------------------------ description
+    @cached_property
+    def geometry_hash(self) -> str:
+        """SHA-256 of the chain's kinematics, independent of names.
+
+        Covers the joint placements, axes and types, the limits and the tip placement,
+        rounded to 1e-9: two chains with the same hash have the same FK (e.g. the left
+        and right HydroLek arms in their own base frames); any geometry change alters it.
+        """
+        g = self._geometry
+        parts = [g.placements, g.axes, g.revolute.astype(float), g.tip_placement]
+        parts += [self.lower, self.upper]
+        text = ";".join(
+            ",".join(f"{v:.9f}" for v in (np.asarray(a, dtype=float).ravel() + 0.0)) for a in parts
+        )
+        return hashlib.sha256(text.replace("-0.000000000", "0.000000000").encode()).hexdigest()
+
     def __repr__(self) -> str:
         return f"Chain({self.robot.name!r}, base={self.base_frame!r}, tip={self.tip_frame!r}, n={self.n})"
 
@@ -240,6 +257,17 @@ class Chain:
             raise InvalidConfiguration(f"{name} has non-finite values: {arr.tolist()}")
         return arr.copy()
 
+    def _valid_q(self, q: npt.ArrayLike) -> FloatArray:
+        """``q`` as a float vector of shape ``(n,)`` (fast path for well-formed arrays)."""
+        if (
+            isinstance(q, np.ndarray)
+            and q.dtype == np.float64
+            and q.shape == (self.n,)
+            and math.isfinite(float(q.sum()))
+        ):
+            return q
+        return self.check_configuration(q)
+
     def within_limits(self, q: FloatArray, slack: float = 1e-9) -> bool:
         """True when every joint of ``q`` lies within its limits (with ``slack``)."""
         return bool(np.all(q >= self.lower - slack) and np.all(q <= self.upper + slack))
@@ -253,23 +281,28 @@ class Chain:
         return self.lower + (self.upper - self.lower) * rng.random((count, self.n))
 
     # ------------------------------------------------------------------ kinematics
-    def fk(self, q: FloatArray) -> FloatArray:
-        """Pose of the tip in the base frame, homogeneous matrix of shape ``(4, 4)``."""
-        pin.framesForwardKinematics(self.model, self.data, q)
+    def fk(self, q: npt.ArrayLike) -> FloatArray:
+        """Pose of the tip in the base frame, homogeneous matrix of shape ``(4, 4)``.
+
+        Raises:
+            InvalidConfiguration: ``q`` is not ``n`` finite numbers (as for every method
+                taking a configuration).
+        """
+        pin.framesForwardKinematics(self.model, self.data, self._valid_q(q))
         return np.array(self.data.oMf[self.tip_id].homogeneous)
 
-    def fk_position(self, q: FloatArray) -> FloatArray:
+    def fk_position(self, q: npt.ArrayLike) -> FloatArray:
         """Tip position in the base frame [m], shape ``(3,)`` (a new array)."""
-        pin.forwardKinematics(self.model, self.data, q)
+        pin.forwardKinematics(self.model, self.data, self._valid_q(q))
         return np.array(pin.updateFramePlacement(self.model, self.data, self.tip_id).translation)
 
-    def fk_pose(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def fk_pose(self, q: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Tip position ``(3,)`` [m] and rotation matrix ``(3, 3)`` in the base frame."""
-        pin.forwardKinematics(self.model, self.data, q)
+        pin.forwardKinematics(self.model, self.data, self._valid_q(q))
         m = pin.updateFramePlacement(self.model, self.data, self.tip_id)
         return np.array(m.translation), np.array(m.rotation)
 
-    def jacobian(self, q: FloatArray) -> FloatArray:
+    def jacobian(self, q: npt.ArrayLike) -> FloatArray:
         """Frame Jacobian of the tip, shape ``(6, n)``.
 
         Rows 0-2 map joint rates to the tip's linear velocity [m/s] and rows 3-5 to its
@@ -277,7 +310,11 @@ class Chain:
         (Pinocchio's ``LOCAL_WORLD_ALIGNED`` with the base as world).
         """
         return pin.computeFrameJacobian(
-            self.model, self.data, q, self.tip_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+            self.model,
+            self.data,
+            self._valid_q(q),
+            self.tip_id,
+            pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
         )
 
     # ------------------------------------------------------------------ batched kinematics
@@ -336,11 +373,16 @@ class Chain:
         return poses, jac
 
     def _check_batch(self, qs: npt.ArrayLike) -> FloatArray:
-        q = np.asarray(qs, dtype=float)
+        try:
+            q = np.asarray(qs, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise InvalidConfiguration(f"configurations are not numeric: {exc}") from exc
         if q.ndim != 2 or q.shape[1] != self.n:
             raise InvalidConfiguration(
                 f"batched configurations must have shape (N, {self.n}); got {q.shape}"
             )
+        if not np.all(np.isfinite(q)):
+            raise InvalidConfiguration("batched configurations contain non-finite values")
         return q
 
     def _fk_batch(self, q: FloatArray, want_joints: bool) -> tuple[FloatArray, FloatArray | None]:

@@ -20,6 +20,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -72,6 +73,7 @@ def chain_signature(chain: Chain) -> dict[str, Any]:
         "tip": chain.tip_frame,
         "joint_names": list(chain.joint_names),
         "model_hash": chain.robot.model_hash,
+        "geometry_hash": chain.geometry_hash,
     }
 
 
@@ -83,6 +85,10 @@ def save_parameter_file(path: str | os.PathLike[str], pfile: ParameterFile) -> P
     tmp.write_text(_compact_json(pfile.to_json()) + "\n")
     os.replace(tmp, p)
     return p
+
+
+class ParameterMismatchWarning(UserWarning):
+    """A parameter file is used on a chain whose kinematics differ from its tuning chain."""
 
 
 _NUMBER_LIST = re.compile(r"\[\s*([-+0-9.eE]+(?:,\s*[-+0-9.eE]+)*)\s*\]")
@@ -134,13 +140,21 @@ def load_parameter_file(
         raise ParameterFileError(f"{p}: parameters are for solver {pfile.solver!r}, not {solver!r}")
     if chain is not None:
         want = chain_signature(chain)
-        if list(pfile.chain.get("joint_names", [])) != want["joint_names"]:
+        same_geometry = pfile.chain.get("geometry_hash") == want["geometry_hash"]
+        same_joints = list(pfile.chain.get("joint_names", [])) == want["joint_names"]
+        if not same_joints and not same_geometry:
             raise ParameterFileError(
-                f"{p}: tuned for joints {pfile.chain.get('joint_names')}, but the chain has "
-                f"{want['joint_names']}"
+                f"{p}: tuned for joints {pfile.chain.get('joint_names')} of "
+                f"{pfile.chain.get('robot')!r}, but the chain has {want['joint_names']} "
+                f"and different kinematics"
             )
-        if pfile.chain.get("model_hash") != want["model_hash"]:
-            pfile.warnings.append("model hash differs: the URDF changed since tuning")
+        if not same_geometry:
+            message = (
+                f"{p}: the chain's kinematics differ from those the parameters were tuned "
+                f"for (geometry hash mismatch): re-tune with `hydrolek-ik tune`"
+            )
+            pfile.warnings.append(message)
+            warnings.warn(message, ParameterMismatchWarning, stacklevel=2)
     return pfile
 
 
@@ -148,12 +162,13 @@ _bundled_cache: dict[Path, ParameterFile] = {}
 
 
 def bundled_presets(solver: str, chain: Chain) -> dict[str, dict[str, Any]]:
-    """Presets shipped as parameter files for ``solver`` on exactly this chain.
+    """Presets shipped as parameter files for ``solver`` on a chain with these kinematics.
 
-    A file under :data:`BUNDLED_PRESETS_DIR` applies when its solver, robot name, base,
-    tip and joint names all match; its ``preset`` field names it (e.g. ``tuned``).
+    A file under :data:`BUNDLED_PRESETS_DIR` applies when its solver matches and its
+    recorded geometry hash equals the chain's (:attr:`Chain.geometry_hash`): the same
+    file serves both HydroLek arms, and never an edited arm. Its ``preset`` field names
+    it (e.g. ``tuned``).
     """
-    want = chain_signature(chain)
     out: dict[str, dict[str, Any]] = {}
     if not BUNDLED_PRESETS_DIR.is_dir():
         return out
@@ -163,6 +178,6 @@ def bundled_presets(solver: str, chain: Chain) -> dict[str, dict[str, Any]]:
         pfile = _bundled_cache[path]
         if pfile.solver != solver or not pfile.preset:
             continue
-        if all(pfile.chain.get(k) == want[k] for k in ("robot", "base", "tip", "joint_names")):
+        if pfile.chain.get("geometry_hash") == chain.geometry_hash:
             out[pfile.preset] = dict(pfile.params)
     return out

@@ -185,6 +185,8 @@ def sample_targets(chain: Chain, count: int, seed: int = 0, orientation: bool = 
     """
     if not isinstance(count, (int, np.integer)) or isinstance(count, bool) or count < 1:
         raise InvalidTarget(f"target count must be a positive integer; got {count!r}")
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise InvalidTarget(f"seed must be an integer >= 0; got {seed!r}")
     rng = np.random.default_rng(seed)
     qs = chain.random_configurations(int(count), rng)
     poses = chain.fk_batch(qs)
@@ -213,7 +215,15 @@ def read_targets(path: str | os.PathLike[str]) -> TargetSet:
         raise InvalidTarget(f"{p}: no targets")
     if data.shape[1] == 3:
         return TargetSet(data, metadata={"source": str(p)})
-    rot = np.stack([quaternion_to_matrix(row) for row in data[:, 3:]])
+    rotations = []
+    for row_index, row in enumerate(data[:, 3:]):
+        try:
+            rotations.append(quaternion_to_matrix(row))
+        except InvalidTarget as exc:
+            raise InvalidTarget(
+                f"{p}: target {row_index} (data row {row_index + 1}): {exc}"
+            ) from exc
+    rot = np.stack(rotations)
     return TargetSet(data[:, :3].copy(), rot, metadata={"source": str(p)})
 
 

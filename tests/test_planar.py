@@ -12,10 +12,10 @@ import math
 import numpy as np
 import pytest
 
-from hydrolek_ik.exceptions import PresetNotFound, UsageError
+from hydrolek_ik.exceptions import PresetNotFound
 from hydrolek_ik.model import Chain
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers import SolveOptions, create_solver, solver_names
+from hydrolek_ik.solvers import SolveOptions, create_solver
 from hydrolek_ik.solvers.state_space import StateSpaceSolver
 
 TARGET = np.array([5.0, 0.0, 0.0])
@@ -32,12 +32,7 @@ def test_geometry(planar: Chain) -> None:
 
 @pytest.mark.parametrize("name", ["transpose", "pinv", "dls"])
 def test_jacobian_methods_make_no_progress(planar: Chain, name: str) -> None:
-    if name not in solver_names():
-        pytest.skip(f"solver {name!r} is not registered (yet) in this installation")
-    try:
-        solver = create_solver(name, planar)
-    except UsageError as exc:  # registered but failing to load
-        pytest.skip(f"solver {name!r} cannot be created: {exc}")
+    solver = create_solver(name, planar)  # all three are built in: a failure here is a bug
     result = solver.solve(TARGET, q0=Q0)
     assert result.status is Status.STALLED
     np.testing.assert_array_equal(result.q, Q0)

@@ -77,7 +77,9 @@ class SolveOptions:
     def __post_init__(self) -> None:
         for name in ("position_tolerance", "orientation_tolerance", "timeout"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
+            if isinstance(value, bool) or not isinstance(
+                value, (int, float, np.floating, np.integer)
+            ):
                 raise InvalidOption(f"{name} must be a number; got {value!r}")
             if not math.isfinite(value) or value <= 0:
                 raise InvalidOption(f"{name} must be finite and > 0; got {value!r}")
@@ -371,11 +373,12 @@ class Solver(ABC):
         extras: dict[str, Any] = {}
         for attempt in range(1, opts.attempts + 1):
             if attempt == 1:
-                q = start.copy()
+                attempt_start = start
             else:
                 if rng is None:
                     rng = np.random.default_rng(opts.seed)
-                q = chain.random_configurations(1, rng)[0]
+                attempt_start = chain.random_configurations(1, rng)[0]
+            q = attempt_start.copy()
             problem.trace = [] if opts.record_trace else None
             try:
                 status, iterations = self._solve_once(problem, q)
@@ -383,7 +386,7 @@ class Solver(ABC):
                 status, iterations = Status.NUMERICAL_ERROR, 0
             total_iterations += int(iterations)
             if not math.isfinite(float(q.sum())):
-                status, q = Status.NUMERICAL_ERROR, start.copy()
+                status, q = Status.NUMERICAL_ERROR, attempt_start.copy()
             np.maximum(q, chain.lower, out=q)  # q is this attempt's own array
             np.minimum(q, chain.upper, out=q)
             trace = problem.trace
