@@ -340,68 +340,59 @@ def _cap_and_clip(q, dq, lower, upper, max_step, q_new):  # type: ignore[no-unty
 
 
 @_parallel_jit
-def lm_batch(  # type: ignore[no-untyped-def]
-    starts, restarts, target_pos, target_rot, pose, rot, trans, axes, revolute, tip_rot,
-    tip_trans, lower, upper, tol_p, tol_r, max_iter, w_ori, w_err, bias, max_step,
-    patience, progress_ratio, out_q, out_status, out_iter, out_attempts,
+def lm_batch_round(  # type: ignore[no-untyped-def]
+    active, attempt, starts, restarts, target_pos, target_rot, pose, rot, trans, axes,
+    revolute, tip_rot, tip_trans, lower, upper, tol_p, tol_r, max_iter, w_ori, w_err, bias,
+    max_step, patience, progress_ratio, out_q, out_best, out_status, out_iter, out_attempts,
+    out_done,
 ):  # fmt: skip
-    """LM on many targets in parallel threads (``prange``); restarts from ``restarts``.
+    """Attempt number ``attempt`` for the targets ``active`` in parallel threads (``prange``).
 
-    Attempt ``a >= 1`` of every target starts from ``restarts[a - 1]`` (shared by all
-    targets, as in :meth:`Solver.solve`), so a batch reproduces per-target solves.
-    Keeps, per target, the configuration with the lowest weighted error.
+    Attempt 0 starts from ``starts[i]``, attempt ``a >= 1`` from ``restarts[a - 1]``
+    (shared by all targets, as in :meth:`Solver.solve`), so a batch reproduces
+    per-target solves. Per target it keeps the configuration with the lowest error
+    (position plus orientation, the score of :meth:`Solver.solve`) in ``out_q`` /
+    ``out_best`` / ``out_status``, adds the iterations, and sets ``out_done`` on
+    convergence. The caller loops over attempts and checks its wall-clock budget.
     """
-    count = starts.shape[0]
     n = starts.shape[1]
-    attempts = restarts.shape[0] + 1
     empty_trace = np.empty((0, 2))
-    for i in nb.prange(count):
+    for k in nb.prange(active.shape[0]):
+        i = active[k]
         q = np.empty(n)
         pos = np.empty(3)
         r = np.empty((3, 3))
         jac = np.empty((6, n))
         rel = np.empty((3, 3))
         vec = np.empty(3)
-        best = np.inf
-        total = 0
-        status = STALLED
-        used = 0
-        for a in range(attempts):
-            if a == 0:
-                for j in range(n):
-                    q[j] = starts[i, j]
-            else:
-                for j in range(n):
-                    q[j] = restarts[a - 1, j]
-            st, its = lm_attempt(
-                q, target_pos[i], target_rot[i], pose, rot, trans, axes, revolute, tip_rot,
-                tip_trans, lower, upper, tol_p, tol_r, max_iter, w_ori, w_err, bias, max_step,
-                patience, progress_ratio, empty_trace,
-            )  # fmt: skip
-            total += its
-            used = a + 1
-            fk_jacobian(q, rot, trans, axes, revolute, tip_rot, tip_trans, pos, r, jac)
-            dx = target_pos[i, 0] - pos[0]
-            dy = target_pos[i, 1] - pos[1]
-            dz = target_pos[i, 2] - pos[2]
-            score = math.sqrt(dx * dx + dy * dy + dz * dz)
-            if pose:  # the same score as Solver.solve: position + orientation error
-                for u in range(3):
-                    for v in range(3):
-                        rel[u, v] = (
-                            target_rot[i, u, 0] * r[v, 0]
-                            + target_rot[i, u, 1] * r[v, 1]
-                            + target_rot[i, u, 2] * r[v, 2]
-                        )
-                log3(rel, vec)
-                score += math.sqrt(vec[0] * vec[0] + vec[1] * vec[1] + vec[2] * vec[2])
-            if st == CONVERGED or score < best or a == 0:
-                best = score
-                status = st
-                for j in range(n):
-                    out_q[i, j] = q[j]
-            if st == CONVERGED:
-                break
-        out_status[i] = status
-        out_iter[i] = total
-        out_attempts[i] = used
+        for j in range(n):
+            q[j] = starts[i, j] if attempt == 0 else restarts[attempt - 1, j]
+        st, its = lm_attempt(
+            q, target_pos[i], target_rot[i], pose, rot, trans, axes, revolute, tip_rot,
+            tip_trans, lower, upper, tol_p, tol_r, max_iter, w_ori, w_err, bias, max_step,
+            patience, progress_ratio, empty_trace,
+        )  # fmt: skip
+        out_iter[i] += its
+        out_attempts[i] = attempt + 1
+        fk_jacobian(q, rot, trans, axes, revolute, tip_rot, tip_trans, pos, r, jac)
+        dx = target_pos[i, 0] - pos[0]
+        dy = target_pos[i, 1] - pos[1]
+        dz = target_pos[i, 2] - pos[2]
+        score = math.sqrt(dx * dx + dy * dy + dz * dz)
+        if pose:
+            for u in range(3):
+                for v in range(3):
+                    rel[u, v] = (
+                        target_rot[i, u, 0] * r[v, 0]
+                        + target_rot[i, u, 1] * r[v, 1]
+                        + target_rot[i, u, 2] * r[v, 2]
+                    )
+            log3(rel, vec)
+            score += math.sqrt(vec[0] * vec[0] + vec[1] * vec[1] + vec[2] * vec[2])
+        if st == CONVERGED or score < out_best[i] or attempt == 0:
+            out_best[i] = score
+            out_status[i] = st
+            for j in range(n):
+                out_q[i, j] = q[j]
+        if st == CONVERGED:
+            out_done[i] = True

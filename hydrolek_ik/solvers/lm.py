@@ -48,7 +48,7 @@ _STATUS = {
 }
 #: Iterations per kernel call: the wall-clock budget is checked between chunks.
 _CHUNK = 256
-#: Targets per parallel block in batches: the budget is checked between blocks.
+#: Targets per parallel block of one attempt round: the budget is checked between blocks.
 _BLOCK = 1024
 
 
@@ -152,10 +152,12 @@ class LMSolver(Solver):
 
         Same contract and answers as :meth:`Solver.solve_batch`: attempt ``a`` of every
         target starts from the same seeded random configuration as :meth:`solve` would
-        use, each answer is re-checked with Pinocchio FK and the limits. The wall-clock
-        budget (``options.timeout`` per target, summed) is checked between blocks of
-        targets; targets not reached in time keep their start and the status TIMEOUT.
-        Times per target are the block's wall time divided by its size. No traces.
+        use, each answer is re-checked with Pinocchio FK and the limits. Attempts run
+        in rounds (attempt ``a`` of every unsolved target, in parallel blocks); the
+        wall-clock budget (``options.timeout`` per target, summed) is checked between
+        blocks, and targets whose round did not run in time end with their best answer
+        so far and the status TIMEOUT. Times per target sum their share of each block's
+        wall time. No traces.
         """
         tset = as_target_set(targets)  # type: ignore[arg-type]
         opts = options if options is not None else SolveOptions()
@@ -176,26 +178,36 @@ class LMSolver(Solver):
         geometry, tuning = self._kernel_args(pose)
         max_iter = opts.max_iterations or self.default_max_iterations
         q = starts.copy()
+        best = np.full(count, np.inf)
         codes = np.full(count, kernels.ITERATION_LIMIT, dtype=np.int64)
         iterations = np.zeros(count, dtype=np.int64)
         attempts = np.zeros(count, dtype=np.int64)
+        done = np.zeros(count, dtype=bool)
         times = np.zeros(count)
-        timed_out = np.ones(count, dtype=bool)
+        timed_out = np.zeros(count, dtype=bool)
         deadline = time.perf_counter() + opts.timeout * max(1, count)
-        for lo in range(0, count, _BLOCK):
-            if time.perf_counter() > deadline:
+        for attempt in range(opts.attempts):
+            active = np.flatnonzero(~done)
+            if active.size == 0:
                 break
-            hi = min(count, lo + _BLOCK)
-            t0 = time.perf_counter()
-            kernels.lm_batch(
-                starts[lo:hi], restarts, positions[lo:hi], rotations[lo:hi], pose, *geometry,
-                opts.position_tolerance, opts.orientation_tolerance, max_iter, *tuning,
-                q[lo:hi], codes[lo:hi], iterations[lo:hi], attempts[lo:hi],
-            )  # fmt: skip
-            times[lo:hi] = (time.perf_counter() - t0) / (hi - lo)
-            timed_out[lo:hi] = False
+            for lo in range(0, active.size, _BLOCK):
+                if time.perf_counter() > deadline:
+                    timed_out[active[lo:]] = True  # this round never ran for them
+                    break
+                block = active[lo : lo + _BLOCK]
+                t0 = time.perf_counter()
+                kernels.lm_batch_round(
+                    block, attempt, starts, restarts, positions, rotations, pose, *geometry,
+                    opts.position_tolerance, opts.orientation_tolerance, max_iter, *tuning,
+                    q, best, codes, iterations, attempts, done,
+                )  # fmt: skip
+                times[block] += (time.perf_counter() - t0) / block.size
+            if timed_out.any():
+                break
             if progress is not None:
-                progress(hi)
+                progress(int(np.count_nonzero(done)))
+        if progress is not None:
+            progress(count)
         return self._recheck_batch(
             positions, tset.rotations, q, codes, iterations, attempts, timed_out, times, opts
         )
