@@ -109,6 +109,13 @@ class LMSolver(Solver):
         self._geom = kernels.ChainGeometry(self.chain)
         self._no_rotation = np.eye(3)
         self._no_trace = np.empty((0, 2))
+        # Load (or compile, the first time) the kernel now, so that the first solve's
+        # time_s measures the solve and not Numba.
+        geometry, tuning = self._kernel_args(False)
+        kernels.lm_attempt(
+            self.chain.mid_configuration.copy(), np.zeros(3), self._no_rotation, False,
+            *geometry, 1e-3, 1e-3, 1, *tuning, self._no_trace,
+        )  # fmt: skip
 
     def _kernel_args(self, pose: bool) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
         g, p = self._geom, self.params
