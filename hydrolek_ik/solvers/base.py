@@ -385,13 +385,14 @@ class Solver(ABC):
             except (FloatingPointError, np.linalg.LinAlgError, ArithmeticError):
                 status, iterations = Status.NUMERICAL_ERROR, 0
             total_iterations += int(iterations)
-            if not math.isfinite(float(q.sum())):
-                status, q = Status.NUMERICAL_ERROR, attempt_start.copy()
             np.maximum(q, chain.lower, out=q)  # q is this attempt's own array
             np.minimum(q, chain.upper, out=q)
             trace = problem.trace
             problem.trace = None
             _, pos_err, ori_err = problem.error(q)  # independent re-check by FK
+            if not (math.isfinite(pos_err) and math.isfinite(ori_err)):  # NaN in q
+                status, q = Status.NUMERICAL_ERROR, attempt_start.copy()
+                _, pos_err, ori_err = problem.error(q)
             ok = problem.converged(pos_err, ori_err)
             if ok:
                 status = Status.CONVERGED

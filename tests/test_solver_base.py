@@ -1,0 +1,77 @@
+"""The solver base class: re-check, restarts, numerical failures, budgets."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hydrolek_ik.model import Chain
+from hydrolek_ik.results import Status
+from hydrolek_ik.solvers.base import Problem, SolveOptions, Solver
+from hydrolek_ik.targets import Target
+
+
+class _Scripted(Solver):
+    """Test double: each attempt writes the next scripted configuration and status."""
+
+    name = "scripted"
+
+    def setup(self) -> None:
+        self.script: list[tuple[np.ndarray, Status]] = []
+        self.starts: list[np.ndarray] = []
+
+    def _solve_once(self, problem: Problem, q: np.ndarray) -> tuple[Status, int]:
+        self.starts.append(q.copy())
+        value, status = self.script.pop(0)
+        q[:] = value
+        return status, 7
+
+
+def test_claimed_success_is_rechecked(right_arm: Chain) -> None:
+    solver = _Scripted(right_arm)
+    solver.script = [(right_arm.mid_configuration, Status.CONVERGED)]
+    target = Target(right_arm.fk(right_arm.zero_configuration)[:3, 3])
+    result = solver.solve(target)
+    assert not result.success and result.status is Status.RECHECK_FAILED
+    assert result.position_error == pytest.approx(
+        np.linalg.norm(right_arm.fk(right_arm.mid_configuration)[:3, 3] - target.position)
+    )
+
+
+def test_nan_answer_is_a_numerical_error_at_its_own_start(right_arm: Chain) -> None:
+    solver = _Scripted(right_arm)
+    far = np.full(6, 10.0)  # clipped to the upper limits by the base
+    solver.script = [(far, Status.STALLED), (np.full(6, np.nan), Status.CONVERGED)]
+    result = solver.solve(np.array([5.0, 0.0, 0.0]), options=SolveOptions(attempts=2))
+    assert result.attempts == 2 and result.iterations == 14
+    # The NaN attempt is replaced by its own start (not the first attempt's), finite.
+    assert np.all(np.isfinite(result.q))
+    if np.array_equal(result.q, solver.starts[1]):
+        assert result.status is Status.NUMERICAL_ERROR
+    else:
+        np.testing.assert_array_equal(result.q, right_arm.upper)
+        assert result.status is Status.STALLED
+
+
+def test_answers_are_clipped_to_the_limits(right_arm: Chain) -> None:
+    solver = _Scripted(right_arm)
+    solver.script = [(right_arm.upper + 1.0, Status.CONVERGED)]
+    result = solver.solve(Target(right_arm.fk(right_arm.upper)[:3, 3]))
+    assert result.success
+    np.testing.assert_array_equal(result.q, right_arm.upper)
+
+
+def test_restarts_are_seeded_uniform_samples(right_arm: Chain) -> None:
+    solver = _Scripted(right_arm)
+    solver.script = [(right_arm.mid_configuration, Status.STALLED)] * 3
+    solver.solve(np.array([5.0, 0.0, 0.0]), options=SolveOptions(attempts=3, seed=42))
+    expected = right_arm.random_configurations(2, np.random.default_rng(42))
+    np.testing.assert_array_equal(solver.starts[0], right_arm.mid_configuration)
+    np.testing.assert_allclose(solver.starts[1:], expected)
+
+
+def test_start_outside_limits_is_clipped(right_arm: Chain) -> None:
+    solver = _Scripted(right_arm)
+    solver.script = [(right_arm.mid_configuration, Status.STALLED)]
+    solver.solve(np.array([5.0, 0.0, 0.0]), q0=np.zeros(6))
+    np.testing.assert_allclose(solver.starts[0], right_arm.zero_configuration)
