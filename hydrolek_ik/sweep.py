@@ -24,7 +24,16 @@ Rows are always in the canonical order (solver, tolerance, index) at the end, so
 resumed run produces the same file as an uninterrupted one (up to the measured times).
 
 Failure to converge is a row with ``success = false``; misuse (unknown solver, preset,
-a solver that cannot handle the targets) raises a :class:`UsageError` before any solve.
+a solver that cannot handle the targets) raises a :class:`UsageError` before any solve
+and before any file is written.
+
+**``all``.** The solver name ``"all"`` stands for every registered solver not otherwise
+listed. Those *implied* solvers are held to a lower bar than named ones: one that
+cannot solve the targets (e.g. a position-only solver and targets with orientations) is
+left out with a notice (recorded under ``skipped`` in ``summary.json``), and a preset
+given for every solver (``presets="paper"``) is applied only to the implied solvers that
+have it, the others running with their default preset (a notice each). A solver named
+explicitly must take the targets and the preset, else the sweep is refused.
 """
 
 from __future__ import annotations
@@ -47,11 +56,16 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from hydrolek_ik.exceptions import InvalidOption, UsageError
+from hydrolek_ik.exceptions import (
+    InvalidOption,
+    ParameterFileError,
+    PresetNotFound,
+    UsageError,
+)
 from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.results import Result
 from hydrolek_ik.solvers.base import SolveOptions, Solver
-from hydrolek_ik.solvers.registry import create_solver
+from hydrolek_ik.solvers.registry import create_solver, solver_names
 from hydrolek_ik.targets import TargetSet
 
 RUN_FORMAT = "hydrolek-ik/sweep-run@1"
@@ -82,6 +96,9 @@ DEFAULT_SWEEP_TIMEOUT = 10.0
 #: Called after each row is written: ``progress(completed, total)``, both counting the
 #: rows of this run only (a resumed run does not count the rows it skipped).
 ProgressCallback = Callable[[int, int], None]
+
+#: The solver name that stands for every registered solver not otherwise listed.
+ALL_SOLVERS = "all"
 
 
 class SweepMismatch(UsageError):
@@ -145,6 +162,146 @@ def resolve_specs(
     if dupes:
         raise InvalidOption(f"solver listed twice: {', '.join(dupes)}")
     return out
+
+
+def expand_all(solvers: Iterable[str | SolverSpec]) -> list[tuple[SolverSpec, bool]]:
+    """Parse solver entries, replacing :data:`ALL_SOLVERS` by the registered solvers.
+
+    Returns:
+        ``(spec, implied)`` pairs: the listed entries in order (``implied = False``),
+        then, if ``"all"`` is among them, every registered solver whose name is not
+        itself listed as an entry (``implied = True``).
+
+    Raises:
+        InvalidOption: A malformed entry.
+    """
+    entries: list[tuple[SolverSpec, bool]] = []
+    want_all = False
+    for s in solvers:
+        if isinstance(s, str) and s.strip() == ALL_SOLVERS:
+            want_all = True
+            continue
+        entries.append((SolverSpec.parse(s), False))
+    if want_all:
+        listed = {spec.label for spec, _ in entries}
+        entries += [(SolverSpec(name), True) for name in solver_names() if name not in listed]
+    return entries
+
+
+@dataclass
+class SolverPlan:
+    """The solvers a sweep runs, decided before any solve or file.
+
+    Attributes:
+        specs: Specs of the solvers to run (presets resolved).
+        solvers: Their instances, in the same order.
+        skipped: ``{"solver", "reason"}`` of each solver implied by ``all`` and left out.
+        notices: One line per decision worth telling the user (skips, presets not applied).
+    """
+
+    specs: list[SolverSpec]
+    solvers: list[Solver]
+    skipped: list[dict[str, str]] = field(default_factory=list)
+    notices: list[str] = field(default_factory=list)
+
+
+def target_incompatibility(solver: Solver, targets: TargetSet) -> str | None:
+    """Why ``solver`` (with its current parameters) cannot solve ``targets``; None if it can."""
+    if not targets.has_orientation or solver.supports_orientation:
+        return None
+    explain = getattr(solver, "orientation_unsupported_reason", None)
+    reason = explain() if callable(explain) else None
+    return reason or f"solver {solver.name!r} solves position-only targets"
+
+
+def plan_solvers(
+    chain: Chain,
+    solvers: Iterable[str | SolverSpec],
+    targets: TargetSet,
+    presets: str | Mapping[str, str] | None = None,
+) -> SolverPlan:
+    """Build every solver of a sweep and check it against the targets (no solve, no file).
+
+    Args:
+        chain: The chain.
+        solvers: Names, ``name:preset`` strings, specs, or ``"all"`` (see :func:`expand_all`).
+        targets: The sweep's targets.
+        presets: One preset for every solver that names none, or ``solver name -> preset``.
+
+    Raises:
+        InvalidOption: No solver, a malformed or duplicate entry, or a named solver that
+            cannot solve the targets.
+        UsageError: A named solver lacks the preset given for every solver (the message
+            points at ``--preset SOLVER=NAME``), a preset given for every solver fits
+            none of them, or no solver is left.
+        PresetNotFound: A preset named for one solver (``name:preset`` or a mapping) that
+            it lacks.
+    """
+    entries = expand_all(solvers)
+    if not entries:
+        raise InvalidOption("a sweep needs at least one solver")
+    plan = SolverPlan([], [])
+    shared = presets if isinstance(presets, str) else None
+    shared_used = False
+    shared_error: UsageError | None = None
+    for spec, implied in entries:
+        preset = spec.preset
+        from_shared = False
+        if preset is None and presets is not None:
+            if isinstance(presets, str):
+                preset, from_shared = presets, True
+            else:
+                preset = presets.get(spec.name)
+        try:
+            solver = create_solver(spec.name, chain, preset)
+        except (PresetNotFound, ParameterFileError) as exc:
+            if not from_shared:
+                raise
+            shared_error = shared_error or exc
+            if not implied:
+                raise UsageError(
+                    f"{exc}; --preset {preset} applies to every solver of the sweep: give "
+                    f"a preset to one solver only with --preset SOLVER=NAME "
+                    f"(or --solver SOLVER:NAME)"
+                ) from exc
+            solver = create_solver(spec.name, chain)
+            plan.notices.append(
+                f"solver {spec.name!r} has no preset {preset!r}: running it with its "
+                f"preset {solver.preset!r} (--preset SOLVER=NAME gives one solver a preset)"
+            )
+            preset = None
+        else:
+            shared_used = shared_used or from_shared
+        final = SolverSpec(spec.name, preset)
+        reason = target_incompatibility(solver, targets)
+        if reason is not None:
+            if not implied:
+                raise InvalidOption(
+                    f"cannot sweep {final.label!r}: the targets have orientations and "
+                    f"{reason}; use position-only targets (header x,y,z) or another solver"
+                )
+            plan.skipped.append({"solver": final.label, "reason": reason})
+            plan.notices.append(
+                f"skipping {final.label!r} (the targets have orientations): {reason}"
+            )
+            continue
+        plan.specs.append(final)
+        plan.solvers.append(solver)
+    if shared is not None and not shared_used and shared_error is not None:
+        raise UsageError(
+            f"no solver of the sweep has preset {shared!r} (e.g. {shared_error}); name a "
+            f"preset for one solver with --preset SOLVER=NAME"
+        )
+    if not plan.specs:
+        raise UsageError(
+            "no solver of the sweep can solve these targets: "
+            + "; ".join(f"{s['solver']}: {s['reason']}" for s in plan.skipped)
+        )
+    labels = [s.label for s in plan.specs]
+    dupes = sorted({x for x in labels if labels.count(x) > 1})
+    if dupes:
+        raise InvalidOption(f"solver listed twice: {', '.join(dupes)}")
+    return plan
 
 
 def check_tolerances(tolerances: Iterable[float]) -> list[float]:
@@ -549,6 +706,9 @@ class SweepSummary:
         out_dir: Output directory, or None.
         files: Files written (name -> path).
         rows_skipped: Rows found on disk and not solved again (resume).
+        skipped: ``{"solver", "reason"}`` of each solver implied by ``all`` that was left
+            out because it cannot solve the targets.
+        notices: The notices of the solver planning (see :func:`plan_solvers`).
     """
 
     results: list[dict[str, Any]]
@@ -559,6 +719,8 @@ class SweepSummary:
     out_dir: Path | None = None
     files: dict[str, str] = field(default_factory=dict)
     rows_skipped: int = 0
+    skipped: list[dict[str, str]] = field(default_factory=list)
+    notices: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         """The ``summary.json`` / ``sweep --json`` document."""
@@ -569,6 +731,8 @@ class SweepSummary:
             "targets": self.targets,
             "run": self.run,
             "rows_skipped": self.rows_skipped,
+            "skipped": [dict(s) for s in self.skipped],
+            "notices": list(self.notices),
             "files": self.files,
         }
 
@@ -597,12 +761,15 @@ def run_sweep(
     plots: bool = True,
     trace_indices: Sequence[int] = (0,),
     common_over: Sequence[str] | None = None,
+    notice: Callable[[str], None] | None = None,
 ) -> SweepSummary:
     """Solve every target with every solver at every tolerance.
 
     Args:
         chain: The chain (targets are in its base frame).
-        solvers: Solver names, ``"name:preset"`` strings or :class:`SolverSpec`.
+        solvers: Solver names, ``"name:preset"`` strings or :class:`SolverSpec`; ``"all"``
+            adds every other registered solver (see :func:`plan_solvers` for how those
+            are held to the targets and presets).
         targets: The targets.
         tolerances: Position tolerances [m], each > 0.
         start: ``"mid"`` (mid-range of the limits), ``"zero"`` (clipped to the limits) or
@@ -610,7 +777,8 @@ def run_sweep(
         attempts: Starts per solve (the start, then seeded random restarts).
         restart_seed: Seed of the restarts (target ``i`` uses
             :func:`restart_seed_for` ``(restart_seed, i)`` with every solver).
-        presets: Preset for the solvers that name none: one for all, or per solver name.
+        presets: Preset for the solvers that name none: one for all (solvers implied by
+            ``"all"`` that lack it keep their default), or per solver name.
         out_dir: Directory for ``run.json``, ``solutions.csv``, ``summary.json`` and the
             plots; None = keep everything in memory.
         resume: Complete the sweep already in ``out_dir`` (same fingerprint required).
@@ -624,14 +792,16 @@ def run_sweep(
         trace_indices: Targets whose error-against-iteration traces are plotted.
         common_over: Solver labels whose common successes define the ``*_common`` times
             (default: all solvers of the sweep).
+        notice: Called with each one-line notice of the solver planning (a solver
+            skipped, a preset not applied), before any solve.
 
     Raises:
-        UsageError: Bad arguments, unknown solver or preset, a solver that cannot
-            solve these targets, or a directory holding another sweep.
+        UsageError: Bad arguments, unknown solver or preset, a named solver that cannot
+            solve these targets, or a directory holding another sweep; always before any
+            solve and before any file is written.
     """
     if not isinstance(targets, TargetSet):
         raise InvalidOption(f"targets must be a TargetSet; got {type(targets).__name__}")
-    specs = resolve_specs(solvers, presets)
     tols = check_tolerances(tolerances)
     start_kind, q_start = resolve_start(chain, start)
     # Validates attempts, seeds, timeout and the iteration limit in one place.
@@ -646,13 +816,12 @@ def run_sweep(
     bad_traces = [i for i in trace_indices if not 0 <= int(i) < len(targets)]
     if bad_traces:
         raise InvalidOption(f"trace indices out of range 0..{len(targets) - 1}: {bad_traces}")
-    instances = [create_solver(s.name, chain, s.preset) for s in specs]
-    for spec, solver in zip(specs, instances, strict=True):
-        if targets.has_orientation and not solver.supports_orientation:
-            raise InvalidOption(
-                f"solver {spec.label!r} solves position-only targets, but the targets have "
-                f"orientations (use a target file with header x,y,z)"
-            )
+    # Every solver is built and checked against the targets before any solve or file.
+    solver_plan = plan_solvers(chain, solvers, targets, presets)
+    specs, instances = solver_plan.specs, solver_plan.solvers
+    if notice is not None:
+        for line in solver_plan.notices:
+            notice(line)
     fingerprint = _fingerprint(
         chain,
         targets,
@@ -752,6 +921,8 @@ def run_sweep(
         out_dir=out,
         files=files,
         rows_skipped=skipped,
+        skipped=solver_plan.skipped,
+        notices=solver_plan.notices,
     )
     if out is not None:
         if plots:
@@ -893,9 +1064,11 @@ def _atomic_write_json(path: Path, obj: Any) -> None:
 
 
 __all__ = [
+    "ALL_SOLVERS",
     "DEFAULT_SWEEP_TIMEOUT",
     "LEADING_COLUMNS",
     "TRAILING_COLUMNS",
+    "SolverPlan",
     "SolverSpec",
     "SweepMismatch",
     "SweepRow",
@@ -903,11 +1076,14 @@ __all__ = [
     "check_tolerances",
     "csv_header",
     "environment_info",
+    "expand_all",
+    "plan_solvers",
     "read_solutions",
     "resolve_specs",
     "resolve_start",
     "restart_seed_for",
     "run_sweep",
     "summarize",
+    "target_incompatibility",
     "targets_digest",
 ]

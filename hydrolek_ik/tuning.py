@@ -17,6 +17,17 @@ is below ``cap``): success rate first, speed second. A candidate that is already
 than the best so far after a chunk of targets is abandoned early (its failure count is
 extrapolated to the whole set); this keeps bad particles cheap.
 
+**Time limit.** ``TuneConfig.time_limit`` is one wall-clock deadline for the whole of
+:func:`tune` (from its start, once nevergrad is imported: search-space set-up, target sampling, the start point's
+training evaluation, every optimiser's search and the held-out scoring). Every
+evaluation is given the deadline (:func:`evaluate`): no solve starts after it and each
+solve's own timeout is cut to the time left, so the run overshoots by at most one
+solver iteration plus the non-interruptible set-up steps (a fraction of a second). A
+search stops before the deadline minus an estimated reserve for the held-out scoring;
+an evaluation the deadline interrupts is *cut short* (``Score.cut_short``) and never
+selects a winner. If no optimiser completes a single evaluation, :func:`tune` raises
+:class:`~hydrolek_ik.exceptions.UsageError` saying how long one evaluation takes.
+
 **Train/held-out split.** Training targets use ``seed``, held-out targets
 ``seed + HOLDOUT_SEED_OFFSET``; :func:`split_targets` refuses sets that share a target.
 The held-out set is only evaluated after the search (never used to select anything).
@@ -53,6 +64,7 @@ parameters around a start point; ``u = 0`` is the start, evaluated first):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 import warnings
@@ -65,9 +77,10 @@ import numpy as np
 from hydrolek_ik.exceptions import InvalidOption, UsageError
 from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.parameters import ParameterFile, chain_signature
+from hydrolek_ik.results import Status
 from hydrolek_ik.solvers.base import SolveOptions, Solver
 from hydrolek_ik.solvers.registry import get_solver_class
-from hydrolek_ik.targets import TargetSet, sample_targets
+from hydrolek_ik.targets import Target, TargetSet, sample_targets
 
 #: Solvers this module knows how to tune.
 TUNABLE_SOLVERS = ("ik-pid", "state-space")
@@ -110,7 +123,12 @@ class Score:
         mean_iterations: Mean iterations of the successes (NaN if none).
         mean_time_ms: Mean wall time per solve [ms].
         score: The objective (lower is better), see the module docstring.
-        complete: False when the evaluation was abandoned early (counts extrapolated).
+        complete: False when the evaluation was abandoned early (counts extrapolated)
+            or cut short by a deadline.
+        cut_short: True when a deadline stopped the evaluation: ``count`` and
+            ``successes`` are then those of the targets actually scored (``score`` is
+            extrapolated to the whole set; infinite when none was scored).
+        elapsed_s: Wall time of the evaluation [s].
     """
 
     count: int
@@ -121,6 +139,8 @@ class Score:
     mean_time_ms: float
     score: float
     complete: bool = True
+    cut_short: bool = False
+    elapsed_s: float = 0.0
 
     @property
     def failures(self) -> int:
@@ -141,6 +161,7 @@ class Score:
             "p95_iterations": num(self.p95_iterations),
             "mean_iterations": num(self.mean_iterations),
             "mean_time_ms": num(self.mean_time_ms),
+            "cut_short": self.cut_short,
         }
 
 
@@ -157,6 +178,7 @@ def evaluate(
     cap: int | None = None,
     timeout: float = 1.0,
     abandon_above: float = math.inf,
+    deadline: float | None = None,
 ) -> Score:
     """Run ``solver`` once per target from the mid-range start and score it.
 
@@ -170,6 +192,10 @@ def evaluate(
         abandon_above: Stop after any chunk of :data:`CHUNK` targets once the failures so
             far alone give a score above this (the result is then marked incomplete and
             its counts extrapolated to the whole set).
+        deadline: ``time.perf_counter()`` value by which to stop, or None. No solve
+            starts after it and each solve's ``timeout`` is cut to the time left; a solve
+            that times out because of that cut is not counted. When the deadline stops
+            the evaluation, the score is marked ``cut_short`` (see :class:`Score`).
     """
     opts = SolveOptions(
         position_tolerance=tol, max_iterations=cap, attempts=1, timeout=timeout, seed=0
@@ -181,21 +207,31 @@ def evaluate(
     elapsed = 0.0
     done = 0
     complete = True
+    cut_short = False
     for start in range(0, total, CHUNK):
         stop = min(start + CHUNK, total)
-        chunk = TargetSet(targets.positions[start:stop])
         t0 = time.perf_counter()
-        batch = solver.solve_batch(chunk, options=opts)
+        if deadline is None:
+            batch = solver.solve_batch(TargetSet(targets.positions[start:stop]), options=opts)
+            ok_part = np.asarray(batch.success, dtype=bool)
+            it_part = np.asarray(batch.iterations, dtype=float)
+        else:
+            ok_part, it_part, cut_short = _solve_until(
+                solver, targets.positions[start:stop], opts, deadline
+            )
         elapsed += time.perf_counter() - t0
-        success_parts.append(np.asarray(batch.success, dtype=bool))
-        iteration_parts.append(np.asarray(batch.iterations, dtype=float))
-        done = stop
+        success_parts.append(ok_part)
+        iteration_parts.append(it_part)
+        done = start + ok_part.size
+        if cut_short:
+            complete = False
+            break
         failures_so_far = int(done - sum(int(s.sum()) for s in success_parts))
         if stop < total and failures_so_far * weight > abandon_above:
             complete = False
             break
-    success = np.concatenate(success_parts)
-    iterations = np.concatenate(iteration_parts)
+    success = np.concatenate(success_parts) if success_parts else np.zeros(0, dtype=bool)
+    iterations = np.concatenate(iteration_parts) if iteration_parts else np.zeros(0)
     ok_iters = iterations[success]
     if ok_iters.size:
         median = float(np.median(ok_iters))
@@ -204,19 +240,53 @@ def evaluate(
     else:
         median = p95 = mean = math.nan
     failures = float(done - int(success.sum()))
-    if not complete:
-        failures = failures * total / done
-    successes = int(success.sum()) if complete else round(total - failures)
+    if cut_short:
+        value = objective_value(failures * total / done, mean, weight) if done else math.inf
+        count, successes = done, int(success.sum())
+    else:
+        if not complete:
+            failures = failures * total / done
+        value = objective_value(failures, mean, weight)
+        count = total
+        successes = int(success.sum()) if complete else round(total - failures)
     return Score(
-        count=total,
+        count=count,
         successes=successes,
         median_iterations=median,
         p95_iterations=p95,
         mean_iterations=mean,
         mean_time_ms=1000.0 * elapsed / max(done, 1),
-        score=objective_value(failures, mean, weight),
+        score=value,
         complete=complete,
+        cut_short=cut_short,
+        elapsed_s=elapsed,
     )
+
+
+def _solve_until(
+    solver: Solver, positions: FloatArray, opts: SolveOptions, deadline: float
+) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Solve ``positions`` one by one until ``deadline``.
+
+    Returns:
+        Successes and iterations of the targets scored, and whether the deadline cut
+        the run short (a solve whose timeout the deadline shortened and that timed out
+        is dropped, not counted as a failure).
+    """
+    ok: list[bool] = []
+    its: list[float] = []
+    for position in positions:
+        left = deadline - time.perf_counter()
+        if left <= 0.0:
+            return np.array(ok, dtype=bool), np.array(its, dtype=float), True
+        shortened = left < opts.timeout
+        o = dataclasses.replace(opts, timeout=left) if shortened else opts
+        result = solver.solve(Target(position), options=o)
+        if shortened and result.status is Status.TIMEOUT:
+            return np.array(ok, dtype=bool), np.array(its, dtype=float), True
+        ok.append(bool(result.success))
+        its.append(float(result.iterations))
+    return np.array(ok, dtype=bool), np.array(its, dtype=float), False
 
 
 # ----------------------------------------------------------------------------- targets
@@ -561,8 +631,10 @@ class TuneConfig:
         optimizers: Optimiser names (:data:`OPTIMIZERS`); each gets the full budget and
             the best on the *training* score wins.
         budget: Objective evaluations per optimiser, >= 1.
-        time_limit: Wall-clock bound of the whole run [s] (searches stop early to leave
-            time for the held-out evaluation).
+        time_limit: Wall-clock deadline of the whole :func:`tune` run [s], from its
+            start: set-up, the start point's training evaluation, the searches (which
+            stop early to leave time for the held-out scoring) and the held-out scoring
+            all stop at it; see the module docstring.
         seed: Training seed (held-out: ``seed + HOLDOUT_SEED_OFFSET``); also seeds the
             optimisers.
         train: Number of training targets.
@@ -620,7 +692,8 @@ class OptimizerRun:
         evaluations: Objective evaluations made.
         wall_time_s: Search time [s].
         best_u: Best point in ``[-1, 1]^d``.
-        train: Training score of the best point (complete evaluation).
+        train: Training score of the best point (complete evaluation); None when the
+            time limit let no evaluation complete.
         history: ``(evaluation, best score so far)`` at each improvement.
         stopped: ``"budget"`` or ``"time-limit"``.
     """
@@ -629,7 +702,7 @@ class OptimizerRun:
     evaluations: int
     wall_time_s: float
     best_u: FloatArray
-    train: Score
+    train: Score | None
     history: list[tuple[int, float]] = field(default_factory=list)
     stopped: str = "budget"
     holdout: Score | None = None
@@ -642,7 +715,7 @@ class OptimizerRun:
             "evaluations": self.evaluations,
             "wall_time_s": round(self.wall_time_s, 2),
             "stopped": self.stopped,
-            "train": self.train.to_dict(),
+            "train": None if self.train is None else self.train.to_dict(),
             "holdout": None if self.holdout is None else self.holdout.to_dict(),
         }
 
@@ -786,10 +859,15 @@ def _search(
                 config.tol,
                 config.cap,
                 abandon_above=math.inf if best is None else best.score,
+                deadline=deadline,
             )
             value = score.score
         except UsageError:
             score, value = None, math.inf
+        if score is not None and score.cut_short:  # the deadline interrupted it
+            stopped = "time-limit"
+            evals -= 1
+            break
         opt.tell(cand, value if math.isfinite(value) else 1e12)
         if score is not None and score.complete and (best is None or value < best.score):
             best, best_u = score, u.copy()
@@ -808,9 +886,7 @@ def _search(
                 )
                 + f"  ({now - t0:.0f} s)"
             )
-    if best is None:  # nothing completed: fall back to the start point
-        best_u = np.zeros(d)
-        best = evaluate(_build(solver_cls, chain, space, best_u), training, config.tol, config.cap)
+    # best stays None when no evaluation completed before the deadline: tune() decides.
     return OptimizerRun(
         optimizer=name,
         evaluations=evals,
@@ -825,16 +901,27 @@ def _search(
 def tune(chain: Chain, config: TuneConfig, progress: Progress | None = None) -> TuneResult:
     """Tune ``config.solver`` on ``chain``; see the module docstring.
 
+    Every phase runs against one deadline, ``config.time_limit`` seconds after the call:
+    the start point's training evaluation, the searches (stopped early to leave an
+    estimated reserve for the held-out scoring) and the held-out scoring (the winner's
+    first); evaluations the deadline interrupts are marked ``cut_short``.
+
     Args:
         chain: Chain to tune for.
         config: Settings (validated here).
         progress: Called with one-line progress messages (e.g. print to stderr).
 
     Raises:
-        UsageError: Invalid settings, unknown solver/strategy/optimiser.
+        UsageError: Invalid settings, unknown solver/strategy/optimiser, or a time limit
+            too short for any optimiser to complete one evaluation (or for the winner's
+            held-out scoring to score a single target); the message says how long one
+            evaluation takes.
     """
     config.validate()
+    import nevergrad  # noqa: F401  (imported before the clock starts: ~1 s, once)
+
     t_start = time.perf_counter()
+    final = t_start + config.time_limit
     space = search_space(config.solver, chain, config.strategy, config.parameterisation)
     config.strategy = space.strategy
     solver_cls = get_solver_class(config.solver)
@@ -847,18 +934,23 @@ def tune(chain: Chain, config: TuneConfig, progress: Progress | None = None) -> 
     say(
         f"tuning {config.solver} ({space.strategy}: {space.description}) on {chain.robot.name} "
         f"{chain.base_frame}->{chain.tip_frame}; train {config.train} targets (seed "
-        f"{config.seed}), held-out {config.holdout} (seed {config.seed + HOLDOUT_SEED_OFFSET})"
+        f"{config.seed}), held-out {config.holdout} (seed {config.seed + HOLDOUT_SEED_OFFSET}); "
+        f"time limit {config.time_limit:g} s"
     )
     start_solver = _build(solver_cls, chain, space, np.zeros(space.dimension))
-    baseline_train = evaluate(start_solver, training, config.tol, config.cap)
+    baseline_train = evaluate(start_solver, training, config.tol, config.cap, deadline=final)
+    if baseline_train.cut_short:
+        raise UsageError(_too_short(config, baseline_train, time.perf_counter() - t_start))
     say(
         f"start point: train {baseline_train.successes}/{baseline_train.count}, median "
-        f"{baseline_train.median_iterations:.0f} it"
+        f"{baseline_train.median_iterations:.0f} it ({baseline_train.elapsed_s:.1f} s)"
     )
-    # Leave time for the two held-out evaluations (start point and winner).
+    # Leave time for the held-out evaluations (start point and every optimiser's best);
+    # held-out solves may run longer than training ones (their iteration cap), hence 3x.
     per_target = max(baseline_train.mean_time_ms, 0.5) / 1000.0
-    reserve = min(0.3 * config.time_limit, 3.0 * per_target * config.holdout * 2.0)
-    deadline = t_start + config.time_limit - reserve
+    holdout_estimate = 3.0 * per_target * config.holdout * (1 + len(config.optimizers))
+    reserve = min(0.3 * config.time_limit, holdout_estimate)
+    deadline = final - reserve
     runs: list[OptimizerRun] = []
     for i, name in enumerate(config.optimizers):
         remaining = len(config.optimizers) - i
@@ -875,28 +967,62 @@ def tune(chain: Chain, config: TuneConfig, progress: Progress | None = None) -> 
             progress,
         )
         runs.append(run)
+        t = run.train
         say(
             f"[{name}] done: {run.evaluations} evaluations in {run.wall_time_s:.0f} s "
-            f"({run.stopped}); train {run.train.successes}/{run.train.count}, median "
-            f"{run.train.median_iterations:.0f} it"
+            f"({run.stopped}); "
+            + (
+                f"train {t.successes}/{t.count}, median {t.median_iterations:.0f} it"
+                if t is not None
+                else "no evaluation completed"
+            )
         )
-    winner = min(runs, key=lambda r: r.train.score)
+    completed = [r for r in runs if r.train is not None]
+    if not completed:
+        raise UsageError(
+            _too_short(config, baseline_train, time.perf_counter() - t_start, reserve=reserve)
+        )
+    winner = min(completed, key=lambda r: _train_score(r))
     hold_cap = config.holdout_cap
-    baseline_holdout = evaluate(start_solver, held_out, config.tol, hold_cap)
-    for run in runs:
-        run.holdout = evaluate(
-            _build(solver_cls, chain, space, run.best_u), held_out, config.tol, hold_cap
+    # The winner's held-out score goes into the file: score it first.
+    ordered = [winner, *(r for r in completed if r is not winner)]
+    winner.holdout = evaluate(
+        _build(solver_cls, chain, space, winner.best_u),
+        held_out,
+        config.tol,
+        hold_cap,
+        deadline=final,
+    )
+    if winner.holdout.count == 0:
+        raise UsageError(
+            f"time limit of {config.time_limit:g} s is too short (--time-limit): the search "
+            f"left no time to score the winner on a single held-out target; one training "
+            f"evaluation takes about {baseline_train.elapsed_s:.1f} s and the held-out "
+            f"scoring about {holdout_estimate:.1f} s"
         )
+    baseline_holdout = evaluate(start_solver, held_out, config.tol, hold_cap, deadline=final)
+    for run in ordered:
+        if run is not winner:
+            run.holdout = evaluate(
+                _build(solver_cls, chain, space, run.best_u),
+                held_out,
+                config.tol,
+                hold_cap,
+                deadline=final,
+            )
+        ho = run.holdout
+        if ho is None:  # set above; keeps mypy happy
+            raise RuntimeError("run has no held-out score")
         say(
-            f"[{run.optimizer}] held-out {run.holdout.successes}/{run.holdout.count}, median "
-            f"{run.holdout.median_iterations:.0f} it, p95 {run.holdout.p95_iterations:.0f} it"
+            f"[{run.optimizer}] held-out {ho.successes}/{ho.count}, median "
+            f"{ho.median_iterations:.0f} it, p95 {ho.p95_iterations:.0f} it"
+            + (" (cut short by the time limit)" if ho.cut_short else "")
         )
     best_solver = _build(solver_cls, chain, space, winner.best_u)
-    if winner.holdout is None:  # set above; keeps mypy happy
-        raise RuntimeError("winner has no held-out score")
     say(
         f"winner: {winner.optimizer} (best training score); start point held-out "
         f"{baseline_holdout.successes}/{baseline_holdout.count}"
+        + (" (cut short by the time limit)" if baseline_holdout.cut_short else "")
     )
     return TuneResult(
         config=config,
@@ -910,6 +1036,39 @@ def tune(chain: Chain, config: TuneConfig, progress: Progress | None = None) -> 
         wall_time_s=time.perf_counter() - t_start,
         train_seed=config.seed,
         holdout_seed=config.seed + HOLDOUT_SEED_OFFSET,
+    )
+
+
+def _train_score(run: OptimizerRun) -> float:
+    return math.inf if run.train is None else run.train.score
+
+
+def _too_short(
+    config: TuneConfig, baseline: Score, used_s: float, reserve: float | None = None
+) -> str:
+    """The message of a time limit that let no optimiser complete an evaluation."""
+    head = (
+        f"time limit of {config.time_limit:g} s is too short (--time-limit): no optimiser "
+        f"completed an evaluation"
+    )
+    if baseline.cut_short:
+        if baseline.count:
+            per_eval = baseline.elapsed_s / baseline.count * config.train
+            return (
+                f"{head}; the start point's evaluation was cut short after "
+                f"{baseline.count} of {config.train} training targets, so one evaluation "
+                f"takes about {per_eval:.1f} s; allow several times that per optimiser"
+            )
+        return (
+            f"{head}; {used_s:.2f} s went on set-up and not one training solve finished, "
+            f"so one evaluation of {config.train} targets takes longer than the whole limit"
+        )
+    per_eval = baseline.elapsed_s
+    suggested = used_s + len(config.optimizers) * 2.0 * per_eval + (reserve or 0.0)
+    return (
+        f"{head}; one evaluation of the {config.train} training targets takes about "
+        f"{per_eval:.1f} s and {reserve or 0.0:.1f} s are kept for the held-out scoring; "
+        f"allow well over {suggested:.0f} s"
     )
 
 

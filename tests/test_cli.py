@@ -120,3 +120,32 @@ def test_validate_reports_each_defect(tmp_path: Path) -> None:
     (tmp_path / "junk.urdf").write_text("<robot name='x'><link name='a'>")
     code, _, err = run("validate", str(tmp_path / "junk.urdf"))
     assert code == 3 and "XML" in err.upper()
+
+
+def test_urdf_mapping_without_xacro_file(tmp_path: Path) -> None:
+    """The README line: `hydrolek-ik urdf -o brokk.urdf right_mount_xyz:="0.45 -0.3 0.9"`."""
+    runner = CliRunner()
+    with runner.isolated_filesystem(temp_dir=tmp_path):
+        result = runner.invoke(main, ["urdf", "-o", "brokk.urdf", "right_mount_xyz:=0.45 -0.3 0.9"])
+        assert result.exit_code == 0, result.output
+        text = Path("brokk.urdf").read_text()
+    assert 'xyz="0.45 -0.3 0.9"' in text
+    assert text != bundled_urdf().read_text()
+    # Several mappings, none of them a file, on stdout.
+    code, stdout, err = run("urdf", "right_mount_xyz:=0.5 -0.4 1.0", "left_mount_xyz:=0.5 0.4 1.0")
+    assert code == 0, err
+    assert 'xyz="0.5 -0.4 1.0"' in stdout and 'xyz="0.5 0.4 1.0"' in stdout
+
+
+def test_urdf_out_creates_parents_or_fails_in_one_line(tmp_path: Path) -> None:
+    nested = tmp_path / "a" / "b" / "robot.urdf"
+    code, _, err = run("urdf", "-o", str(nested))
+    assert code == 0, err
+    assert nested.read_text() == bundled_urdf().read_text()
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a directory")
+    code, _, err = run("urdf", "-o", str(blocker / "robot.urdf"))
+    assert code == 2
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: cannot write "), err
+    assert "Traceback" not in err

@@ -176,22 +176,30 @@ def test_unknown_preset_lists_presets(name: str, right_arm, make_solver) -> None
 
 
 @pytest.mark.parametrize("name", ALL_SOLVERS)
-def test_orientation_support_declared(name: str, right_arm, make_solver) -> None:
-    """Pose targets give a Result, or InvalidOption saying why they are not supported."""
+def test_orientation_support_declared(name: str, right_arm, make_solver, monkeypatch) -> None:
+    """``supports_orientation`` is a promise about the solver's current parameters.
+
+    True: a reachable pose target gives a Result (solved or not), never InvalidOption.
+    False: pose targets raise InvalidOption before any attempt runs, single and batched.
+    """
     solver = make_solver(name, right_arm)
-    targets = sample_targets(right_arm, 1, seed=3, orientation=True)
+    targets = sample_targets(right_arm, 2, seed=3, orientation=True)  # FK'd: reachable
     options = SolveOptions(timeout=2.0)
-    if not solver.supports_orientation:
-        with pytest.raises(InvalidOption):
-            solver.solve(targets[0], options=options)
-        return
-    try:
+    if solver.supports_orientation:
         result = solver.solve(targets[0], options=options)
-    except InvalidOption as exc:
-        # A parameter set (preset) may be position-only even if the method is not.
-        assert "pose" in str(exc) or "orientation" in str(exc)
-    else:
         assert isinstance(result, Result) and result.orientation_error is not None
+        batch = solver.solve_batch(targets, options=options)
+        assert len(batch) == len(targets)
+        return
+
+    def must_not_run(*args: Any, **kwargs: Any) -> Any:
+        raise AssertionError("a position-only solver started an attempt on a pose target")
+
+    monkeypatch.setattr(solver, "_solve_once", must_not_run)
+    with pytest.raises(InvalidOption, match="position-only"):
+        solver.solve(targets[0], options=options)
+    with pytest.raises(InvalidOption, match="position-only"):
+        solver.solve_batch(targets, options=options)
 
 
 # ---------------------------------------------------------------------- failure and timeouts

@@ -74,7 +74,8 @@ def test_paper_preset_units_and_frame_by_hand(right_arm: Chain) -> None:
 
 def test_presets_per_chain(right_arm: Chain, left_arm: Chain, planar: Chain, panda: Chain) -> None:
     assert set(StateSpaceSolver(right_arm).presets()) == {"paper", "jacobian"}
-    assert StateSpaceSolver(left_arm).preset == "paper"
+    left = StateSpaceSolver(left_arm)  # same kinematics as the right arm: its `tuned` file
+    assert left.preset == "tuned" and left.default_preset() == "paper"
     planar_solver = StateSpaceSolver(planar)
     assert set(planar_solver.presets()) == {"paper-planar", "jacobian"}
     assert planar_solver.preset == "jacobian"
@@ -201,3 +202,58 @@ def test_paper_preset_on_1000_targets(right_arm: Chain) -> None:
     assert 650 <= batch.successes <= 750  # the paper: 665
     jac = StateSpaceSolver(right_arm, preset="jacobian").solve_batch(targets)
     assert jac.successes >= 950
+
+
+def test_pose_support_follows_the_parameters(right_arm: Chain) -> None:
+    """``supports_orientation`` is True only when B can take the 6-D pose error."""
+    pos, rot = right_arm.fk_pose(right_arm.mid_configuration + 0.1)
+    poses = sample_targets(right_arm, 2, seed=1, orientation=True)
+    paper = StateSpaceSolver(right_arm, preset="paper")
+    assert not paper.supports_orientation
+    with pytest.raises(InvalidOption, match=r"preset 'paper'.*\(6, 3\).*\(6, 6\)"):
+        paper.solve(Target(pos.copy(), rot.copy()))
+    with pytest.raises(InvalidOption, match=r"position-only.*\(6, 6\)"):
+        paper.solve_batch(poses)
+    assert paper.solve(pos.copy()).success in (True, False)  # position targets still work
+    six = StateSpaceSolver(right_arm, preset="paper", B=np.zeros((6, 6)).tolist())
+    assert six.supports_orientation
+    position_rows = StateSpaceSolver(
+        right_arm, preset="paper", B=np.zeros((6, 3)).tolist(), error_rows=[0, 1, 2]
+    )
+    assert not position_rows.supports_orientation
+    with pytest.raises(InvalidOption, match="error_rows"):
+        position_rows.solve(Target(pos.copy(), rot.copy()))
+    with_yaw = StateSpaceSolver(
+        right_arm, preset="paper", B=np.zeros((6, 4)).tolist(), error_rows=[0, 1, 2, 5]
+    )
+    assert with_yaw.supports_orientation
+
+
+def test_state_extra_on_every_return_path(right_arm: Chain) -> None:
+    """``extras["state"]`` is the final x(k) whether the attempt converged, timed out,
+    stalled or hit the iteration limit (it used to be all zeros when converged)."""
+    solver = StateSpaceSolver(right_arm, preset="paper")
+    target = right_arm.fk_position(right_arm.mid_configuration + 0.2).copy()
+    q0 = right_arm.zero_configuration
+    converged = solver.solve(target, q0=q0)
+    assert converged.status is Status.CONVERGED and converged.iterations > 2
+    state = np.array(converged.extras["state"])
+    assert state.shape == (6,) and np.any(state != 0.0)
+    # The same x(k) as a run stopped by the iteration limit after as many iterations.
+    limited = solver.solve(target, q0=q0, options=SolveOptions(max_iterations=converged.iterations))
+    np.testing.assert_array_equal(limited.extras["state"], state)
+    fewer = solver.solve(
+        target, q0=q0, options=SolveOptions(max_iterations=converged.iterations - 1)
+    )
+    assert fewer.status is Status.ITERATION_LIMIT
+    assert not np.array_equal(fewer.extras["state"], state)
+    # Timed out after many iterations (no stall rule can end it first).
+    patient = StateSpaceSolver(right_arm, preset="paper", stall_iterations=10**9, patience=10**9)
+    timed_out = patient.solve(
+        [10.0, 0.0, 0.0], options=SolveOptions(timeout=0.05, max_iterations=10**9)
+    )
+    assert timed_out.status is Status.TIMEOUT and timed_out.iterations > 10
+    x = np.array(timed_out.extras["state"])
+    assert np.all(np.isfinite(x)) and np.any(x != 0.0)
+    stalled = solver.solve([10.0, 0.0, 0.0])
+    assert stalled.status is Status.STALLED and np.any(np.array(stalled.extras["state"]) != 0)

@@ -12,11 +12,13 @@ import pytest
 from click.testing import CliRunner
 
 from hydrolek_ik.cli import main
+from hydrolek_ik.exceptions import InvalidOption, UsageError
 from hydrolek_ik.model import Chain
 from hydrolek_ik.solvers import solver_names
 from hydrolek_ik.sweep import (
     LEADING_COLUMNS,
     SweepMismatch,
+    plan_solvers,
     read_solutions,
     run_sweep,
     summarize,
@@ -301,6 +303,17 @@ def test_non_positive_tolerance_rejected(tol: str) -> None:
     res = _invoke(["sweep", "--solver", "dls", "--n", "2", "--tol", tol])
     assert res.exit_code == 2
     assert "tolerance" in res.stderr
+    assert "'--tol'" in res.stderr  # the CLI option, not an internal field name
+
+
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [("--max-iterations", "0"), ("--orientation-tol", "0"), ("--timeout", "nan")],
+)
+def test_option_errors_name_the_option(option: str, value: str) -> None:
+    res = _invoke(["sweep", "--solver", "dls", "--n", "2", option, value])
+    assert res.exit_code == 2
+    assert f"'{option}'" in res.stderr
 
 
 def test_conflicting_and_malformed_options(tmp_path: Path) -> None:
@@ -342,3 +355,74 @@ def test_library_rejects_bad_arguments(right_arm: Chain, small_targets: TargetSe
     summary = run_sweep(right_arm, ["dls"], small_targets, (1e-3, 1e-3))  # in memory, deduped
     assert [r["tolerance_m"] for r in summary.results] == [1e-3]
     assert summary.out_dir is None and len(summary.rows) == N
+
+
+# ---------------------------------------------------------------------------- solver planning
+@pytest.fixture(scope="module")
+def pose_file(tmp_path_factory: pytest.TempPathFactory, right_arm: Chain) -> Path:
+    path = tmp_path_factory.mktemp("pose") / "poses.csv"
+    write_targets(path, sample_targets(right_arm, 2, 3, orientation=True))
+    return path
+
+
+def test_all_skips_solvers_that_cannot_take_pose_targets(tmp_path: Path, pose_file: Path) -> None:
+    """With `all` (the default), state-space's n x 3 B is left out with a notice."""
+    out = tmp_path / "run"
+    res = _invoke(["sweep", "--targets", str(pose_file), "--out", str(out), "--no-plots"])
+    assert res.exit_code == 0, res.output
+    notices = [line for line in res.stderr.splitlines() if "state-space" in line]
+    assert len(notices) == 1 and notices[0].startswith("note: skipping 'state-space'")
+    doc = json.loads((out / "summary.json").read_text())
+    assert [s["solver"] for s in doc["skipped"]] == ["state-space"]
+    assert "(6, 6)" in doc["skipped"][0]["reason"]
+    labels = {r["solver"] for r in doc["results"]}
+    assert "state-space" not in labels and "dls" in labels
+    _, rows = _read_csv(out / "solutions.csv")
+    assert rows and all(r["solver"] != "state-space" for r in rows)
+
+
+def test_named_incompatible_solver_fails_before_writing(tmp_path: Path, pose_file: Path) -> None:
+    out = tmp_path / "run"
+    res = _invoke(["sweep", "--solver", "state-space", "--targets", str(pose_file), "--out", str(out)])  # fmt: skip
+    assert res.exit_code == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ")
+    assert "'state-space'" in lines[0] and "orientations" in lines[0] and "(6, 6)" in lines[0]
+    assert not out.exists()
+
+
+def test_library_checks_solvers_before_any_file(tmp_path: Path, right_arm: Chain) -> None:
+    poses = sample_targets(right_arm, 2, 3, orientation=True)
+    out = tmp_path / "run"
+    with pytest.raises(InvalidOption, match="state-space"):
+        run_sweep(right_arm, ["dls", "state-space"], poses, (1e-3,), out_dir=out)
+    assert not out.exists()
+    plan = plan_solvers(right_arm, ["dls", "all"], poses)
+    assert [s["solver"] for s in plan.skipped] == ["state-space"]
+    assert [s.label for s in plan.specs] == ["dls", *(n for n in solver_names() if n not in ("dls", "state-space"))]  # fmt: skip
+    with pytest.raises(InvalidOption, match=r"'state-space:jacobian'.*\(6, 6\)"):
+        plan_solvers(right_arm, ["state-space:jacobian", "all"], poses)
+    with pytest.raises(UsageError, match="SOLVER=NAME"):
+        plan_solvers(right_arm, ["dls", "all"], poses, presets="paper")
+
+
+def test_shared_preset_with_all_applies_where_it_exists() -> None:
+    """`sweep --preset paper` (default `all`): only ik-pid and state-space have it."""
+    res = _invoke(["sweep", "--preset", "paper", "--n", "2", "--tol", "0.005", "--no-plots", "--json"])  # fmt: skip
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.stdout)
+    labels = [r["solver"] for r in doc["results"]]
+    assert "ik-pid:paper" in labels and "state-space:paper" in labels and "dls" in labels
+    assert doc["skipped"] == []
+    assert any("'dls' has no preset 'paper'" in line for line in res.stderr.splitlines())
+    assert any("'dls' has no preset 'paper'" in n for n in doc["notices"])
+
+
+def test_shared_preset_missing_on_a_named_solver() -> None:
+    res = _invoke(["sweep", "--solver", "dls", "--preset", "paper", "--n", "2"])
+    assert res.exit_code == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1
+    assert "'dls'" in lines[0] and "'paper'" in lines[0] and "--preset SOLVER=NAME" in lines[0]
+    res = _invoke(["sweep", "--preset", "no-such-preset", "--n", "2"])
+    assert res.exit_code == 2 and "no solver of the sweep has preset" in res.stderr

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
 import numpy as np
@@ -83,8 +84,13 @@ def test_mismatched_chain_refused(tmp_path: Path, right_arm: Chain, panda: Chain
         IKPIDSolver(panda, preset=str(path))
     with pytest.raises(ParameterFileError, match="not 'state-space'"):
         StateSpaceSolver(right_arm, preset=str(path))
+    # Through the CLI on an arm with other joints and kinematics (the left HydroLek arm
+    # has the right arm's kinematics, so a right-arm file serves it: see test_parameters).
+    from conftest import PANDA_URDF, example_robot_data_urdf
+
+    urdf = str(example_robot_data_urdf(PANDA_URDF))
     runner = CliRunner()
-    res = runner.invoke(main, ["--base", "left_base", "--tip", "left_tool0", "solve", "--solver", "ik-pid", "--preset", str(path), "--target", "0.9", "0", "-0.3"])  # fmt: skip
+    res = runner.invoke(main, ["--urdf", urdf, "--base", "panda_link0", "--tip", "panda_hand_tcp", "solve", "--solver", "ik-pid", "--preset", str(path), "--target", "0.4", "0", "0.4"])  # fmt: skip
     assert res.exit_code == 2
     assert "tuned for joints" in res.output
 
@@ -171,6 +177,13 @@ def test_plain_parameterisations(right_arm: Chain) -> None:
         (["--solver", "ik-pid", "--strategy", "scheduled"], "unknown strategy"),
         (["--solver", "state-space", "--train", "0"], "train"),
         (["--solver", "ik-pid", "--time-limit", "0"], "time-limit"),
+        (["--solver", "ik-pid", "--time-limit", "nan"], "'--time-limit'"),
+        # Messages name the CLI options, not the internal fields (tol, cap, train).
+        (["--solver", "ik-pid", "--tol", "-1"], "'--tol'"),
+        (["--solver", "ik-pid", "--tol", "inf"], "'--tol'"),
+        (["--solver", "ik-pid", "--max-iterations", "0"], "'--max-iterations'"),
+        (["--solver", "ik-pid", "--holdout", "0"], "'--holdout'"),
+        (["--solver", "ik-pid", "--seed", "-1"], "'--seed'"),
     ],
 )
 def test_bad_inputs_exit_2(tmp_path: Path, args: list[str], message: str) -> None:
@@ -178,6 +191,51 @@ def test_bad_inputs_exit_2(tmp_path: Path, args: list[str], message: str) -> Non
     assert res.exit_code == 2, res.output
     assert message in res.output
     assert not (tmp_path / "x.json").exists()
+
+
+def test_evaluate_stops_at_the_deadline(right_arm: Chain) -> None:
+    targets = sample_targets(right_arm, 150, 3)
+    solver = StateSpaceSolver(right_arm, "paper")
+    full = evaluate(solver, targets, cap=100, deadline=time.perf_counter() + 60.0)
+    assert full.complete and not full.cut_short and full.count == 150
+    batched = evaluate(solver, targets, cap=100)  # solve_batch path: the same scores
+    assert (full.successes, full.score) == (batched.successes, batched.score)
+    t0 = time.perf_counter()
+    cut = evaluate(solver, targets, cap=100_000, deadline=t0 + 0.02)
+    assert time.perf_counter() - t0 < 0.5
+    assert cut.cut_short and not cut.complete and cut.count < 150
+    assert cut.to_dict()["cut_short"] is True
+    none = evaluate(solver, targets, deadline=time.perf_counter() - 1.0)
+    assert none.cut_short and none.count == 0 and none.score == float("inf")
+
+
+def test_tiny_time_limit_writes_no_file(tmp_path: Path) -> None:
+    """No optimiser can complete an evaluation in 0.05 s: exit 2, no file, says why."""
+    out = tmp_path / "pid.json"
+    args = ["tune", "--solver", "ik-pid", "--time-limit", "0.05", "--train", "200", "--holdout", "50", "--out", str(out)]  # fmt: skip
+    t0 = time.perf_counter()
+    res = CliRunner().invoke(main, args)
+    assert time.perf_counter() - t0 < 10.0
+    assert res.exit_code == 2, res.output
+    assert "too short" in res.output and "--time-limit" in res.output
+    assert "evaluation takes about" in res.output
+    assert "Traceback" not in res.output
+    assert not out.exists()
+
+
+def test_time_limit_bounds_every_phase(right_arm: Chain) -> None:
+    """A budget far beyond the limit: the searches stop on time, the whole run too."""
+    config = TuneConfig(
+        "ik-pid", optimizers=("pso", "cma"), budget=100_000, train=20, holdout=40, cap=150,
+        time_limit=3.0,
+    )  # fmt: skip
+    t0 = time.perf_counter()
+    result = tune(right_arm, config)
+    elapsed = time.perf_counter() - t0
+    assert elapsed < 3.0 + 1.5  # + nevergrad's import and one solve's overrun
+    assert result.wall_time_s < 3.0 + 0.5
+    assert all(r.stopped == "time-limit" and r.evaluations >= 1 for r in result.runs)
+    assert result.holdout.count == 40 and not result.holdout.cut_short
 
 
 def test_bad_config_library(right_arm: Chain) -> None:

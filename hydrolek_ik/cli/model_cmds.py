@@ -8,7 +8,7 @@ import click
 
 from hydrolek_ik.cli.common import EXIT_MODEL, fail, handle_errors
 from hydrolek_ik.description import bundled_xacro, compile_xacro, parse_mapping_args
-from hydrolek_ik.exceptions import ModelFileNotFound, URDFError
+from hydrolek_ik.exceptions import ModelFileNotFound, URDFError, UsageError
 from hydrolek_ik.validate import validate_urdf_file
 
 
@@ -20,16 +20,40 @@ from hydrolek_ik.validate import validate_urdf_file
 def urdf(xacro_file: str | None, mappings: tuple[str, ...], out: str | None) -> None:
     """Compile XACRO_FILE (default: the bundled Brokk-HydroLek) to URDF.
 
-    MAPPINGS are xacro arguments as name:=value, e.g. right_mount_xyz:="0.5 -0.3 0.9".
-    Without -o the URDF is printed on stdout.
+    MAPPINGS are xacro arguments as name:=value, e.g. right_mount_xyz:="0.5 -0.3 0.9";
+    they may come without XACRO_FILE (a first argument containing := is a mapping).
+    Without -o the URDF is printed on stdout; -o creates missing parent directories.
     """
+    if xacro_file is not None and ":=" in xacro_file:
+        # `urdf name:=value ...`: click put the first mapping into XACRO_FILE.
+        mappings = (xacro_file, *mappings)
+        xacro_file = None
     source = Path(xacro_file) if xacro_file else bundled_xacro()
     xml = compile_xacro(source, parse_mapping_args(mappings))
     if out:
-        Path(out).write_text(xml)
+        _write_text(Path(out), xml)
         click.echo(f"wrote {out}", err=True)
     else:
         click.echo(xml, nl=False)
+
+
+def _write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path``, creating its parent directories.
+
+    Raises:
+        UsageError: The directory cannot be created or the file cannot be written.
+    """
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text, encoding="utf-8")
+    except (FileExistsError, NotADirectoryError) as exc:  # a parent is a file
+        raise UsageError(
+            f"cannot write {path}: {exc.filename or path.parent} is not a directory"
+        ) from exc
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        where = f" ({exc.filename})" if exc.filename and str(exc.filename) != str(path) else ""
+        raise UsageError(f"cannot write {path}: {reason}{where}") from exc
 
 
 @click.command("validate")

@@ -19,7 +19,6 @@ import click
 
 from hydrolek_ik.cli.common import CLIContext, echo_json, handle_errors, parse_floats
 from hydrolek_ik.exceptions import InvalidTarget, UsageError
-from hydrolek_ik.solvers.registry import solver_names
 from hydrolek_ik.targets import TargetSet, read_targets, sample_targets
 
 
@@ -115,7 +114,9 @@ def _table(results: list[dict[str, Any]]) -> str:
     multiple=True,
     metavar="NAME[:PRESET]",
     help="Solver to run (repeatable), `all` for every registered one [default: all]. "
-    "NAME:PRESET selects a preset for that entry.",
+    "NAME:PRESET selects a preset for that entry. Solvers that `all` adds and that "
+    "cannot solve the targets (e.g. position-only solvers and pose targets) are skipped "
+    "with a notice; a named one is refused.",
 )
 @click.option(
     "--n",
@@ -190,7 +191,9 @@ def _table(results: list[dict[str, Any]]) -> str:
     "presets",
     multiple=True,
     metavar="[SOLVER=]NAME",
-    help="Preset for every solver, or SOLVER=NAME for one (repeatable).",
+    help="Preset for every solver, or SOLVER=NAME for one (repeatable). A preset for "
+    "every solver is applied to the solvers `all` adds only where they have it (the "
+    "others keep their default, with a notice); a named solver must have it.",
 )
 @click.option(
     "--max-iterations",
@@ -273,9 +276,9 @@ def sweep(
         raise click.UsageError("--resume and --overwrite need --out DIR")
     preset_arg = _parse_presets(presets)
     chain = obj.chain()
+    # "all" is expanded by run_sweep, which skips (with a notice) the solvers it implies
+    # that cannot take the targets or the shared --preset, and refuses named ones.
     names = list(solvers) or ["all"]
-    if "all" in names:
-        names = [x for x in names if x != "all"] + [s for s in solver_names() if s not in names]
     start_arg: Any = start or "mid"
     if q0 is not None:
         start_arg = parse_floats(q0, "--q0", chain.n)
@@ -300,6 +303,7 @@ def sweep(
             overwrite=overwrite,
             plots=plots,
             trace_indices=trace_indices or (0,),
+            notice=lambda msg: click.echo(f"note: {msg}", err=True),
         )
     except KeyboardInterrupt:
         bar.close()

@@ -46,6 +46,13 @@ def _command_line(ctx: CLIContext) -> str:
     return shlex.join(words)
 
 
+def _finite(ctx: click.Context, param: click.Parameter, value: float) -> float:
+    """Reject NaN and infinity (click's FloatRange lets them through)."""
+    if not math.isfinite(value):
+        raise click.BadParameter(f"must be a finite number; got {value}")
+    return value
+
+
 def _fmt(v: float | None) -> str:
     return "-" if v is None or not math.isfinite(v) else f"{v:.0f}"
 
@@ -56,17 +63,28 @@ def _fmt(v: float | None) -> str:
 )
 @click.option(
     "--budget",
-    type=int,
+    type=click.IntRange(min=1),
     default=300,
     show_default=True,
     help="Objective evaluations per optimiser.",
 )
 @click.option(
-    "--time-limit", type=float, default=600.0, show_default=True, help="Hard bound on the run [s]."
+    "--time-limit",
+    type=click.FloatRange(min=0, min_open=True),
+    callback=_finite,
+    default=600.0,
+    show_default=True,
+    metavar="SECONDS",
+    help="Wall-clock deadline [s] of the tuning itself, counted from its start after the "
+    "model is loaded: set-up and target sampling, the start point's training evaluation, "
+    "every optimiser's search and the held-out scoring all stop at it (no solve starts "
+    "after it, each solve's timeout is cut to the time left; evaluations it interrupts are "
+    "marked cut_short). Not counted: loading the model and the optimisation library, and writing --out. If no optimiser "
+    "completes one evaluation in time, nothing is written and the exit code is 2.",
 )
 @click.option(
     "--seed",
-    type=int,
+    type=click.IntRange(min=0),
     default=0,
     show_default=True,
     help="Training seed (held-out: seed + 1000003).",
@@ -79,16 +97,34 @@ def _fmt(v: float | None) -> str:
     help="Parameter file to write (JSON).",
 )
 @click.option(
-    "--train", "n_train", type=int, default=500, show_default=True, help="Training targets."
+    "--train",
+    "n_train",
+    type=click.IntRange(min=1),
+    default=500,
+    show_default=True,
+    help="Training targets.",
 )
 @click.option(
-    "--holdout", "n_holdout", type=int, default=1000, show_default=True, help="Held-out targets."
+    "--holdout",
+    "n_holdout",
+    type=click.IntRange(min=1),
+    default=1000,
+    show_default=True,
+    help="Held-out targets.",
 )
-@click.option("--tol", type=float, default=1e-3, show_default=True, help="Position tolerance [m].")
+@click.option(
+    "--tol",
+    type=click.FloatRange(min=0, min_open=True),
+    callback=_finite,
+    default=1e-3,
+    show_default=True,
+    metavar="METRES",
+    help="Position tolerance [m].",
+)
 @click.option(
     "--max-iterations",
     "cap",
-    type=int,
+    type=click.IntRange(min=1),
     default=300,
     show_default=True,
     help="Iteration cap per training solve.",
@@ -147,12 +183,6 @@ def tune(
             f"cannot tune solver {solver_name!r}; tunable solvers: {', '.join(TUNABLE_SOLVERS)}",
             EXIT_USAGE,
         )
-    if budget < 1:
-        fail(f"--budget must be >= 1; got {budget}", EXIT_USAGE)
-    if not math.isfinite(time_limit) or time_limit <= 0:
-        fail(f"--time-limit must be > 0; got {time_limit}", EXIT_USAGE)
-    if seed < 0:
-        fail(f"--seed must be >= 0; got {seed}", EXIT_USAGE)
     optimizers = tuple(o.strip().lower() for o in optimizer.split(",") if o.strip())
     config = TuneConfig(
         solver=solver_name,
@@ -181,7 +211,7 @@ def tune(
     for run in result.runs:
         ho = run.holdout
         mark = "  <- winner" if run.optimizer == result.winner else ""
-        if ho is not None:
+        if ho is not None and run.train is not None:
             click.echo(
                 f"  {run.optimizer:<10} train {run.train.successes}/{run.train.count}  held-out "
                 f"{ho.successes}/{ho.count}  median {_fmt(ho.median_iterations)}  p95 "

@@ -53,16 +53,25 @@ from __future__ import annotations
 
 import bisect
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import Chain, FloatArray
-from hydrolek_ik.results import Status
-from hydrolek_ik.solvers.base import Problem, Solver, check_integer, check_positive
+from hydrolek_ik.results import BatchResult, Result, Status
+from hydrolek_ik.solvers.base import (
+    Problem,
+    SolveOptions,
+    Solver,
+    check_integer,
+    check_positive,
+)
 from hydrolek_ik.solvers.ik_pid import joint_unit_scales
+from hydrolek_ik.targets import Target, TargetSet
 
 #: The paper's y-up error frame: paper axes = (x, z, -y) of the HydroLek DH base frame.
 PAPER_ERROR_FRAME: list[list[float]] = [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]
@@ -103,8 +112,12 @@ class StateSpaceParams:
         B: Input matrix ``(n, m)``: ``m = 3`` (position), ``6`` (pose: position rows, then
             orientation rows), or ``len(error_rows)``. [angle units per length unit]
         C: Output matrix ``(n, n)``.
-        length_unit: Metres per solver length unit of the error (default 0.01: cm).
-        angle_unit: Radians per solver angle unit of ``dtheta`` (default pi/180: degrees).
+        length_unit: Metres per solver length unit of the error (default
+            :data:`PAPER_LENGTH_UNIT` = 0.1: decimetres).
+        angle_unit: Radians per solver angle unit of ``dtheta`` (default
+            :data:`PAPER_ANGLE_UNIT` = 1.0: radians). With the default length unit the
+            scale is ``s = angle_unit / length_unit = 10 rad/m``, the unit the ``paper``
+            preset was measured to work best in (see :class:`StateSpaceSolver`).
         error_frame: ``(3, 3)`` map applied to the position error (base axes) before
             ``B``; None = identity. The ``paper`` preset uses the paper's y-up axes
             ``(x, z, -y)`` of the DH base frame.
@@ -304,7 +317,16 @@ class StateSpaceSolver(Solver):
     * ``paper`` (bundled HydroLek arms only, ``right_base``/``left_base`` -> tip with
       joints ``*_joint_1..6``): section 6.2's hand-tuned ``A = -0.5 I``, ``B`` as printed,
       ``C = -0.05 I``, with the error in the paper's y-up frame (``(x, z, -y)`` of the DH
-      base frame), lengths in cm and angles in degrees (``s = 1.745 rad/m``).
+      base frame), lengths in decimetres and angles in radians
+      (:data:`PAPER_LENGTH_UNIT` = 0.1 m, :data:`PAPER_ANGLE_UNIT` = 1.0 rad, so
+      ``s = 10 rad/m``). The paper does not state its units; NOTES (``shared/paper/
+      NOTES.md``, "Units and frames") says the hand-tuned matrices work for ``s`` between
+      about 1 and 10 rad/m and collapse at mm/deg. The unit was chosen by measurement
+      (300 seeded targets from the clipped zero start): cm/deg (``s = 1.745 rad/m``)
+      reaches the same success count with about 6x more iterations (median 303 against
+      49), and mm/deg (``s = 17.45 rad/m``), though fine with the printed order, is at the
+      edge of stability: it collapses with the ``"before-output"`` order (82 of 300
+      against about 210), whereas dm/rad gives the same count with either order.
     * ``paper-planar`` (bundled ``planar_3dof`` only): section 6.4's ``A = -0.5 I3``,
       ``C = -0.05 I3``, ``B = [[0,-1],[-1,0],[-1,-1]]`` on the planar error ``(x, y)``
       (``error_rows = [0, 1]``), lengths in the model's units (m), angles in radians.
@@ -434,6 +456,74 @@ class StateSpaceSolver(Solver):
                 stride *= len(edges) + 1
             self._sched_strides = strides[::-1]
 
+    @property
+    def supports_orientation(self) -> bool:  # type: ignore[override]
+        """True when the current parameters can take a pose (6-D) error.
+
+        That is when ``B`` has 6 columns (without ``error_rows``), or when ``error_rows``
+        selects at least one orientation component (rows 3-5). The presets' ``B`` are
+        ``n x 3`` (position only), so a pose target needs a ``B`` of shape ``(n, 6)``.
+        """
+        return self.orientation_unsupported_reason() is None
+
+    def orientation_unsupported_reason(self) -> str | None:
+        """Why the current parameters cannot solve pose targets, or None when they can."""
+        p = self.params
+        n = self.chain.n
+        if p.error_rows is None:
+            if p.B.shape[1] == 6:
+                return None
+            return (
+                f"solver {self.name!r} solves position-only targets with preset "
+                f"{self.preset!r}: its B has shape {tuple(p.B.shape)} (n x 3, position "
+                f"error only), and a pose target needs B of shape ({n}, 6) (position rows, "
+                f"then orientation rows) or error_rows selecting orientation rows 3-5"
+            )
+        if any(r >= 3 for r in p.error_rows):
+            return None
+        return (
+            f"solver {self.name!r} solves position-only targets with preset "
+            f"{self.preset!r}: its error_rows {list(p.error_rows)} select no orientation "
+            f"component (3-5), so a pose target's orientation error would never reach B; "
+            f"use B of shape ({n}, 6) or error_rows including 3, 4 or 5"
+        )
+
+    def _check_pose_support(self, has_orientation: bool) -> None:
+        if has_orientation:
+            reason = self.orientation_unsupported_reason()
+            if reason is not None:
+                raise InvalidOption(reason)
+
+    def solve(
+        self,
+        target: Target | npt.ArrayLike,
+        q0: npt.ArrayLike | None = None,
+        options: SolveOptions | None = None,
+    ) -> Result:
+        """:meth:`Solver.solve`, refusing pose targets early with the reason (see
+        :attr:`supports_orientation`).
+
+        Raises:
+            InvalidOption: A pose target while ``B`` takes the position error only.
+        """
+        self._check_pose_support(isinstance(target, Target) and target.has_orientation)
+        return super().solve(target, q0, options)
+
+    def solve_batch(
+        self,
+        targets: TargetSet | npt.ArrayLike,
+        q0: npt.ArrayLike | None = None,
+        options: SolveOptions | None = None,
+        progress: Callable[[int], None] | None = None,
+    ) -> BatchResult:
+        """:meth:`Solver.solve_batch`, refusing pose targets early with the reason.
+
+        Raises:
+            InvalidOption: Pose targets while ``B`` takes the position error only.
+        """
+        self._check_pose_support(isinstance(targets, TargetSet) and targets.has_orientation)
+        return super().solve_batch(targets, q0, options, progress)
+
     def effective_input_matrix(self, dim: int) -> FloatArray:
         """``B`` acting on the SI error ``e`` (``(dim,)``, m then rad), shape ``(n, dim)``.
 
@@ -529,15 +619,17 @@ class StateSpaceSolver(Solver):
         dq = np.empty(n)
         prev = np.empty(n)
         be = np.empty(n)
-        self._last_x = x
+        self._last_x = None  # set (a copy of the final state) on every return below
         best = math.inf
         idle = 0
         pose = problem.dim == 6
         for k in range(problem.max_iterations):
             e, pos_err, ori_err = problem.error(q)
             if problem.converged(pos_err, ori_err):
+                self._last_x = x.copy()
                 return Status.CONVERGED, k
             if problem.timed_out():
+                self._last_x = x.copy()
                 return Status.TIMEOUT, k
             score = pos_err + ori_err if pose else pos_err
             improved = score < best
@@ -560,18 +652,18 @@ class StateSpaceSolver(Solver):
                 continue
             since_best += 1
             if since_best >= patience:
-                self._last_x = x
+                self._last_x = x.copy()
                 return Status.STALLED, k + 1
             moved = float(np.abs(q - prev).max()) if n else 0.0
             held = bool(np.any((dq != 0.0) & (q == prev)))
             if moved < 1e-12 or held:
                 idle += 1
                 if idle >= stall_limit:
-                    self._last_x = x
+                    self._last_x = x.copy()
                     return Status.STALLED, k + 1
             else:
                 idle = 0
-        self._last_x = x
+        self._last_x = x.copy()
         e, pos_err, ori_err = problem.error(q)
         if problem.converged(pos_err, ori_err):
             return Status.CONVERGED, problem.max_iterations
