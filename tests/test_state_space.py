@@ -73,14 +73,14 @@ def test_paper_preset_units_and_frame_by_hand(right_arm: Chain) -> None:
 
 
 def test_presets_per_chain(right_arm: Chain, left_arm: Chain, planar: Chain, panda: Chain) -> None:
-    assert set(StateSpaceSolver(right_arm).presets()) == {"paper", "jacobian"}
+    assert set(StateSpaceSolver(right_arm).presets()) == {"paper", "jacobian", "jacobian-pose"}
     left = StateSpaceSolver(left_arm)  # same kinematics as the right arm: its `tuned` file
     assert left.preset == "tuned" and left.default_preset() == "paper"
     planar_solver = StateSpaceSolver(planar)
-    assert set(planar_solver.presets()) == {"paper-planar", "jacobian"}
+    assert set(planar_solver.presets()) == {"paper-planar", "jacobian", "jacobian-pose"}
     assert planar_solver.preset == "jacobian"
     panda_solver = StateSpaceSolver(panda)
-    assert set(panda_solver.presets()) == {"jacobian"}
+    assert set(panda_solver.presets()) == {"jacobian", "jacobian-pose"}
     assert np.asarray(panda_solver.params.B).shape == (7, 3)
 
 
@@ -257,3 +257,15 @@ def test_state_extra_on_every_return_path(right_arm: Chain) -> None:
     assert np.all(np.isfinite(x)) and np.any(x != 0.0)
     stalled = solver.solve([10.0, 0.0, 0.0])
     assert stalled.status is Status.STALLED and np.any(np.array(stalled.extras["state"]) != 0)
+
+
+def test_jacobian_pose_preset_solves_pose_targets(right_arm: Chain) -> None:
+    solver = StateSpaceSolver(right_arm, preset="jacobian-pose")
+    assert solver.supports_orientation
+    assert not StateSpaceSolver(right_arm, preset="jacobian").supports_orientation
+    targets = sample_targets(right_arm, 100, seed=4, orientation=True)
+    batch = solver.solve_batch(targets)
+    assert batch.successes >= 45  # measured 65 % on 200 targets: a constant gain
+    for i in np.flatnonzero(batch.success):
+        pose = right_arm.fk(batch.q[i])
+        assert np.linalg.norm(pose[:3, 3] - targets.positions[i]) <= 1e-3

@@ -271,7 +271,9 @@ def reference_configuration(chain: Chain, min_inverse_condition: float = 0.1) ->
     return np.asarray(candidates[good[int(np.argmin(dist))]])
 
 
-def jacobian_preset(chain: Chain, gain: float = JACOBIAN_GAIN) -> dict[str, Any]:
+def jacobian_preset(
+    chain: Chain, gain: float = JACOBIAN_GAIN, pose: bool = False
+) -> dict[str, Any]:
     """The ``jacobian`` preset: a constant pseudo-inverse gain from the model, SI units.
 
     ``A = 0``, ``C = I``, ``B = gain * pinv(J_ref)`` with ``J_ref`` the position rows of
@@ -289,12 +291,20 @@ def jacobian_preset(chain: Chain, gain: float = JACOBIAN_GAIN) -> dict[str, Any]
     in ``x`` (``A = a I``, ``0 < a < 1``, ``B`` scaled by ``1 - a`` for the same steady
     gain) only slowed convergence and lost targets on the HydroLek.
 
+    With ``pose=True`` (the ``jacobian-pose`` preset) ``B`` is ``gain * pinv`` of the full
+    ``6 x n`` Jacobian, for targets with an orientation (error in m, then rad). A constant
+    gain covers far less of the workspace for poses than for positions (measured: 65 % of
+    HydroLek pose targets, 9 % on the Panda); use ``lm`` when poses matter.
+
     Args:
         chain: The chain.
         gain: Loop gain, ``0 < gain < 2``.
+        pose: Build the ``n x 6`` gain for pose targets instead of ``n x 3``.
     """
     n = chain.n
-    jac = chain.jacobian(reference_configuration(chain))[:3]
+    jac = chain.jacobian(reference_configuration(chain))
+    if not pose:
+        jac = jac[:3]
     b = gain * np.linalg.pinv(jac, rcond=1e-6)
     return {
         "A": np.zeros((n, n)).tolist(),
@@ -376,6 +386,7 @@ class StateSpaceSolver(Solver):
                 "state_update": "after-output",
             }
         out["jacobian"] = jacobian_preset(chain)
+        out["jacobian-pose"] = jacobian_preset(chain, pose=True)
         self._presets_cache = out
         return dict(out)
 
