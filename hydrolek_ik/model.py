@@ -208,6 +208,15 @@ class Chain:
 
     # ------------------------------------------------------------------ description
     @cached_property
+    def reach(self) -> float:
+        """Largest tip distance from the base origin over 1024 seeded in-limit samples [m].
+
+        A size scale for unit-dependent solver gains (an estimate from below).
+        """
+        qs = self.random_configurations(1024, np.random.default_rng(0))
+        return float(np.linalg.norm(self.fk_batch(qs)[:, :3, 3], axis=1).max())
+
+    @cached_property
     def geometry_hash(self) -> str:
         """SHA-256 of the chain's kinematics, independent of names.
 

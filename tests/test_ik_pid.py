@@ -65,13 +65,20 @@ def reference_passes(
 
 def test_presets_and_default(right_arm: Chain, planar: Chain) -> None:
     # The bundled HydroLek ships a tuned preset, which is then the default; elsewhere
-    # the paper's gains are.
+    # the paper's gains scaled to the arm's size are.
     assert create_solver("ik-pid", right_arm).preset == "tuned"
-    assert set(create_solver("ik-pid", planar).available_presets()) == {"paper", "paper-p"}
-    assert create_solver("ik-pid", planar).preset == "paper"
+    planar_solver = create_solver("ik-pid", planar)
+    assert set(planar_solver.available_presets()) == {"paper", "paper-p", "scaled"}
+    assert planar_solver.preset == "scaled"
+    # 6 m planar arm vs the 1.21 m HydroLek: errors measured in ~5 mm units.
+    assert planar_solver.params.length_unit == pytest.approx(1e-3 * planar.reach / 1.21)
+    assert (planar_solver.params.kp, planar_solver.params.kd) == (0.012, 0.08)
     solver = create_solver("ik-pid", right_arm, preset="paper")
-    assert set(solver.presets()) == {"paper", "paper-p"}
-    assert set(solver.available_presets()) == {"paper", "paper-p", "tuned"}
+    assert set(solver.presets()) == {"paper", "paper-p", "scaled"}
+    assert set(solver.available_presets()) == {"paper", "paper-p", "scaled", "tuned"}
+    # On the HydroLek itself, scaled is the paper's mm within the reach estimate.
+    scaled = create_solver("ik-pid", right_arm, preset="scaled").params.length_unit
+    assert scaled == pytest.approx(1e-3, rel=0.02)
     p = solver.params
     assert (p.kp, p.ki, p.kd) == (0.012, 1e-7, 0.08)
     assert p.length_unit == 1e-3 and p.angle_unit == pytest.approx(DEG)
@@ -129,7 +136,7 @@ def test_matches_hand_written_algorithm(
         np.array(q0), target, passes, planar.lower, planar.upper
     )
     assert tried[:3] == [2, 1, 0]  # the joint nearest the tip first, then towards the base
-    result = IKPIDSolver(planar).solve(
+    result = IKPIDSolver(planar, preset="paper").solve(
         target,
         q0=np.array(q0),
         options=SolveOptions(max_iterations=passes, position_tolerance=1e-9),
@@ -143,7 +150,7 @@ def test_matches_hand_written_algorithm(
 
 def test_saturates_exactly_at_the_limit(planar: Chain) -> None:
     target = planar_fk(np.array([0.6, 0.0, 60.0 * DEG]))
-    result = IKPIDSolver(planar).solve(
+    result = IKPIDSolver(planar, preset="paper").solve(
         target, q0=np.array([0.0, 0.0, 1.0]), options=SolveOptions(max_iterations=1)
     )
     expected, _, _ = reference_passes(
@@ -166,7 +173,7 @@ def test_first_trials_move_the_last_joint(planar: Chain, monkeypatch: pytest.Mon
 
     monkeypatch.setattr(mod.pin, "forwardKinematics", spy)
     q0 = np.array([0.1, -0.2, 0.3])
-    IKPIDSolver(planar).solve(
+    IKPIDSolver(planar, preset="paper").solve(
         planar_fk(np.array([0.5, 0.4, -0.6])), q0=q0, options=SolveOptions(max_iterations=1)
     )
     # seen[0]: Problem.error of the start, seen[1]: the start's |e|, then the trials.
@@ -180,7 +187,7 @@ def test_first_trials_move_the_last_joint(planar: Chain, monkeypatch: pytest.Mon
 def test_full_pass_without_movement_stalls(planar: Chain) -> None:
     """Section 6.4's singular case: every +/- trial is worse than staying, in one pass."""
     q0 = np.zeros(3)
-    result = IKPIDSolver(planar).solve([5.0, 0.0, 0.0], q0=q0)
+    result = IKPIDSolver(planar, preset="paper").solve([5.0, 0.0, 0.0], q0=q0)
     assert result.status is Status.STALLED
     assert result.iterations == 1
     assert result.extras == {"joint_moves": 3, "passes": 1}
@@ -200,7 +207,7 @@ def test_negative_pid_output_uses_its_magnitude(planar: Chain) -> None:
     """A derivative gain alone gives a negative output when the error drops: it still moves."""
     target = planar_fk(np.array([0.5, 0.4, -0.6]))
     q0 = np.array([0.1, -0.2, 0.3])
-    solver = IKPIDSolver(planar, kp=0.012, ki=0.0, kd=0.2)
+    solver = IKPIDSolver(planar, preset="paper", kp=0.012, ki=0.0, kd=0.2)
     result = solver.solve(target, q0=q0, options=SolveOptions(max_iterations=3))
     expected, _, _ = reference_passes(q0, target, 3, planar.lower, planar.upper, 0.012, 0.0, 0.2)
     np.testing.assert_allclose(result.q, expected, atol=1e-12)
@@ -240,3 +247,11 @@ def test_paper_counts_on_1000_targets(right_arm: Chain) -> None:
     assert paper.successes >= 990  # the paper: 994
     p_only = IKPIDSolver(right_arm, preset="paper-p").solve_batch(targets, q0=q0)
     assert 940 <= p_only.successes <= 990  # the paper: 960
+
+
+def test_scaled_default_solves_the_planar_arm(planar: Chain) -> None:
+    targets = sample_targets(planar, 100, seed=0)
+    scaled = create_solver("ik-pid", planar).solve_batch(targets)
+    paper = create_solver("ik-pid", planar, preset="paper").solve_batch(targets)
+    assert scaled.successes >= 55  # measured 708/1000
+    assert paper.successes <= 10  # mm units on a 6 m arm: 23/1000

@@ -102,6 +102,11 @@ def joint_unit_scales(chain: Chain, length_unit: float, angle_unit: float) -> Fl
     return scales
 
 
+#: In-limit reach of the HydroLek arm from its DH base [m] (NOTES: about 0.52 to 1.21 m),
+#: the size for which the paper's gains in mm were tuned.
+HYDROLEK_REACH = 1.21
+
+
 class IKPIDSolver(Solver):
     """The paper's IK-PID (Algorithm I): one joint at a time, PID step, three-way trial.
 
@@ -120,16 +125,30 @@ class IKPIDSolver(Solver):
     default_max_iterations = 2000
 
     def presets(self) -> dict[str, dict[str, Any]]:
-        """``paper`` (Kp 0.012, Ki 1e-7, Kd 0.08) and ``paper-p`` (Kp 0.02), both mm/deg."""
+        """The paper's gains, as published and scaled to the arm's size.
+
+        * ``paper``: Kp 0.012, Ki 1e-7, Kd 0.08 on errors in mm and steps in degrees.
+        * ``paper-p``: Kp 0.02 alone, mm/deg.
+        * ``scaled``: the ``paper`` gains with the length unit scaled by the chain's
+          :attr:`~hydrolek_ik.model.Chain.reach` relative to the HydroLek's
+          (:data:`HYDROLEK_REACH`), so that an error of the same fraction of the arm's
+          size gives the same step: on the 6 m planar arm the paper's mm units make every
+          trial step overshoot (23/1000 solved) and ``scaled`` solves about 75 %.
+        """
         units = {"length_unit": 1e-3, "angle_unit": DEGREE}
+        paper = {"kp": 0.012, "ki": 1e-7, "kd": 0.08}
+        scaled_unit = 1e-3 * self.chain.reach / HYDROLEK_REACH
         return {
-            "paper": {"kp": 0.012, "ki": 1e-7, "kd": 0.08, **units},
+            "paper": {**paper, **units},
             "paper-p": {"kp": 0.02, "ki": 0.0, "kd": 0.0, **units},
+            "scaled": {**paper, "length_unit": scaled_unit, "angle_unit": DEGREE},
         }
 
     def default_preset(self) -> str:
-        """``paper``."""
-        return "paper"
+        """``paper`` on the bundled HydroLek arms, ``scaled`` on other chains."""
+        from hydrolek_ik.solvers.state_space import is_hydrolek_arm
+
+        return "paper" if is_hydrolek_arm(self.chain) else "scaled"
 
     def validate_params(self, params: IKPIDParams) -> IKPIDParams:
         s = self.name
