@@ -22,9 +22,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
 import json
-import platform
 import time
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +30,7 @@ import pinocchio as pin
 
 from hydrolek_ik import SolveOptions, create_solver, load_chain, sample_targets
 from hydrolek_ik.model import Chain
+from hydrolek_ik.sweep import environment_info
 from hydrolek_ik.targets import TargetSet
 
 PANDA = "panda_description/urdf/panda.urdf"
@@ -91,22 +90,8 @@ def run_batch(chain: Chain, targets: TargetSet, name: str, opts: SolveOptions) -
 
 
 def environment() -> dict:
-    """Hardware and versions recorded with the numbers."""
-    versions = {}
-    for dist in ("hydrolek-ik", "pin", "numpy", "mink", "mujoco"):
-        try:
-            versions[dist] = metadata.version(dist)
-        except metadata.PackageNotFoundError:
-            versions[dist] = None
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {"python": platform.python_version(), "cpu": cpu, "cores": os.cpu_count(), **versions}
+    """Hardware and versions recorded with the numbers (the sweep's record)."""
+    return environment_info()
 
 
 def main() -> None:

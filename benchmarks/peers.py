@@ -40,7 +40,6 @@ os.environ["OPENBLAS_NUM_THREADS"] = "1"
 
 import argparse
 import json
-import platform
 import sys
 import time
 import warnings
@@ -57,6 +56,7 @@ import pinocchio as pin
 import hydrolek_ik
 from hydrolek_ik import SolveOptions, create_solver, load_chain, sample_targets
 from hydrolek_ik.model import Chain
+from hydrolek_ik.sweep import environment_info
 from hydrolek_ik.targets import Target, TargetSet
 
 POS_TOL = 1e-3  # m
@@ -454,39 +454,21 @@ def run_plan(robot: Robot, plan: Plan) -> dict:
 
 
 def environment(load_before: tuple[float, ...]) -> dict:
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    dists = (
-        "hydrolek-ik",
-        "pin",
-        "numpy",
-        "scipy",
-        "numba",
-        "example-robot-data",
+    """The sweep's environment record plus the peers' versions and the load average."""
+    peers = (
         "roboticstoolbox-python",
         "spatialmath-python",
         "ikpy",
         "sympy",
         "pin-pink",
-        "daqp",
         "qpsolvers",
     )
     return {
-        "cpu": cpu,
-        "cores": os.cpu_count(),
-        "python": platform.python_version(),
-        "platform": platform.platform(),
-        "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS"),
+        **environment_info(),
         "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE", "unset"),
         "loadavg_start": [round(x, 2) for x in load_before],
         "loadavg_end": [round(x, 2) for x in os.getloadavg()],
-        "versions": {d: version(d) for d in dists},
+        "peer_versions": {d: version(d) for d in peers},
     }
 
 

@@ -565,6 +565,7 @@ _PACKAGES = (
     "pin",
     "numpy",
     "scipy",
+    "numba",
     "mink",
     "mujoco",
     "daqp",
