@@ -37,7 +37,7 @@ def _fake_distribution(root: Path) -> None:
 
 
             class NotASolver:
-                pass
+                """Registered by mistake: not a Solver subclass."""
 
 
             @click.command("hello")
