@@ -207,11 +207,7 @@ class SolverPlan:
 
 def target_incompatibility(solver: Solver, targets: TargetSet) -> str | None:
     """Why ``solver`` (with its current parameters) cannot solve ``targets``; None if it can."""
-    if not targets.has_orientation or solver.supports_orientation:
-        return None
-    explain = getattr(solver, "orientation_unsupported_reason", None)
-    reason = explain() if callable(explain) else None
-    return reason or f"solver {solver.name!r} solves position-only targets"
+    return solver.orientation_unsupported_reason() if targets.has_orientation else None
 
 
 def plan_solvers(

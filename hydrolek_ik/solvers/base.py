@@ -351,8 +351,7 @@ class Solver(ABC):
         opts = options if options is not None else SolveOptions()
         if not isinstance(opts, SolveOptions):
             raise InvalidOption(f"options must be SolveOptions; got {type(opts).__name__}")
-        if target.has_orientation and not self.supports_orientation:
-            raise InvalidOption(f"solver {self.name!r} solves position-only targets")
+        self.require_target_kind(target.has_orientation)
         start = (
             self.chain.mid_configuration
             if q0 is None
@@ -423,6 +422,23 @@ class Solver(ABC):
             extras=extras,
         )
 
+    def orientation_unsupported_reason(self) -> str | None:
+        """Why pose targets cannot be solved with the current parameters; None if they can.
+
+        Solvers whose pose support depends on their parameters override this (and
+        :attr:`supports_orientation`) to say what would work.
+        """
+        if self.supports_orientation:
+            return None
+        return f"solver {self.name!r} solves position-only targets"
+
+    def require_target_kind(self, has_orientation: bool) -> None:
+        """Raise :class:`InvalidOption` before any work if pose targets are unsupported."""
+        if has_orientation:
+            reason = self.orientation_unsupported_reason()
+            if reason is not None:
+                raise InvalidOption(reason)
+
     def attempt_extras(self) -> dict[str, Any]:
         """Diagnostics of the last attempt to attach to the result (override)."""
         return {}
@@ -450,8 +466,7 @@ class Solver(ABC):
         opts = options if options is not None else SolveOptions()
         if not isinstance(opts, SolveOptions):
             raise InvalidOption(f"options must be SolveOptions; got {type(opts).__name__}")
-        if tset.has_orientation and not self.supports_orientation:
-            raise InvalidOption(f"solver {self.name!r} solves position-only targets")
+        self.require_target_kind(tset.has_orientation)
         starts = self._batch_starts(len(tset), q0)
         results = []
         for i in range(len(tset)):

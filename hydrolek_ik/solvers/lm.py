@@ -170,6 +170,7 @@ class LMSolver(Solver):
         opts = options if options is not None else SolveOptions()
         if not isinstance(opts, SolveOptions):
             raise InvalidOption(f"options must be SolveOptions; got {type(opts).__name__}")
+        self.require_target_kind(tset.has_orientation)
         chain = self.chain
         count = len(tset)
         starts = np.ascontiguousarray(self._batch_starts(count, q0))
