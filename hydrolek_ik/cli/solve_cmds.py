@@ -36,7 +36,13 @@ def solvers(as_json: bool) -> None:
 
 
 @click.command("solve")
-@click.option("--solver", "solver_name", default="dls", show_default=True, help="Solver name.")
+@click.option(
+    "--solver",
+    "solver_name",
+    default="lm",
+    show_default=True,
+    help="Solver name (see `hydrolek-ik solvers`).",
+)
 @click.option(
     "--target",
     nargs=3,
