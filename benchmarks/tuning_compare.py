@@ -31,6 +31,8 @@ ROWS = [
     ("state-space", "jacobian", "cma", "diag"),
     ("state-space", "scheduled", "pso", "diag"),  # scheduled B table, refined
     ("state-space", "scheduled", "cma", "diag"),
+    ("state-space", "scheduled-limits", "pso", "diag"),  # + searched edges, limit-bin weights
+    ("state-space", "scheduled-limits", "cma", "diag"),
     ("ik-pid", "plain", "pso", "diag"),
     ("ik-pid", "plain", "cma", "diag"),
 ]
@@ -47,6 +49,9 @@ def main() -> None:
     ap.add_argument("--tip", default="right_tool0")
     ap.add_argument("--budget", type=int, default=200)
     ap.add_argument("--train", type=int, default=500)
+    ap.add_argument(
+        "--boundary-train", type=int, default=0, help="extra training targets near the boundary"
+    )
     ap.add_argument("--holdout", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--time-limit", type=float, default=600.0, help="per row [s]")
@@ -56,9 +61,10 @@ def main() -> None:
     chain = RobotModel.load(args.urdf).chain(args.base, args.tip)
     print(
         f"{chain.robot.name} {args.base}->{args.tip}: budget {args.budget} evaluations, "
-        f"train {args.train} (seed {args.seed}), held-out {args.holdout}"
+        f"train {args.train} (seed {args.seed}) + {args.boundary_train} near the boundary, "
+        f"held-out {args.holdout}"
     )
-    header = f"{'solver':<12} {'strategy':<10} {'opt':<4} {'train ok':>9} {'held-out ok':>12} {'median':>7} {'p95':>6} {'start ok':>9} {'wall s':>7}"
+    header = f"{'solver':<12} {'strategy':<16} {'opt':<4} {'train ok':>9} {'held-out ok':>12} {'median':>7} {'p95':>6} {'start ok':>9} {'wall s':>7}"
     print(header)
     print("-" * len(header))
     for solver, strategy, optimizer, param in ROWS:
@@ -72,6 +78,7 @@ def main() -> None:
             time_limit=args.time_limit,
             seed=args.seed,
             train=args.train,
+            boundary_train=args.boundary_train,
             holdout=args.holdout,
             parameterisation=param,
         )
@@ -80,7 +87,7 @@ def main() -> None:
         run = r.runs[0]
         h, b = r.holdout, r.baseline_holdout
         print(
-            f"{solver:<12} {strategy:<10} {optimizer:<4} {run.train.successes:>4}/{run.train.count:<4} "
+            f"{solver:<12} {strategy:<16} {optimizer:<4} {run.train.successes:>4}/{run.train.count:<4} "
             f"{h.successes:>7}/{h.count:<4} {fmt(h.median_iterations):>7} {fmt(h.p95_iterations):>6} "
             f"{b.successes:>4}/{b.count:<4} {r.wall_time_s:>7.0f}",
             flush=True,

@@ -60,6 +60,76 @@ parameters around a start point; ``u = 0`` is the start, evaluated first):
   picks the cell of the current configuration each iteration (``schedule`` parameter of
   ``state-space``; a table look-up, no Jacobian at solve time). Searched: gain, ``a``,
   weights, damping and the reference values of the unscheduled joints.
+* ``state-space`` / ``scheduled-limits`` (beyond the paper; the shipped HydroLek
+  ``tuned`` preset): the ``scheduled`` table with two more families of searched numbers,
+  both aimed at the configurations next to joint limits, and a two-stage search:
+
+  - *non-uniform bins*: each inner cell edge of each scheduled joint moves by up to
+    :data:`EDGE_SHIFT` of a bin width (``(bins - 1) k`` numbers), so cells can be
+    narrow where the best gain changes fast (the table solver is exactly the old one
+    with other ``edges``: the solver always accepted any increasing edges);
+  - *limit-aware weights by cell* (weighted least norm, in the spirit of Chan and
+    Dubey's joint-limit weighting): joint ``j``'s weight in ``W`` is scaled by
+    ``10^(+-1)`` in the cells of its lowest and of its highest bin (``2k`` numbers), so a
+    table can lean off a joint that sits next to a limit, or onto it, where that helps;
+  - ``stall_iterations = 200`` (:data:`LIMIT_STALL_ITERATIONS`) instead of 25: some runs
+    that touch a limit recover after 25-200 idle iterations (measured on the old preset:
+    998 instead of 997 held-out, 10981 instead of 10971 of 11000 targets over 11 seeds);
+    it only costs iterations on failures;
+  - two stages (:attr:`SearchSpace.stage_dimension`): each optimiser first searches the
+    ``scheduled`` numbers alone (:data:`FIRST_STAGE_SHARE` of its budget) on the uniform
+    training targets alone, then all of them, on all training targets (boundary ones
+    included), from that stage's best. In one stage from the start point, CMA-ES stalled
+    at 3972 of 4000 training targets after 200 of 300 evaluations (PSO: 3922 after 300).
+
+  Why (diagnosis of the 3 held-out failures of the previous ``tuned`` preset, 997/1000):
+  all three end with the shoulder (joint 1) pinned, at its upper limit in targets 396
+  and 418 and at its lower limit in 516, and the wrist pitch (joint 4) pinned at the
+  other end of its narrow range (lower in 396 and 418, upper in 516). 396 and 418 are
+  in cells 1012 and 724; both targets come from configurations with the shoulder at
+  98-99 % of its range and the wrist pitch at 95-99 %, but from mid-range the first
+  step (error 0.43-0.69 m) throws the wrist pitch to its lower limit, and the error
+  then creeps down by about 1 um per iteration (10 mm and 1.4 mm left after 2000
+  iterations). 516 (cell 567) was converging: 2.8 mm after 5 iterations, then an
+  oscillation above that best while joint 1 was held, so the 25-idle-iteration stall
+  rule ended it at 31 iterations; it reaches 1 mm after about 140. Across 11 seeds of
+  1000 uniform targets the preset fails 29 times, almost always with the shoulder and a
+  second joint at limits; the source configurations have the shoulder within 4 % of a
+  limit. Measured alternatives (held-out = seed 1000003; "11 seeds" = it plus seeds
+  1-10, 11000 targets):
+
+  - the exact Jacobian at the current configuration with the same weights (a table of
+    infinite resolution), gain 0.4-1.06: 3969-3983 of 4000 targets against the table's
+    3988; so finer cells are not the lever, the failures are basins of attraction;
+  - a second table for pinned joints (``B`` re-derived without the joints held at a
+    limit, the ``lm`` idea as a look-up): 3947 of 4000 (exact Jacobian: 3941-3966), worse,
+    because the freed joints then run into their own limits;
+  - clamping the error fed to ``B`` to 0.05-0.3 m: 3974-3987 of 4000, no gain;
+  - ``scheduled`` re-tuned on 3000 uniform targets: held-out 995, 11 seeds 10975;
+  - ``scheduled-limits`` on 3000 uniform targets: held-out 999, 11 seeds 10978;
+  - ``scheduled-limits`` on 2000 uniform + 2000 boundary targets (``boundary_train``,
+    :func:`sample_boundary_targets`): held-out 1000, 11 seeds 10987 (median 6, p95 9):
+    the boundary targets are what halves the failure rate, by showing the optimiser
+    a hundred hard cases instead of a handful. (These three rows were warm-started from
+    the previous preset's optimum; the rows below are ``hydrolek-ik tune`` runs from the
+    start point, CMA-ES, 2000 + 2000 training targets, seed 0.)
+  - both stages on all 4000 targets, budget 500: held-out 998 (median 8, p95 58),
+    11 seeds 10974, 577 s;
+  - stage 1 on the uniform targets, budget 600: held-out 998 (median 5, p95 15), 11 seeds
+    10982, 267 s;
+  - the same with budget 1000 (the shipped preset, its ``tuning`` section has the exact
+    command): training 3988 of 4000, held-out 999 (median 6, p95 19), 11 seeds 10988
+    (12 failures against the previous preset's 29), 432 s on 2 cores. 396, 418 and 516
+    now succeed (26, 388 and 20 iterations); the one held-out failure left is target 964
+    (source configuration: shoulder at 98 % and elbow at 0 % of their ranges), which the
+    previous preset solved in 68 iterations: it stalls after 963 iterations 30 mm short,
+    shoulder at its upper limit, elbow at its lower one and forearm roll at its upper
+    one (cell 462), the same failure type.
+
+**Boundary training targets.** ``TuneConfig.boundary_train`` (``--boundary-train``)
+appends targets with one tip-moving joint within :data:`BOUNDARY_BAND` of a limit to the
+uniform training set; the held-out set stays uniform, so the reported score is on the
+same distribution as before.
 """
 
 from __future__ import annotations
@@ -88,7 +158,7 @@ TUNABLE_SOLVERS = ("ik-pid", "state-space")
 #: Strategies per solver (the first is the default).
 STRATEGIES: dict[str, tuple[str, ...]] = {
     "ik-pid": ("plain",),
-    "state-space": ("scheduled", "jacobian", "plain"),
+    "state-space": ("scheduled", "scheduled-limits", "jacobian", "plain"),
 }
 
 #: Parameterisations of the ``plain`` state-space strategy.
@@ -290,22 +360,69 @@ def _solve_until(
 
 
 # ----------------------------------------------------------------------------- targets
-def split_targets(chain: Chain, train: int, holdout: int, seed: int) -> tuple[TargetSet, TargetSet]:
+def split_targets(
+    chain: Chain, train: int, holdout: int, seed: int, boundary: int = 0
+) -> tuple[TargetSet, TargetSet]:
     """Training targets (``seed``) and held-out targets (``seed + HOLDOUT_SEED_OFFSET``).
 
+    With ``boundary > 0``, that many :func:`sample_boundary_targets` (seeded from
+    ``seed``, an independent stream) are appended to the ``train`` uniform ones; the
+    held-out set is never changed by it.
+
     Raises:
-        InvalidOption: Non-positive counts or negative seed.
+        InvalidOption: Non-positive counts, negative ``boundary`` or negative seed.
         RuntimeError: The two sets share a target (never expected; checked anyway).
     """
     for name, value in (("train", train), ("holdout", holdout)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
             raise InvalidOption(f"{name} must be a positive integer; got {value!r}")
+    if isinstance(boundary, bool) or not isinstance(boundary, (int, np.integer)) or boundary < 0:
+        raise InvalidOption(f"boundary must be an integer >= 0; got {boundary!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InvalidOption(f"seed must be an integer >= 0; got {seed!r}")
     training = sample_targets(chain, int(train), int(seed))
+    if boundary:
+        extra = sample_boundary_targets(chain, int(boundary), int(seed))
+        sampled = [t.configurations for t in (training, extra)]
+        training = TargetSet(
+            np.vstack([training.positions, extra.positions]),
+            configurations=np.vstack([q for q in sampled if q is not None]),
+            seed=int(seed),
+        )
     held_out = sample_targets(chain, int(holdout), int(seed) + HOLDOUT_SEED_OFFSET)
     assert_disjoint(training, held_out)
     return training, held_out
+
+
+#: Width of the band next to a limit that :func:`sample_boundary_targets` samples in,
+#: as a fraction of the joint's range.
+BOUNDARY_BAND = 0.05
+
+#: Second word of the seed of :func:`sample_boundary_targets` (an independent stream).
+BOUNDARY_STREAM = 1
+
+
+def sample_boundary_targets(chain: Chain, count: int, seed: int) -> TargetSet:
+    """Targets near the workspace boundary: one joint next to one of its limits.
+
+    Uniform joint samples, then one joint per sample (drawn among the joints that move
+    the tip, :func:`schedule_layout`) is moved into the outer :data:`BOUNDARY_BAND` of
+    its range at its lower or upper end (equally likely). These are the configurations
+    a constant or scheduled gain fails on (its failures end with joints pinned at
+    limits), far rarer among uniform samples; the rng is
+    ``numpy.random.default_rng((seed, BOUNDARY_STREAM))``.
+    """
+    rng = np.random.default_rng((int(seed), BOUNDARY_STREAM))
+    joints, _ = schedule_layout(chain)
+    qs = chain.random_configurations(int(count), rng)
+    pick = np.asarray(joints)[rng.integers(0, len(joints), int(count))]
+    at_upper = rng.random(int(count)) < 0.5
+    depth = BOUNDARY_BAND * rng.random(int(count))
+    lower, span = chain.lower[pick], (chain.upper - chain.lower)[pick]
+    rows = np.arange(int(count))
+    qs[rows, pick] = np.where(at_upper, lower + (1.0 - depth) * span, lower + depth * span)
+    poses = chain.fk_batch(qs)
+    return TargetSet(poses[:, :3, 3].copy(), None, qs, int(seed))
 
 
 def assert_disjoint(a: TargetSet, b: TargetSet, atol: float = 1e-9) -> None:
@@ -329,6 +446,8 @@ class SearchSpace:
         names: One label per coordinate.
         decode: ``u -> parameter overrides``.
         description: One line for reports.
+        parameterisation: ``plain`` state-space parameterisation, else None.
+        stage_dimension: Coordinates searched in a first stage (None = one stage).
     """
 
     solver: str
@@ -338,6 +457,10 @@ class SearchSpace:
     decode: Callable[[FloatArray], dict[str, Any]]
     description: str
     parameterisation: str | None = None
+    #: When set, each optimiser first searches only the first ``stage_dimension``
+    #: coordinates (the others held at 0, the start point's values) with
+    #: :data:`FIRST_STAGE_SHARE` of its budget, then all of them from that stage's best.
+    stage_dimension: int | None = None
 
     @property
     def dimension(self) -> int:
@@ -514,39 +637,68 @@ def schedule_layout(chain: Chain, max_cells: int = MAX_CELLS) -> tuple[list[int]
 def weighted_pinv_batch(
     chain: Chain, qs: FloatArray, weights: FloatArray, damping: float
 ) -> FloatArray:
-    """:func:`weighted_pinv_matrix` at many configurations ``(K, n)`` -> ``(K, n, 3)``."""
+    """:func:`weighted_pinv_matrix` at many configurations ``(K, n)`` -> ``(K, n, 3)``.
+
+    ``weights`` is one weight vector ``(n,)`` for every configuration, or one per
+    configuration ``(K, n)``.
+    """
     jac = chain.jacobian_batch(qs)[:, :3, :]
     w = np.asarray(weights, dtype=float)
-    jw = jac * w[None, None, :]
-    s = np.linalg.norm(jac * np.sqrt(w)[None, None, :], ord=2, axis=(1, 2))
+    w = np.broadcast_to(w[None, :] if w.ndim == 1 else w, (jac.shape[0], jac.shape[2]))
+    jw = jac * w[:, None, :]
+    s = np.linalg.norm(jac * np.sqrt(w)[:, None, :], ord=2, axis=(1, 2))
     m = jw @ np.swapaxes(jac, 1, 2) + (damping * np.maximum(s * s, 1e-12))[:, None, None] * np.eye(
         3
     )
     return np.asarray(np.swapaxes(jw, 1, 2) @ np.linalg.inv(m), dtype=float)
 
 
-def _scheduled_state_space(chain: Chain) -> SearchSpace:
+#: Largest shift of a schedule edge in the ``scheduled-limits`` strategy, as a fraction
+#: of the uniform bin width (0.8: neighbouring bins may shrink to 0.2 of the width).
+EDGE_SHIFT = 0.8
+
+#: Decades by which the ``scheduled-limits`` strategy may scale a joint's weight in its
+#: lowest and in its highest bin.
+LIMIT_WEIGHT_DECADES = 1.0
+
+#: ``stall_iterations`` of the ``scheduled-limits`` tables (the solver's default is 25).
+LIMIT_STALL_ITERATIONS = 200
+
+
+def _bin_fractions(bins: int, shifts: FloatArray | None) -> FloatArray:
+    """Inner edges of ``bins`` bins as fractions of the range, optionally shifted.
+
+    ``shifts`` in ``[-1, 1]`` moves edge ``k`` (uniformly at ``k / bins``) by up to
+    :data:`EDGE_SHIFT` bin widths; the edges are then sorted and kept strictly increasing.
+    """
+    frac = np.arange(1, bins) / bins
+    if shifts is None:
+        return frac
+    frac = np.sort(frac + EDGE_SHIFT / bins * np.clip(shifts, -1.0, 1.0))
+    for i in range(1, frac.size):
+        frac[i] = max(frac[i], frac[i - 1] + 1e-3)
+    return frac
+
+
+def _scheduled_state_space(chain: Chain, limits: bool = False) -> SearchSpace:
     n = chain.n
     lower, upper = chain.lower, chain.upper
+    span = upper - lower
     joints, bins = schedule_layout(chain)
+    k = len(joints)
     free = [j for j in range(n) if j not in joints]
-    width = (upper - lower) / bins
-    edges = [(lower[j] + width[j] * np.arange(1, bins)).tolist() for j in joints]
-    centres = (
-        np.array(
-            np.meshgrid(
-                *[lower[j] + width[j] * (np.arange(bins) + 0.5) for j in joints], indexing="ij"
-            )
-        )
-        .reshape(len(joints), -1)
-        .T
-    )  # (cells, k), C order: last joint fastest
     names = (
         ["log10 gain", "a"]
         + [f"log10 w[{i}]" for i in range(n)]
         + ["log10 damping"]
         + [f"q_ref[{j}] (fraction of range)" for j in free]
     )
+    head = len(names)
+    if limits:
+        names += [f"edge[{j},{e}] shift" for j in joints for e in range(1, bins)]
+        names += [f"log10 w_{side}[{j}]" for j in joints for side in ("low", "high")]
+    bin_index = np.array(np.meshgrid(*[np.arange(bins)] * k, indexing="ij")).reshape(k, -1).T
+    # (cells, k), C order: the last scheduled joint varies fastest
 
     def decode(u: FloatArray) -> dict[str, Any]:
         u = np.clip(u, -1.0, 1.0)
@@ -556,13 +708,39 @@ def _scheduled_state_space(chain: Chain) -> SearchSpace:
         damping = 10.0 ** (-3.0 + 2.0 * float(u[2 + n]))
         q_ref = chain.mid_configuration.copy()
         for i, j in enumerate(free):
-            q_ref[j] = lower[j] + (0.5 + 0.5 * float(u[3 + n + i])) * (upper[j] - lower[j])
-        qs = np.tile(q_ref, (centres.shape[0], 1))
-        qs[:, joints] = centres
-        table = gain * (1.0 - a) * weighted_pinv_batch(chain, qs, weights, damping)
-        table = np.round(table, 6)  # keeps the parameter file compact
-        mid_cell = int(sum(bins ** (len(joints) - 1 - i) * (bins // 2) for i in range(len(joints))))
-        return {
+            q_ref[j] = lower[j] + (0.5 + 0.5 * float(u[3 + n + i])) * span[j]
+        m = bins - 1
+        fracs = [
+            _bin_fractions(bins, u[head + i * m : head + (i + 1) * m] if limits else None)
+            for i in range(k)
+        ]
+        edges = [lower[j] + f * span[j] for j, f in zip(joints, fracs, strict=True)]
+        mids = []
+        for j, f in zip(joints, fracs, strict=True):
+            b = np.concatenate([[0.0], f, [1.0]])
+            mids.append(lower[j] + 0.5 * (b[1:] + b[:-1]) * span[j])
+        qs = np.tile(q_ref, (bin_index.shape[0], 1))
+        for i, j in enumerate(joints):
+            qs[:, j] = mids[i][bin_index[:, i]]
+        if limits:
+            # Weighted least norm by cell: each joint's weight scaled in its own lowest
+            # and highest bin (the cells where it sits next to a limit).
+            lw = u[head + k * m : head + k * m + 2 * k].reshape(k, 2)
+            cell_w = np.tile(weights, (bin_index.shape[0], 1))
+            for i, j in enumerate(joints):
+                scale = np.ones(bins)
+                scale[0] *= 10.0 ** (LIMIT_WEIGHT_DECADES * lw[i, 0])
+                scale[-1] *= 10.0 ** (LIMIT_WEIGHT_DECADES * lw[i, 1])
+                cell_w[:, j] *= scale[bin_index[:, i]]
+            table = weighted_pinv_batch(chain, qs, cell_w, damping)
+        else:
+            table = weighted_pinv_batch(chain, qs, weights, damping)
+        table = np.round(gain * (1.0 - a) * table, 6)  # keeps the parameter file compact
+        mid = chain.mid_configuration
+        mid_cell = 0
+        for i, j in enumerate(joints):
+            mid_cell = mid_cell * bins + int(np.searchsorted(edges[i], mid[j], side="right"))
+        out = {
             "A": (a * np.eye(n)).tolist(),
             "B": table[mid_cell].tolist(),
             "C": np.eye(n).tolist(),
@@ -572,18 +750,36 @@ def _scheduled_state_space(chain: Chain) -> SearchSpace:
             "orientation_frame": None,
             "error_rows": None,
             "state_update": "before-output",
-            "schedule": {"joints": joints, "edges": edges, "B": table},
+            "schedule": {"joints": joints, "edges": [e.tolist() for e in edges], "B": table},
         }
+        if limits:
+            out["stall_iterations"] = LIMIT_STALL_ITERATIONS
+        return out
 
+    cells = bin_index.shape[0]
+    if limits:
+        description = (
+            f"B table over joints {joints} ({bins} bins each, {cells} cells, edges searched) "
+            f"from g(1-a) W_cell J^T (J W_cell J^T + lambda)^-1 at the cell centres, W_cell = "
+            f"W scaled per joint in its lowest/highest bin, A = aI, C = I, stall_iterations "
+            f"{LIMIT_STALL_ITERATIONS}; searched: gain, a, joint weights, damping, reference "
+            f"of the other joints, edge shifts, limit-bin weight scales ({len(names)} numbers)"
+        )
+    else:
+        description = (
+            f"B table over joints {joints} ({bins} bins each, {cells} cells) from "
+            f"g(1-a) W J^T (J W J^T + lambda)^-1 at the cell centres, A = aI, C = I; searched: "
+            f"gain, a, joint weights, damping, reference of the other joints ({len(names)} "
+            f"numbers)"
+        )
     return SearchSpace(
         "state-space",
-        "scheduled",
+        "scheduled-limits" if limits else "scheduled",
         "jacobian",
         names,
         decode,
-        f"B table over joints {joints} ({bins} bins each, {centres.shape[0]} cells) from "
-        f"g(1-a) W J^T (J W J^T + lambda)^-1 at the cell centres, A = aI, C = I; searched: "
-        f"gain, a, joint weights, damping, reference of the other joints ({len(names)} numbers)",
+        description,
+        stage_dimension=head if limits else None,
     )
 
 
@@ -617,6 +813,8 @@ def search_space(
         return _plain_state_space(cls, chain, parameterisation)
     if strategy == "scheduled":
         return _scheduled_state_space(chain)
+    if strategy == "scheduled-limits":
+        return _scheduled_state_space(chain, limits=True)
     return _jacobian_state_space(chain)
 
 
@@ -637,7 +835,10 @@ class TuneConfig:
             all stop at it; see the module docstring.
         seed: Training seed (held-out: ``seed + HOLDOUT_SEED_OFFSET``); also seeds the
             optimisers.
-        train: Number of training targets.
+        train: Number of (uniformly sampled) training targets.
+        boundary_train: Extra training targets near the workspace boundary
+            (:func:`sample_boundary_targets`), appended to the ``train`` uniform ones
+            (0 = none); the held-out set stays uniform.
         holdout: Number of held-out targets.
         tol: Position tolerance [m].
         cap: Iteration limit per training solve (and the failure weight).
@@ -652,6 +853,7 @@ class TuneConfig:
     time_limit: float = 600.0
     seed: int = 0
     train: int = 500
+    boundary_train: int = 0
     holdout: int = 1000
     tol: float = 1e-3
     cap: int = 300
@@ -673,6 +875,9 @@ class TuneConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
                 raise UsageError(f"{name} must be an integer >= 1; got {value!r}")
+        b = self.boundary_train
+        if isinstance(b, bool) or not isinstance(b, (int, np.integer)) or b < 0:
+            raise UsageError(f"boundary_train must be an integer >= 0; got {b!r}")
         if self.holdout_cap is not None and self.holdout_cap < 1:
             raise UsageError(f"holdout_cap must be >= 1; got {self.holdout_cap!r}")
         if not (isinstance(self.seed, (int, np.integer)) and self.seed >= 0):
@@ -771,7 +976,7 @@ class TuneResult:
             "start": "mid-range of the joint limits, one attempt",
             "iteration_cap_train": c.cap,
             "iteration_cap_holdout": c.holdout_cap,
-            "train": {"count": c.train, "seed": self.train_seed},
+            "train": {"count": c.train, "seed": self.train_seed, "boundary": c.boundary_train},
             "holdout_targets": {"count": c.holdout, "seed": self.holdout_seed},
             "baseline_train": self.baseline_train.to_dict(),
             "baseline_holdout": self.baseline_holdout.to_dict(),
@@ -800,6 +1005,11 @@ def _build(solver_cls: type[Solver], chain: Chain, space: SearchSpace, u: FloatA
     return solver_cls(chain, space.base_preset, **space.decode(np.asarray(u, dtype=float)))
 
 
+#: Share of an optimiser's budget (and of its time) spent on the first stage of a
+#: two-stage search space (:attr:`SearchSpace.stage_dimension`).
+FIRST_STAGE_SHARE = 0.5
+
+
 def _run_optimizer(
     name: str,
     solver_cls: type[Solver],
@@ -810,19 +1020,82 @@ def _run_optimizer(
     deadline: float,
     seed: int,
     progress: Progress | None,
+    first_stage_training: TargetSet | None = None,
 ) -> OptimizerRun:
+    """One optimiser's search (two stages when the space has a ``stage_dimension``).
+
+    ``first_stage_training`` (default: ``training``) is what the first stage is scored
+    on: :func:`tune` passes the uniform training targets alone.
+    """
     import nevergrad as ng
 
     d = space.dimension
-    param = ng.p.Array(init=np.zeros(d), lower=-1.0, upper=1.0)
-    param.set_mutation(sigma=0.3)
-    param.random_state = np.random.RandomState(seed)
-    opt = ng.optimizers.registry[OPTIMIZERS[name]](parametrization=param, budget=config.budget)
-    opt.suggest(np.zeros(d))  # the start point is the first candidate
+
+    def make(dim: int, init: FloatArray, budget: int, stage_seed: int) -> Any:
+        param = ng.p.Array(init=init, lower=-1.0, upper=1.0)
+        param.set_mutation(sigma=0.3)
+        param.random_state = np.random.RandomState(stage_seed)
+        opt = ng.optimizers.registry[OPTIMIZERS[name]](parametrization=param, budget=budget)
+        opt.suggest(init)  # the start point is the first candidate
+        return opt
+
+    staged = space.stage_dimension is not None and 0 < space.stage_dimension < d
     with warnings.catch_warnings():
         # cma warns when a suggested point (our start point) is told out of order.
         warnings.filterwarnings("ignore", message=".*orphanated injected solution")
-        return _search(opt, name, solver_cls, chain, space, training, config, deadline, progress)
+        if not staged or config.budget < 2:
+            opt = make(d, np.zeros(d), config.budget, seed)
+            return _search(
+                opt, name, solver_cls, chain, space, training, config, deadline, progress
+            )
+        d1 = int(space.stage_dimension or 0)
+        b1 = max(1, round(FIRST_STAGE_SHARE * config.budget))
+        now = time.perf_counter()
+        first = _search(
+            make(d1, np.zeros(d1), b1, seed),
+            name,
+            solver_cls,
+            chain,
+            space,
+            training if first_stage_training is None else first_stage_training,
+            config,
+            now + FIRST_STAGE_SHARE * (deadline - now),
+            progress,
+            budget=b1,
+            embed=lambda v: np.concatenate([v, np.zeros(d - d1)]),
+            label=f"{name} stage 1/2",
+        )
+        if first.train is None:
+            return first
+        second = _search(
+            make(d, first.best_u.copy(), config.budget - b1, seed + 7919),
+            name,
+            solver_cls,
+            chain,
+            space,
+            training,
+            config,
+            deadline,
+            progress,
+            budget=config.budget - b1,
+            label=f"{name} stage 2/2",
+        )
+        if first_stage_training is not None and first_stage_training is not training:
+            # The stages were scored on different targets: stage 2 (which starts from
+            # stage 1's best, so never ends worse on the full set) decides.
+            best = second if second.train is not None else first
+        else:
+            better = second.train is not None and second.train.score <= first.train.score
+            best = second if better else first
+        return OptimizerRun(
+            optimizer=name,
+            evaluations=first.evaluations + second.evaluations,
+            wall_time_s=first.wall_time_s + second.wall_time_s,
+            best_u=best.best_u,
+            train=best.train,
+            history=first.history + [(first.evaluations + e, v) for e, v in second.history],
+            stopped="time-limit" if "time-limit" in (first.stopped, second.stopped) else "budget",
+        )
 
 
 def _search(
@@ -835,8 +1108,18 @@ def _search(
     config: TuneConfig,
     deadline: float,
     progress: Progress | None,
+    budget: int | None = None,
+    embed: Callable[[FloatArray], FloatArray] | None = None,
+    label: str | None = None,
 ) -> OptimizerRun:
+    """Ask/tell ``opt`` for ``budget`` evaluations (default ``config.budget``).
+
+    ``embed`` maps the optimiser's point to the full ``u`` (a first stage searching a
+    subspace); ``label`` names the optimiser in progress messages.
+    """
     d = space.dimension
+    budget = config.budget if budget is None else budget
+    label = name if label is None else label
     t0 = time.perf_counter()
     best_u = np.zeros(d)
     best: Score | None = None
@@ -844,13 +1127,15 @@ def _search(
     stopped = "budget"
     last_report = 0.0
     evals = 0
-    for evals in range(1, config.budget + 1):
+    for evals in range(1, budget + 1):
         if time.perf_counter() > deadline:
             stopped = "time-limit"
             evals -= 1
             break
         cand = opt.ask()
         u = np.asarray(cand.value, dtype=float)
+        if embed is not None:
+            u = np.asarray(embed(u), dtype=float)
         try:
             solver = _build(solver_cls, chain, space, u)
             score = evaluate(
@@ -873,11 +1158,11 @@ def _search(
             best, best_u = score, u.copy()
             history.append((evals, value))
         now = time.perf_counter()
-        if progress is not None and (now - last_report > 2.0 or evals == config.budget):
+        if progress is not None and (now - last_report > 2.0 or evals == budget):
             last_report = now
             b = best
             progress(
-                f"[{name}] eval {evals}/{config.budget}  best: "
+                f"[{label}] eval {evals}/{budget}  best: "
                 + (
                     f"{b.successes}/{b.count} ok, median {b.median_iterations:.0f} it, "
                     f"score {b.score:.1f}"
@@ -925,7 +1210,9 @@ def tune(chain: Chain, config: TuneConfig, progress: Progress | None = None) -> 
     space = search_space(config.solver, chain, config.strategy, config.parameterisation)
     config.strategy = space.strategy
     solver_cls = get_solver_class(config.solver)
-    training, held_out = split_targets(chain, config.train, config.holdout, config.seed)
+    training, held_out = split_targets(
+        chain, config.train, config.holdout, config.seed, config.boundary_train
+    )
 
     def say(msg: str) -> None:
         if progress is not None:
@@ -933,8 +1220,10 @@ def tune(chain: Chain, config: TuneConfig, progress: Progress | None = None) -> 
 
     say(
         f"tuning {config.solver} ({space.strategy}: {space.description}) on {chain.robot.name} "
-        f"{chain.base_frame}->{chain.tip_frame}; train {config.train} targets (seed "
-        f"{config.seed}), held-out {config.holdout} (seed {config.seed + HOLDOUT_SEED_OFFSET}); "
+        f"{chain.base_frame}->{chain.tip_frame}; train {len(training)} targets (seed "
+        f"{config.seed}"
+        + (f"; {config.boundary_train} near the boundary" if config.boundary_train else "")
+        + f"), held-out {config.holdout} (seed {config.seed + HOLDOUT_SEED_OFFSET}); "
         f"time limit {config.time_limit:g} s"
     )
     start_solver = _build(solver_cls, chain, space, np.zeros(space.dimension))
@@ -951,6 +1240,12 @@ def tune(chain: Chain, config: TuneConfig, progress: Progress | None = None) -> 
     holdout_estimate = 3.0 * per_target * config.holdout * (1 + len(config.optimizers))
     reserve = min(0.3 * config.time_limit, holdout_estimate)
     deadline = final - reserve
+    # A two-stage space searches its first stage on the uniform training targets alone.
+    uniform = (
+        TargetSet(training.positions[: config.train], seed=config.seed)
+        if config.boundary_train
+        else None
+    )
     runs: list[OptimizerRun] = []
     for i, name in enumerate(config.optimizers):
         remaining = len(config.optimizers) - i
@@ -965,6 +1260,7 @@ def tune(chain: Chain, config: TuneConfig, progress: Progress | None = None) -> 
             time.perf_counter() + share,
             config.seed + i,
             progress,
+            first_stage_training=uniform,
         )
         runs.append(run)
         t = run.train
@@ -1047,26 +1343,27 @@ def _too_short(
     config: TuneConfig, baseline: Score, used_s: float, reserve: float | None = None
 ) -> str:
     """The message of a time limit that let no optimiser complete an evaluation."""
+    n_train = config.train + config.boundary_train
     head = (
         f"time limit of {config.time_limit:g} s is too short (--time-limit): no optimiser "
         f"completed an evaluation"
     )
     if baseline.cut_short:
         if baseline.count:
-            per_eval = baseline.elapsed_s / baseline.count * config.train
+            per_eval = baseline.elapsed_s / baseline.count * n_train
             return (
                 f"{head}; the start point's evaluation was cut short after "
-                f"{baseline.count} of {config.train} training targets, so one evaluation "
+                f"{baseline.count} of {n_train} training targets, so one evaluation "
                 f"takes about {per_eval:.1f} s; allow several times that per optimiser"
             )
         return (
             f"{head}; {used_s:.2f} s went on set-up and not one training solve finished, "
-            f"so one evaluation of {config.train} targets takes longer than the whole limit"
+            f"so one evaluation of {n_train} targets takes longer than the whole limit"
         )
     per_eval = baseline.elapsed_s
     suggested = used_s + len(config.optimizers) * 2.0 * per_eval + (reserve or 0.0)
     return (
-        f"{head}; one evaluation of the {config.train} training targets takes about "
+        f"{head}; one evaluation of the {n_train} training targets takes about "
         f"{per_eval:.1f} s and {reserve or 0.0:.1f} s are kept for the held-out scoring; "
         f"allow well over {suggested:.0f} s"
     )
@@ -1086,6 +1383,7 @@ __all__ = [
     "assert_disjoint",
     "evaluate",
     "objective_value",
+    "sample_boundary_targets",
     "schedule_layout",
     "search_space",
     "split_targets",

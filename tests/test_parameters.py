@@ -41,7 +41,7 @@ def test_tuned_preset_serves_both_arms(right_arm: Chain, left_arm: Chain, solver
 def test_left_arm_with_tuned_state_space(left_arm: Chain) -> None:
     targets = sample_targets(left_arm, 200, seed=3)
     batch = create_solver("state-space", left_arm).solve_batch(targets)
-    assert batch.successes >= 196  # the right arm's held-out rate is 997/1000
+    assert batch.successes >= 196  # the right arm's held-out rate is 999/1000
 
 
 @pytest.mark.parametrize("solver", ["state-space", "ik-pid"])

@@ -30,10 +30,13 @@ from hydrolek_ik.tuning import (
     assert_disjoint,
     evaluate,
     objective_value,
+    sample_boundary_targets,
     schedule_layout,
     search_space,
     split_targets,
     tune,
+    weighted_pinv_batch,
+    weighted_pinv_matrix,
 )
 
 OPTS = SolveOptions(max_iterations=300, timeout=5.0)
@@ -105,6 +108,29 @@ def test_holdout_never_overlaps_training(right_arm: Chain) -> None:
         assert_disjoint(train, TargetSet(np.vstack([held.positions, train.positions[3:4]])))
     with pytest.raises(InvalidOption):
         split_targets(right_arm, 0, 10, 0)
+
+
+def test_boundary_training_targets(right_arm: Chain) -> None:
+    """Boundary targets are appended to training only; one joint sits next to a limit."""
+    plain_train, plain_held = split_targets(right_arm, 50, 200, 7)
+    train, held = split_targets(right_arm, 50, 200, 7, boundary=80)
+    assert len(train) == 130 and train.seed == 7
+    np.testing.assert_array_equal(train.positions[:50], plain_train.positions)
+    np.testing.assert_array_equal(held.positions, plain_held.positions)
+    extra = sample_boundary_targets(right_arm, 80, 7)
+    np.testing.assert_array_equal(train.positions[50:], extra.positions)
+    np.testing.assert_allclose(right_arm.fk_batch(extra.configurations)[:, :3, 3], extra.positions)
+    assert right_arm.within_limits(extra.configurations)
+    span = right_arm.upper - right_arm.lower
+    frac = (extra.configurations - right_arm.lower) / span
+    near = (frac[:, :5] <= 0.05) | (frac[:, :5] >= 0.95)
+    assert near.any(axis=1).all()  # every sample has a tip-moving joint next to a limit
+    assert near[:, 0].any() and near[:, 4].any()
+    assert not np.array_equal(extra.positions, sample_boundary_targets(right_arm, 80, 8).positions)
+    with pytest.raises(InvalidOption, match="boundary"):
+        split_targets(right_arm, 10, 10, 0, boundary=-1)
+    with pytest.raises(UsageError, match="boundary_train"):
+        TuneConfig("state-space", boundary_train=-2).validate()
 
 
 def test_objective_prefers_successes() -> None:
@@ -184,6 +210,7 @@ def test_plain_parameterisations(right_arm: Chain) -> None:
         (["--solver", "ik-pid", "--max-iterations", "0"], "'--max-iterations'"),
         (["--solver", "ik-pid", "--holdout", "0"], "'--holdout'"),
         (["--solver", "ik-pid", "--seed", "-1"], "'--seed'"),
+        (["--solver", "state-space", "--boundary-train", "-1"], "'--boundary-train'"),
     ],
 )
 def test_bad_inputs_exit_2(tmp_path: Path, args: list[str], message: str) -> None:
@@ -256,6 +283,68 @@ def test_schedule_with_identical_cells_is_the_constant_solver(right_arm: Chain) 
     r2 = scheduled.solve_batch(targets, options=OPTS)
     np.testing.assert_array_equal(r1.q, r2.q)
     assert scheduled.schedule_cell(right_arm.mid_configuration) in range(6)
+
+
+def test_weighted_pinv_batch_per_configuration_weights(right_arm: Chain) -> None:
+    qs = right_arm.random_configurations(4, np.random.default_rng(2))
+    w = np.array([[1.0, 2.0, 0.5, 3.0, 1.0, 1.0], [0.2, 1.0, 1.0, 1.0, 4.0, 1.0]] * 2)
+    table = weighted_pinv_batch(right_arm, qs, w, 1e-3)
+    for q, wk, b in zip(qs, w, table, strict=True):
+        np.testing.assert_allclose(b, weighted_pinv_matrix(right_arm, q, wk, 1e-3), atol=1e-12)
+    shared = weighted_pinv_batch(right_arm, qs, w[0], 1e-3)
+    np.testing.assert_allclose(shared[2], table[2], atol=1e-12)
+
+
+def test_scheduled_limits_space(right_arm: Chain, panda: Chain) -> None:
+    """Its start point is the ``scheduled`` start point; edges and limit-bin weights move."""
+    space = search_space("state-space", right_arm, "scheduled-limits")
+    plain = search_space("state-space", right_arm, "scheduled")
+    assert space.strategy == "scheduled-limits" and space.dimension == plain.dimension + 25
+    start, ref = space.decode(np.zeros(space.dimension)), plain.decode(np.zeros(plain.dimension))
+    assert start.pop("stall_iterations") == 200
+    np.testing.assert_array_equal(start["schedule"]["B"], ref["schedule"]["B"])
+    np.testing.assert_allclose(start["schedule"]["edges"], ref["schedule"]["edges"], atol=1e-12)
+    assert start["B"] == ref["B"]
+    rng = np.random.default_rng(0)
+    for u in (rng.uniform(-1, 1, space.dimension), np.ones(space.dimension)):
+        params = space.decode(u)
+        solver = StateSpaceSolver(right_arm, "jacobian", **params)
+        for j, edges in zip(params["schedule"]["joints"], params["schedule"]["edges"], strict=True):
+            e = np.asarray(edges)
+            assert np.all(np.diff(e) > 0)
+            assert right_arm.lower[j] < e[0] and e[-1] < right_arm.upper[j]
+        mid = right_arm.mid_configuration
+        table = np.asarray(params["schedule"]["B"])
+        np.testing.assert_array_equal(params["B"], table[solver.schedule_cell(mid)])
+    pspace = search_space("state-space", panda, "scheduled-limits")
+    psolver = StateSpaceSolver(panda, "jacobian", **pspace.decode(np.zeros(pspace.dimension)))
+    assert np.asarray(psolver.params.schedule["B"]).shape[0] <= 1024
+
+
+def test_scheduled_limits_two_stage_search(right_arm: Chain) -> None:
+    """The first stage searches the ``scheduled`` numbers only; the budget is shared."""
+    config = TuneConfig(
+        "state-space",
+        strategy="scheduled-limits",
+        optimizers=("cma",),
+        budget=6,
+        train=20,
+        boundary_train=10,
+        holdout=20,
+        cap=150,
+    )
+    messages: list[str] = []
+    result = tune(right_arm, config, progress=messages.append)
+    run = result.runs[0]
+    assert run.evaluations == 6 and run.train is not None and run.train.count == 30
+    assert any("[cma stage 1/2]" in m for m in messages)
+    assert any("[cma stage 2/2]" in m for m in messages)
+    assert result.params["stall_iterations"] == 200
+    assert result.tuning_section()["train"] == {"count": 20, "seed": 0, "boundary": 10}
+    stage = result.space.stage_dimension
+    assert stage == search_space("state-space", right_arm, "scheduled").dimension
+    if run.history and run.history[-1][0] <= 2:  # best found in stage 1 (2 evaluations)
+        assert not np.any(run.best_u[stage:])
 
 
 @pytest.mark.parametrize(

@@ -105,6 +105,15 @@ def _fmt(v: float | None) -> str:
     help="Training targets.",
 )
 @click.option(
+    "--boundary-train",
+    "n_boundary",
+    type=click.IntRange(min=0),
+    default=0,
+    show_default=True,
+    help="Extra training targets near the workspace boundary (one joint within 5 % of a "
+    "limit), appended to --train; the held-out set stays uniform.",
+)
+@click.option(
     "--holdout",
     "n_holdout",
     type=click.IntRange(min=1),
@@ -163,6 +172,7 @@ def tune(
     seed: int,
     out: str,
     n_train: int,
+    n_boundary: int,
     n_holdout: int,
     tol: float,
     cap: int,
@@ -192,6 +202,7 @@ def tune(
         time_limit=time_limit,
         seed=seed,
         train=n_train,
+        boundary_train=n_boundary,
         holdout=n_holdout,
         tol=tol,
         cap=cap,

@@ -45,8 +45,10 @@ without any improvement of the best error (a limit cycle away from the target).
 by a small table of ``B`` matrices, one per cell of a grid over some joints: each
 iteration picks the cell that the *current* configuration lies in (a few comparisons of
 joint values with the cell edges; no Jacobian at solve time). ``hydrolek-ik tune
---strategy scheduled`` builds such tables (see :mod:`hydrolek_ik.tuning`). Without
-``schedule`` (the default) the solver is exactly the constant-``B`` Algorithm II.
+--strategy scheduled`` builds such tables on uniform bins, ``--strategy scheduled-limits``
+on searched, non-uniform bins with limit-aware joint weights per cell (the shipped
+HydroLek ``tuned`` preset; see :mod:`hydrolek_ik.tuning`). Without ``schedule`` (the
+default) the solver is exactly the constant-``B`` Algorithm II.
 """
 
 from __future__ import annotations
