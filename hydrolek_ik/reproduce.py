@@ -746,7 +746,7 @@ def _report(data: dict[str, Any], solvers: dict[str, Solver], summary: SweepSumm
         ("IK-PID, Kp = 0.02 alone", "ik-pid:paper-p"),
         ("IK-PID, tuned Kp 0.012, Ki 1e-7, Kd 0.08", "ik-pid:paper"),
         ("state-space, hand-tuned A, B, C", "state-space:paper"),
-        ("state-space, PSO-optimised (ours: preset `tuned`)", "state-space:tuned"),
+        ("state-space, optimised (paper: PSO; ours: preset `tuned`)", "state-space:tuned"),
         (
             "state-space, model-derived B (preset `jacobian`, not in the paper)",
             "state-space:jacobian",
@@ -1022,7 +1022,11 @@ def _report(data: dict[str, Any], solvers: dict[str, Solver], summary: SweepSumm
         "**Table II statistic.** The paper's values are read as average ms per solve (1000 solves cannot take 0.8 ms). We give the mean over all targets and over the common set, plus median and p95.",
         "**Optimised state-space.** "
         + (
-            "Preset `tuned` (our optimisation) is used."
+            "The paper's PSO-optimised matrices are not published; ours are the shipped "
+            "preset `tuned`, made by `hydrolek-ik tune` (a gain-scheduled B table refined "
+            "with nevergrad; its parameter file records the command, optimiser, seeds and "
+            "held-out scores on targets disjoint from training). The 1000 targets here "
+            "(seed 0) were never used for tuning."
             if optimised == "state-space:tuned"
             else f"The PSO-optimised matrices are not published and our tuning (preset `tuned`) is pending; `{optimised}` (model-derived B) stands in for the optimised system in the common set and Figs. 5-6, labelled as such."
         ),

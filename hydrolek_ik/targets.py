@@ -171,7 +171,9 @@ class TargetSet:
         return cls(pos, rot)
 
 
-def sample_targets(chain: Chain, count: int, seed: int = 0, orientation: bool = False) -> TargetSet:
+def sample_targets(
+    chain: Chain, count: int, seed: int = 0, orientation: bool = False, stream: int | None = None
+) -> TargetSet:
     """Reachable targets: FK of configurations drawn uniformly within the joint limits.
 
     Uses ``numpy.random.default_rng(seed)`` and draws ``(count, n)`` uniforms in one call,
@@ -182,12 +184,19 @@ def sample_targets(chain: Chain, count: int, seed: int = 0, orientation: bool = 
         count: Number of targets, >= 1.
         seed: Random seed.
         orientation: Include the tip orientation (full-pose targets).
+        stream: When given, draw from ``default_rng((seed, stream))`` instead: a stream
+            independent of every plain-seed set (the tuner's training targets use one,
+            so they never contain the standard seed-0 workload).
     """
     if not isinstance(count, (int, np.integer)) or isinstance(count, bool) or count < 1:
         raise InvalidTarget(f"target count must be a positive integer; got {count!r}")
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
         raise InvalidTarget(f"seed must be an integer >= 0; got {seed!r}")
-    rng = np.random.default_rng(seed)
+    if stream is not None and (
+        not isinstance(stream, (int, np.integer)) or isinstance(stream, bool) or stream < 0
+    ):
+        raise InvalidTarget(f"stream must be an integer >= 0; got {stream!r}")
+    rng = np.random.default_rng(seed if stream is None else (int(seed), int(stream)))
     qs = chain.random_configurations(int(count), rng)
     poses = chain.fk_batch(qs)
     rotations = poses[:, :3, :3].copy() if orientation else None

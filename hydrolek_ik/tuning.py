@@ -363,7 +363,7 @@ def _solve_until(
 def split_targets(
     chain: Chain, train: int, holdout: int, seed: int, boundary: int = 0
 ) -> tuple[TargetSet, TargetSet]:
-    """Training targets (``seed``) and held-out targets (``seed + HOLDOUT_SEED_OFFSET``).
+    """Training targets (stream ``(seed, TRAIN_STREAM)``), held-out (``seed + HOLDOUT_SEED_OFFSET``).
 
     With ``boundary > 0``, that many :func:`sample_boundary_targets` (seeded from
     ``seed``, an independent stream) are appended to the ``train`` uniform ones; the
@@ -380,7 +380,7 @@ def split_targets(
         raise InvalidOption(f"boundary must be an integer >= 0; got {boundary!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InvalidOption(f"seed must be an integer >= 0; got {seed!r}")
-    training = sample_targets(chain, int(train), int(seed))
+    training = sample_targets(chain, int(train), int(seed), stream=TRAIN_STREAM)
     if boundary:
         extra = sample_boundary_targets(chain, int(boundary), int(seed))
         sampled = [t.configurations for t in (training, extra)]
@@ -400,6 +400,10 @@ BOUNDARY_BAND = 0.05
 
 #: Second word of the seed of :func:`sample_boundary_targets` (an independent stream).
 BOUNDARY_STREAM = 1
+#: Second word of the seed of the uniform training targets: ``default_rng((seed, 2))`` is
+#: independent of ``default_rng(seed)``, so training never contains the standard
+#: ``sample_targets(chain, n, seed=0)`` workload that sweeps and reports are measured on.
+TRAIN_STREAM = 2
 
 
 def sample_boundary_targets(chain: Chain, count: int, seed: int) -> TargetSet:
@@ -976,7 +980,12 @@ class TuneResult:
             "start": "mid-range of the joint limits, one attempt",
             "iteration_cap_train": c.cap,
             "iteration_cap_holdout": c.holdout_cap,
-            "train": {"count": c.train, "seed": self.train_seed, "boundary": c.boundary_train},
+            "train": {
+                "count": c.train,
+                "seed": self.train_seed,
+                "stream": TRAIN_STREAM,
+                "boundary": c.boundary_train,
+            },
             "holdout_targets": {"count": c.holdout, "seed": self.holdout_seed},
             "baseline_train": self.baseline_train.to_dict(),
             "baseline_holdout": self.baseline_holdout.to_dict(),

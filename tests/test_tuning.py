@@ -110,6 +110,15 @@ def test_holdout_never_overlaps_training(right_arm: Chain) -> None:
         split_targets(right_arm, 0, 10, 0)
 
 
+def test_training_never_contains_the_standard_workload(right_arm: Chain) -> None:
+    # Sweeps, reproduce and the benchmarks use sample_targets(chain, n, seed=0); the tuner
+    # with --seed 0 must not train on them (a plain seed-0 stream would start with them).
+    train, _ = split_targets(right_arm, 2000, 10, 0)
+    workload = sample_targets(right_arm, 1000, seed=0)
+    assert_disjoint(train, workload)
+    assert_disjoint(train, sample_targets(right_arm, 1000, seed=0 + HOLDOUT_SEED_OFFSET))
+
+
 def test_boundary_training_targets(right_arm: Chain) -> None:
     """Boundary targets are appended to training only; one joint sits next to a limit."""
     plain_train, plain_held = split_targets(right_arm, 50, 200, 7)
@@ -340,7 +349,7 @@ def test_scheduled_limits_two_stage_search(right_arm: Chain) -> None:
     assert any("[cma stage 1/2]" in m for m in messages)
     assert any("[cma stage 2/2]" in m for m in messages)
     assert result.params["stall_iterations"] == 200
-    assert result.tuning_section()["train"] == {"count": 20, "seed": 0, "boundary": 10}
+    assert result.tuning_section()["train"] == {"count": 20, "seed": 0, "stream": 2, "boundary": 10}
     stage = result.space.stage_dimension
     assert stage == search_space("state-space", right_arm, "scheduled").dimension
     if run.history and run.history[-1][0] <= 2:  # best found in stage 1 (2 evaluations)

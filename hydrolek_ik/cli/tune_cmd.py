@@ -87,7 +87,7 @@ def _fmt(v: float | None) -> str:
     type=click.IntRange(min=0),
     default=0,
     show_default=True,
-    help="Training seed (held-out: seed + 1000003).",
+    help="Seed: training targets from the stream (seed, 2), never the plain-seed sweep workload; held-out: seed + 1000003.",
 )
 @click.option(
     "--out",
@@ -184,9 +184,10 @@ def tune(
 ) -> None:
     """Tune a solver's parameters on sampled targets and score them on held-out ones.
 
-    Optimises success rate first and iterations second on --train targets (seed
-    --seed), then reports the winner on --holdout other targets (seed --seed + 1000003),
-    both solved from mid-range with one attempt. Progress goes to stderr.
+    Optimises success rate first and iterations second on --train targets (drawn from
+    the random stream (--seed, 2), so never the plain-seed workload that sweeps and
+    reports use), then reports the winner on --holdout other targets (seed --seed +
+    1000003), both solved from mid-range with one attempt. Progress goes to stderr.
     """
     if solver_name not in TUNABLE_SOLVERS:
         fail(
