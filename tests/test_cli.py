@@ -122,13 +122,14 @@ def test_validate_reports_each_defect(tmp_path: Path) -> None:
     assert code == 3 and "XML" in err.upper()
 
 
-def test_urdf_mapping_without_xacro_file(tmp_path: Path) -> None:
+def test_urdf_mapping_without_xacro_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """The README line: `hydrolek-ik urdf -o brokk.urdf right_mount_xyz:="0.45 -0.3 0.9"`."""
-    runner = CliRunner()
-    with runner.isolated_filesystem(temp_dir=tmp_path):
-        result = runner.invoke(main, ["urdf", "-o", "brokk.urdf", "right_mount_xyz:=0.45 -0.3 0.9"])
-        assert result.exit_code == 0, result.output
-        text = Path("brokk.urdf").read_text()
+    monkeypatch.chdir(tmp_path)
+    result = CliRunner().invoke(
+        main, ["urdf", "-o", "brokk.urdf", "right_mount_xyz:=0.45 -0.3 0.9"]
+    )
+    assert result.exit_code == 0, result.output
+    text = (tmp_path / "brokk.urdf").read_text()
     assert 'xyz="0.45 -0.3 0.9"' in text
     assert text != bundled_urdf().read_text()
     # Several mappings, none of them a file, on stdout.
