@@ -150,6 +150,7 @@ from hydrolek_ik.parameters import ParameterFile, chain_signature
 from hydrolek_ik.results import Status
 from hydrolek_ik.solvers.base import SolveOptions, Solver
 from hydrolek_ik.solvers.registry import get_solver_class
+from hydrolek_ik.solvers.state_space import model_gain_params
 from hydrolek_ik.targets import Target, TargetSet, sample_targets
 
 #: Solvers this module knows how to tune.
@@ -593,17 +594,7 @@ def _jacobian_state_space(chain: Chain) -> SearchSpace:
         frac = 0.5 + 0.5 * u[3 + n : 3 + 2 * n]
         q_ref = lower + frac * (upper - lower)
         b = gain * (1.0 - a) * weighted_pinv_matrix(chain, q_ref, weights, damping)
-        return {
-            "A": (a * np.eye(n)).tolist(),
-            "B": b.tolist(),
-            "C": np.eye(n).tolist(),
-            "length_unit": 1.0,
-            "angle_unit": 1.0,
-            "error_frame": None,
-            "orientation_frame": None,
-            "error_rows": None,
-            "state_update": "before-output",
-        }
+        return model_gain_params(b, leak=a)
 
     return SearchSpace(
         "state-space",
@@ -744,18 +735,8 @@ def _scheduled_state_space(chain: Chain, limits: bool = False) -> SearchSpace:
         mid_cell = 0
         for i, j in enumerate(joints):
             mid_cell = mid_cell * bins + int(np.searchsorted(edges[i], mid[j], side="right"))
-        out = {
-            "A": (a * np.eye(n)).tolist(),
-            "B": table[mid_cell].tolist(),
-            "C": np.eye(n).tolist(),
-            "length_unit": 1.0,
-            "angle_unit": 1.0,
-            "error_frame": None,
-            "orientation_frame": None,
-            "error_rows": None,
-            "state_update": "before-output",
-            "schedule": {"joints": joints, "edges": [e.tolist() for e in edges], "B": table},
-        }
+        out = model_gain_params(table[mid_cell], leak=a)
+        out["schedule"] = {"joints": joints, "edges": [e.tolist() for e in edges], "B": table}
         if limits:
             out["stall_iterations"] = LIMIT_STALL_ITERATIONS
         return out

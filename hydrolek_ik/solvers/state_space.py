@@ -303,14 +303,28 @@ def jacobian_preset(
         gain: Loop gain, ``0 < gain < 2``.
         pose: Build the ``n x 6`` gain for pose targets instead of ``n x 3``.
     """
-    n = chain.n
     jac = chain.jacobian(reference_configuration(chain))
     if not pose:
         jac = jac[:3]
-    b = gain * np.linalg.pinv(jac, rcond=1e-6)
+    return model_gain_params(gain * np.linalg.pinv(jac, rcond=1e-6), leak=0.0)
+
+
+def model_gain_params(b: Any, leak: float = 0.0) -> dict[str, Any]:
+    """Parameters of a model-derived gain ``B`` in SI units on the base-frame error.
+
+    ``A = leak * I``, ``C = I``, ``state_update = "before-output"``: the state is the
+    (leaky) scaled error and the joints integrate it (see :func:`jacobian_preset`).
+    Shared by the ``jacobian`` presets and the tuner's Jacobian-based strategies.
+
+    Args:
+        b: Gain matrix ``(n, 3)`` or ``(n, 6)`` [rad or m per m / rad].
+        leak: Diagonal of ``A``.
+    """
+    b_arr = np.asarray(b, dtype=float)
+    n = b_arr.shape[0]
     return {
-        "A": np.zeros((n, n)).tolist(),
-        "B": b.tolist(),
+        "A": (leak * np.eye(n)).tolist(),
+        "B": b_arr.tolist(),
         "C": np.eye(n).tolist(),
         "length_unit": 1.0,
         "angle_unit": 1.0,
