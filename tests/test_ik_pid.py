@@ -176,8 +176,8 @@ def test_first_trials_move_the_last_joint(planar: Chain, monkeypatch: pytest.Mon
     IKPIDSolver(planar, preset="paper").solve(
         planar_fk(np.array([0.5, 0.4, -0.6])), q0=q0, options=SolveOptions(max_iterations=1)
     )
-    # seen[0]: Problem.error of the start, seen[1]: the start's |e|, then the trials.
-    trials = seen[2:]
+    # seen[0]: Problem.error of the start (its |e| is derived from it), then the trials.
+    trials = seen[1:]
     changed = [set(np.flatnonzero(t != q0)) for t in trials[:2]]
     assert changed == [{2}, {2}]
     kept = trials[2].copy()

@@ -208,7 +208,7 @@ class IKPIDSolver(Solver):
         _, pos, ori = problem.error(q)  # start: trace point 0 and convergence check
         if pos <= pos_tol and (not pose or ori <= ori_tol):
             return Status.CONVERGED, 0
-        err, _, _ = measure()
+        err = pos * inv_len if not pose else math.hypot(pos * inv_len, ori * ori_w)
         prev = err
         sigma = 0.0
         for it in range(problem.max_iterations):

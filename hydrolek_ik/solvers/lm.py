@@ -109,6 +109,7 @@ class LMSolver(Solver):
         self._geom = kernels.ChainGeometry(self.chain)
         self._no_rotation = np.eye(3)
         self._no_trace = np.empty((0, 2))
+        self._args = {pose: self._build_kernel_args(pose) for pose in (False, True)}
         # Load (or compile, the first time) the kernel now, so that the first solve's
         # time_s measures the solve and not Numba.
         geometry, tuning = self._kernel_args(False)
@@ -118,6 +119,10 @@ class LMSolver(Solver):
         )  # fmt: skip
 
     def _kernel_args(self, pose: bool) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
+        """Geometry and tuning arguments of the kernels (built once in :meth:`setup`)."""
+        return self._args[pose]
+
+    def _build_kernel_args(self, pose: bool) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
         g, p = self._geom, self.params
         w_err = p.pose_error_damping if pose else p.error_damping
         return (

@@ -55,25 +55,21 @@ from __future__ import annotations
 
 import bisect
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import Chain, FloatArray
-from hydrolek_ik.results import BatchResult, Result, Status
+from hydrolek_ik.results import Status
 from hydrolek_ik.solvers.base import (
     Problem,
-    SolveOptions,
     Solver,
     check_integer,
     check_positive,
 )
 from hydrolek_ik.solvers.ik_pid import joint_unit_scales
-from hydrolek_ik.targets import Target, TargetSet
 
 #: The paper's y-up error frame: paper axes = (x, z, -y) of the HydroLek DH base frame.
 PAPER_ERROR_FRAME: list[list[float]] = [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]
@@ -515,42 +511,6 @@ class StateSpaceSolver(Solver):
             f"use B of shape ({n}, 6) or error_rows including 3, 4 or 5"
         )
 
-    def _check_pose_support(self, has_orientation: bool) -> None:
-        if has_orientation:
-            reason = self.orientation_unsupported_reason()
-            if reason is not None:
-                raise InvalidOption(reason)
-
-    def solve(
-        self,
-        target: Target | npt.ArrayLike,
-        q0: npt.ArrayLike | None = None,
-        options: SolveOptions | None = None,
-    ) -> Result:
-        """:meth:`Solver.solve`, refusing pose targets early with the reason (see
-        :attr:`supports_orientation`).
-
-        Raises:
-            InvalidOption: A pose target while ``B`` takes the position error only.
-        """
-        self._check_pose_support(isinstance(target, Target) and target.has_orientation)
-        return super().solve(target, q0, options)
-
-    def solve_batch(
-        self,
-        targets: TargetSet | npt.ArrayLike,
-        q0: npt.ArrayLike | None = None,
-        options: SolveOptions | None = None,
-        progress: Callable[[int], None] | None = None,
-    ) -> BatchResult:
-        """:meth:`Solver.solve_batch`, refusing pose targets early with the reason.
-
-        Raises:
-            InvalidOption: Pose targets while ``B`` takes the position error only.
-        """
-        self._check_pose_support(isinstance(targets, TargetSet) and targets.has_orientation)
-        return super().solve_batch(targets, q0, options, progress)
-
     def effective_input_matrix(self, dim: int) -> FloatArray:
         """``B`` acting on the SI error ``e`` (``(dim,)``, m then rad), shape ``(n, dim)``.
 
@@ -643,6 +603,7 @@ class StateSpaceSolver(Solver):
         lower, upper = self.chain.lower, self.chain.upper
         n = self.chain.n
         x = np.zeros(n)
+        x_next = np.empty(n)  # the two state buffers swap roles each iteration
         dq = np.empty(n)
         prev = np.empty(n)
         be = np.empty(n)
@@ -665,12 +626,16 @@ class StateSpaceSolver(Solver):
             if table is not None:
                 b = table[self.schedule_cell(q)]
             np.dot(b, e, out=be)
-            if before:
-                x = be if a_zero else a @ x + be
+            if not before:
                 np.dot(c, x, out=dq)
+            if a_zero:  # x(k+1) = A x(k) + B e(k), into the spare buffer
+                x_next[:] = be
             else:
+                np.dot(a, x, out=x_next)
+                x_next += be
+            x, x_next = x_next, x
+            if before:
                 np.dot(c, x, out=dq)
-                x = be.copy() if a_zero else a @ x + be
             prev[:] = q
             q += dq
             np.clip(q, lower, upper, out=q)
