@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import threading
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -122,8 +123,12 @@ class RobotModel:
 
 
 @dataclass(frozen=True)
-class _JointGeometry:
-    """Per-joint data for the vectorised (NumPy) kinematics of a chain."""
+class JointGeometry:
+    """Per-joint geometry of a serial chain, extracted from its Pinocchio model at load time.
+
+    The one description of the chain that the vectorised NumPy kinematics and the
+    compiled kernels (:mod:`hydrolek_ik.solvers.kinematics`) are built from.
+    """
 
     placements: FloatArray  # (n, 4, 4) joint placement relative to the previous joint
     axes: FloatArray  # (n, 3) unit axis in the joint frame
@@ -188,7 +193,9 @@ class Chain:
         self.base_frame = base
         self.tip_frame = tip
         self.model: pin.Model = reduced
-        self.data: pin.Data = reduced.createData()
+        # Pinocchio scratch data, one per thread (see :attr:`data`); this thread's is rdata.
+        self._local = threading.local()
+        self._local.data = rdata
         self.tip_id: int = int(reduced.getFrameId(tip, pin.FrameType.BODY))
         self.joint_names: list[str] = [reduced.names[j] for j in range(1, reduced.njoints)]
         self.n: int = reduced.nq
@@ -205,6 +212,23 @@ class Chain:
         if bad:
             raise ModelError(f"chain joints without finite limits lower <= upper: {bad}")
         self._geometry = self._joint_geometry()
+
+    @property
+    def data(self) -> pin.Data:
+        """Pinocchio scratch data of the calling thread (created on first use per thread).
+
+        Pinocchio writes its results into a ``Data`` object, so one shared instance would
+        make concurrent FK calls overwrite each other; every thread gets its own.
+        """
+        data = getattr(self._local, "data", None)
+        if data is None:
+            data = self._local.data = self.model.createData()
+        return data
+
+    @property
+    def geometry(self) -> JointGeometry:
+        """The chain's joint placements, axes, joint types and tip placement (read-only)."""
+        return self._geometry
 
     # ------------------------------------------------------------------ description
     @cached_property
@@ -327,7 +351,7 @@ class Chain:
         )
 
     # ------------------------------------------------------------------ batched kinematics
-    def _joint_geometry(self) -> _JointGeometry:
+    def _joint_geometry(self) -> JointGeometry:
         m = self.model
         placements = np.empty((self.n, 4, 4))
         axes = np.empty((self.n, 3))
@@ -347,7 +371,10 @@ class Chain:
         frame = m.frames[self.tip_id]
         if frame.parentJoint != m.njoints - 1:
             raise ChainError(f"tip {self.tip_frame!r} is not attached after the chain's last joint")
-        return _JointGeometry(placements, axes, revolute, np.array(frame.placement.homogeneous))
+        tip = np.array(frame.placement.homogeneous)
+        for arr in (placements, axes, revolute, tip):
+            arr.setflags(write=False)
+        return JointGeometry(placements, axes, revolute, tip)
 
     def fk_batch(self, qs: npt.ArrayLike) -> FloatArray:
         """Poses of the tip in the base frame for many configurations at once.

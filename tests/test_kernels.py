@@ -8,9 +8,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hydrolek_ik import kernels
 from hydrolek_ik.model import Chain
 from hydrolek_ik.solvers import SolveOptions, create_solver
+from hydrolek_ik.solvers import kinematics as kernels
 from hydrolek_ik.targets import sample_targets
 
 

@@ -5,7 +5,12 @@ preset, a tuned-parameter file, and/or explicit overrides). :meth:`Solver.solve`
 what is common to all methods: input validation, the start configuration, seeded random
 restarts, the wall-clock budget, and an independent re-check of the answer with the
 chain's forward kinematics and joint limits. A method only implements
-:meth:`Solver._solve_once`, which iterates on a joint vector in place.
+:meth:`Solver._solve_once`, which iterates on a joint vector in place and returns an
+:class:`Attempt` (its status claim, iterations and diagnostics).
+
+Solvers are reentrant: one solver object may serve many threads at once. Nothing that
+belongs to one attempt is stored on the solver (``_solve_once`` returns it), and
+Pinocchio scratch data is per thread (:attr:`hydrolek_ik.model.Chain.data`).
 
 Writing a solver::
 
@@ -21,9 +26,9 @@ Writing a solver::
             for k in range(problem.max_iterations):
                 e, pos_err, ori_err = problem.error(q)
                 if problem.converged(pos_err, ori_err):
-                    return Status.CONVERGED, k
+                    return Attempt(Status.CONVERGED, k)
                 ...update q in place, clip to limits...
-            return Status.ITERATION_LIMIT, problem.max_iterations
+            return Attempt(Status.ITERATION_LIMIT, problem.max_iterations)
 
 and register it under the ``hydrolek_ik.solvers`` entry-point group.
 """
@@ -131,6 +136,30 @@ class EmptyParams:
     """Parameters of a solver that has none."""
 
 
+@dataclass(frozen=True)
+class Attempt:
+    """What one attempt of a method produced (returned by :meth:`Solver._solve_once`).
+
+    Attributes:
+        status: The method's own claim (the base class re-checks it by FK).
+        iterations: Iterations used by the attempt.
+        extras: Method diagnostics attached to the result when this attempt is the best
+            one (e.g. ``joint_moves`` of ``ik-pid``, ``state`` of ``state-space``).
+    """
+
+    status: Status
+    iterations: int
+    extras: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+
+
+def as_attempt(outcome: Attempt | tuple[Status, int]) -> Attempt:
+    """Accept an :class:`Attempt` or a plugin's plain ``(status, iterations)`` pair."""
+    if isinstance(outcome, Attempt):
+        return outcome
+    status, iterations = outcome
+    return Attempt(status, int(iterations))
+
+
 class Problem:
     """One attempt's inputs, with the error function the methods share.
 
@@ -215,6 +244,21 @@ class Problem:
     def timed_out(self) -> bool:
         """True once the attempt's wall-clock budget is spent."""
         return time.perf_counter() > self.deadline
+
+
+@dataclass(frozen=True)
+class _Checked:
+    """One attempt after the base class's re-check (private to :meth:`Solver.solve`)."""
+
+    q: FloatArray
+    status: Status
+    ok: bool
+    iterations: int
+    position_error: float
+    orientation_error: float
+    score: float
+    trace: FloatArray | None
+    extras: Mapping[str, Any]
 
 
 class Solver(ABC):
@@ -320,14 +364,16 @@ class Solver(ABC):
 
     # ------------------------------------------------------------------ solving
     @abstractmethod
-    def _solve_once(self, problem: Problem, q: FloatArray) -> tuple[Status, int]:
+    def _solve_once(self, problem: Problem, q: FloatArray) -> Attempt | tuple[Status, int]:
         """Run one attempt, updating ``q`` (shape ``(n,)``) in place.
 
         Implementations must stop within ``problem.max_iterations`` iterations, return
         ``Status.TIMEOUT`` once ``problem.timed_out()``, and keep ``q`` within the limits.
+        They must not store anything about the attempt on ``self``: the same solver may
+        run attempts in several threads at once.
 
         Returns:
-            The method's own status claim and the number of iterations used.
+            An :class:`Attempt` (a plain ``(status, iterations)`` pair is accepted too).
         """
 
     def solve(
@@ -366,10 +412,9 @@ class Solver(ABC):
         max_iter = opts.max_iterations or self.default_max_iterations
         problem = Problem(chain, target, opts, max_iter, deadline)
         rng: np.random.Generator | None = None
-        best: tuple[float, FloatArray, Status, float, float, list[Any] | None] | None = None
+        best: _Checked | None = None
         total_iterations = 0
         attempt = 0
-        extras: dict[str, Any] = {}
         for attempt in range(1, opts.attempts + 1):
             if attempt == 1:
                 attempt_start = start
@@ -377,49 +422,63 @@ class Solver(ABC):
                 if rng is None:
                     rng = np.random.default_rng(opts.seed)
                 attempt_start = chain.random_configurations(1, rng)[0]
-            q = attempt_start.copy()
-            problem.trace = [] if opts.record_trace else None
-            try:
-                status, iterations = self._solve_once(problem, q)
-            except (FloatingPointError, np.linalg.LinAlgError, ArithmeticError):
-                status, iterations = Status.NUMERICAL_ERROR, 0
-            total_iterations += int(iterations)
-            np.maximum(q, chain.lower, out=q)  # q is this attempt's own array
-            np.minimum(q, chain.upper, out=q)
-            trace = problem.trace
-            problem.trace = None
-            _, pos_err, ori_err = problem.error(q)  # independent re-check by FK
-            if not (math.isfinite(pos_err) and math.isfinite(ori_err)):  # NaN in q
-                status, q = Status.NUMERICAL_ERROR, attempt_start.copy()
-                _, pos_err, ori_err = problem.error(q)
-            ok = problem.converged(pos_err, ori_err)
-            if ok:
-                status = Status.CONVERGED
-            elif status is Status.CONVERGED:
-                status = Status.RECHECK_FAILED
-            score = pos_err + (ori_err if target.has_orientation else 0.0)
-            if best is None or ok or score < best[0]:
-                best = (score, q, status, pos_err, ori_err, trace)
-                extras = self.attempt_extras()
-            if ok or time.perf_counter() > deadline:
-                if not ok and attempt < opts.attempts:
-                    best = (*best[:2], Status.TIMEOUT, *best[3:])
+            checked = self._run_attempt(problem, attempt_start, opts.record_trace)
+            total_iterations += checked.iterations
+            if best is None or checked.ok or checked.score < best.score:
+                best = checked
+            if checked.ok or time.perf_counter() > deadline:
+                if not checked.ok and attempt < opts.attempts:
+                    best = dataclasses.replace(best, status=Status.TIMEOUT)
                 break
         if best is None:  # unreachable: attempts >= 1
             raise RuntimeError("no attempt ran")
-        _, q_best, status, pos_err, ori_err, trace = best
         return Result(
-            q=q_best,
-            success=status is Status.CONVERGED,
-            status=status,
+            q=best.q,
+            success=best.status is Status.CONVERGED,
+            status=best.status,
             iterations=total_iterations,
             attempts=attempt,
-            position_error=pos_err,
-            orientation_error=ori_err if target.has_orientation else None,
+            position_error=best.position_error,
+            orientation_error=best.orientation_error if target.has_orientation else None,
             time_s=time.perf_counter() - t0,
             solver=self.name,
+            trace=best.trace,
+            extras=dict(best.extras),
+        )
+
+    def _run_attempt(self, problem: Problem, start: FloatArray, record_trace: bool) -> _Checked:
+        """One attempt from ``start`` (not modified), then the independent FK re-check."""
+        chain = self.chain
+        q = start.copy()
+        problem.trace = [] if record_trace else None
+        try:
+            outcome = as_attempt(self._solve_once(problem, q))
+        except (FloatingPointError, np.linalg.LinAlgError, ArithmeticError):
+            outcome = Attempt(Status.NUMERICAL_ERROR, 0)
+        status = outcome.status
+        np.maximum(q, chain.lower, out=q)  # q is this attempt's own array
+        np.minimum(q, chain.upper, out=q)
+        trace = problem.trace
+        problem.trace = None
+        _, pos_err, ori_err = problem.error(q)  # independent re-check by FK
+        if not (math.isfinite(pos_err) and math.isfinite(ori_err)):  # NaN in q
+            status, q = Status.NUMERICAL_ERROR, start.copy()
+            _, pos_err, ori_err = problem.error(q)
+        ok = problem.converged(pos_err, ori_err)
+        if ok:
+            status = Status.CONVERGED
+        elif status is Status.CONVERGED:
+            status = Status.RECHECK_FAILED
+        return _Checked(
+            q=q,
+            status=status,
+            ok=ok,
+            iterations=int(outcome.iterations),
+            position_error=pos_err,
+            orientation_error=ori_err,
+            score=pos_err + (ori_err if problem.rotation is not None else 0.0),
             trace=None if trace is None else np.array(trace, dtype=float).reshape(-1, 2),
-            extras=extras,
+            extras=outcome.extras,
         )
 
     def orientation_unsupported_reason(self) -> str | None:
@@ -438,10 +497,6 @@ class Solver(ABC):
             reason = self.orientation_unsupported_reason()
             if reason is not None:
                 raise InvalidOption(reason)
-
-    def attempt_extras(self) -> dict[str, Any]:
-        """Diagnostics of the last attempt to attach to the result (override)."""
-        return {}
 
     def solve_batch(
         self,
@@ -506,10 +561,12 @@ def as_target_set(targets: TargetSet | npt.ArrayLike) -> TargetSet:
 
 __all__ = [
     "STATUS_CODES",
+    "Attempt",
     "EmptyParams",
     "Problem",
     "SolveOptions",
     "Solver",
+    "as_attempt",
     "as_target",
     "as_target_set",
     "check_integer",

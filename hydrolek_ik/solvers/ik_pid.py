@@ -51,17 +51,21 @@ import numpy as np
 import pinocchio as pin
 
 from hydrolek_ik.exceptions import InvalidOption
-from hydrolek_ik.model import Chain, FloatArray
+from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
 from hydrolek_ik.solvers.base import (
+    Attempt,
     Problem,
     Solver,
     check_nonnegative,
     check_positive,
 )
-
-#: Radians per degree.
-DEGREE = math.pi / 180.0
+from hydrolek_ik.solvers.paper_support import (
+    DEGREE,
+    HYDROLEK_REACH,
+    is_hydrolek_arm,
+    joint_unit_scales,
+)
 
 
 @dataclass
@@ -87,24 +91,6 @@ class IKPIDParams:
     length_unit: float = 1e-3
     angle_unit: float = DEGREE
     orientation_scale: float = 10.0
-
-
-def joint_unit_scales(chain: Chain, length_unit: float, angle_unit: float) -> FloatArray:
-    """SI size of one solver unit of each joint, shape ``(n,)``.
-
-    Revolute joints move in ``angle_unit`` [rad], prismatic joints in ``length_unit`` [m].
-    """
-    model = chain.model
-    scales = np.empty(chain.n)
-    for i, j in enumerate(range(1, model.njoints)):
-        revolute = model.joints[j].shortname().startswith("JointModelR")
-        scales[i] = angle_unit if revolute else length_unit
-    return scales
-
-
-#: In-limit reach of the HydroLek arm from its DH base [m] (NOTES: about 0.52 to 1.21 m),
-#: the size for which the paper's gains in mm were tuned.
-HYDROLEK_REACH = 1.21
 
 
 class IKPIDSolver(Solver):
@@ -146,8 +132,6 @@ class IKPIDSolver(Solver):
 
     def default_preset(self) -> str:
         """``paper`` on the bundled HydroLek arms, ``scaled`` on other chains."""
-        from hydrolek_ik.solvers.state_space import is_hydrolek_arm
-
         return "paper" if is_hydrolek_arm(self.chain) else "scaled"
 
     def validate_params(self, params: IKPIDParams) -> IKPIDParams:
@@ -171,14 +155,9 @@ class IKPIDSolver(Solver):
         self._lower = chain.lower.tolist()
         self._upper = chain.upper.tolist()
         self._order = list(range(chain.n - 1, -1, -1))  # last joint (nearest the tip) first
-        self._joint_moves = 0
-        self._passes = 0
 
-    def attempt_extras(self) -> dict[str, Any]:
-        """``joint_moves`` (k, the PID step counter) and ``passes`` of the last attempt."""
-        return {"joint_moves": self._joint_moves, "passes": self._passes}
-
-    def _solve_once(self, problem: Problem, q: FloatArray) -> tuple[Status, int]:
+    def _solve_once(self, problem: Problem, q: FloatArray) -> Attempt:
+        """One attempt; extras: ``joint_moves`` (k, the PID step counter) and ``passes``."""
         p = self.params
         kp, ki, kd = p.kp, p.ki, p.kd
         inv_len = 1.0 / p.length_unit
@@ -203,19 +182,21 @@ class IKPIDSolver(Solver):
             a, b = pos * inv_len, ori * ori_w
             return math.sqrt(a * a + b * b), pos, ori
 
-        self._joint_moves = moves = 0
-        self._passes = 0
+        moves = 0
+
+        def done(status: Status, passes: int) -> Attempt:
+            return Attempt(status, passes, {"joint_moves": moves, "passes": passes})
+
         _, pos, ori = problem.error(q)  # start: trace point 0 and convergence check
         if pos <= pos_tol and (not pose or ori <= ori_tol):
-            return Status.CONVERGED, 0
+            return done(Status.CONVERGED, 0)
         err = pos * inv_len if not pose else math.hypot(pos * inv_len, ori * ori_w)
         prev = err
         sigma = 0.0
         for it in range(problem.max_iterations):
             if it > 0:
                 if problem.timed_out():
-                    self._joint_moves, self._passes = moves, it
-                    return Status.TIMEOUT, it
+                    return done(Status.TIMEOUT, it)
                 if problem.trace is not None:
                     problem.error(q)  # one trace point per pass
             moved = False
@@ -248,12 +229,9 @@ class IKPIDSolver(Solver):
                     moved = True
                     err, pos, ori = best_err, best_pos, best_ori
                     if pos <= pos_tol and (not pose or ori <= ori_tol):
-                        self._joint_moves, self._passes = moves, it + 1
                         if problem.trace is not None:
                             problem.error(q)  # final trace point
-                        return Status.CONVERGED, it + 1
+                        return done(Status.CONVERGED, it + 1)
             if not moved:
-                self._joint_moves, self._passes = moves, it + 1
-                return Status.STALLED, it + 1
-        self._joint_moves, self._passes = moves, problem.max_iterations
-        return Status.ITERATION_LIMIT, problem.max_iterations
+                return done(Status.STALLED, it + 1)
+        return done(Status.ITERATION_LIMIT, problem.max_iterations)

@@ -16,7 +16,7 @@ import pinocchio as pin
 
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers.base import Problem, Solver, check_integer, check_positive
+from hydrolek_ik.solvers.base import Attempt, Problem, Solver, check_integer, check_positive
 
 #: A joint move below this size [rad or m] counts as "no movement" for stall detection.
 STILL_THRESHOLD = 1e-12
@@ -64,7 +64,7 @@ class JacobianStepSolver(Solver):
         The returned array may be modified by the caller.
         """
 
-    def _solve_once(self, problem: Problem, q: FloatArray) -> tuple[Status, int]:
+    def _solve_once(self, problem: Problem, q: FloatArray) -> Attempt:
         p = self.params
         lower, upper = self.chain.lower, self.chain.upper
         weights = np.ones(problem.dim)
@@ -75,9 +75,9 @@ class JacobianStepSolver(Solver):
         for k in range(problem.max_iterations):
             e, pos_err, ori_err = problem.error(q)
             if problem.converged(pos_err, ori_err):
-                return Status.CONVERGED, k
+                return Attempt(Status.CONVERGED, k)
             if problem.timed_out():
-                return Status.TIMEOUT, k
+                return Attempt(Status.TIMEOUT, k)
             jac = jacobian_rows(problem, q) * row_weights
             np.multiply(e, weights, out=weighted_error)
             dq = self.step(jac, weighted_error)
@@ -87,8 +87,8 @@ class JacobianStepSolver(Solver):
             moved = apply_step(q, dq, lower, upper)
             still = still + 1 if moved < STILL_THRESHOLD else 0
             if still >= p.stall_steps:
-                return Status.STALLED, k + 1
+                return Attempt(Status.STALLED, k + 1)
         e, pos_err, ori_err = problem.error(q)
         if problem.converged(pos_err, ori_err):
-            return Status.CONVERGED, problem.max_iterations
-        return Status.ITERATION_LIMIT, problem.max_iterations
+            return Attempt(Status.CONVERGED, problem.max_iterations)
+        return Attempt(Status.ITERATION_LIMIT, problem.max_iterations)

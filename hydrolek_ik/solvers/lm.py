@@ -9,8 +9,8 @@ attempt that stops making progress (error not reduced by ``progress_ratio`` with
 ``patience`` iterations) ends early as ``STALLED``, so the seeded random restarts of
 :class:`~hydrolek_ik.solvers.base.Solver` start sooner than an iteration limit would.
 
-The attempt runs in compiled code (:mod:`hydrolek_ik.kernels`, Numba) on the chain's
-joint geometry; answers are re-checked with Pinocchio like every solver's.
+The attempt runs in compiled code (Numba: :mod:`hydrolek_ik.solvers.lm_kernels` on the
+shared kernel of :mod:`hydrolek_ik.solvers.kinematics`) on the chain's joint geometry; answers are re-checked with Pinocchio like every solver's.
 :meth:`LMSolver.solve_batch` solves many targets in parallel threads.
 """
 
@@ -26,11 +26,12 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from hydrolek_ik import kernels
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import STATUS_CODES, BatchResult, Status
+from hydrolek_ik.solvers import kinematics, lm_kernels
 from hydrolek_ik.solvers.base import (
+    Attempt,
     Problem,
     SolveOptions,
     Solver,
@@ -41,10 +42,10 @@ from hydrolek_ik.solvers.base import (
 
 #: Kernel status codes -> statuses.
 _STATUS = {
-    kernels.CONVERGED: Status.CONVERGED,
-    kernels.ITERATION_LIMIT: Status.ITERATION_LIMIT,
-    kernels.STALLED: Status.STALLED,
-    kernels.NUMERICAL_ERROR: Status.NUMERICAL_ERROR,
+    kinematics.CONVERGED: Status.CONVERGED,
+    kinematics.ITERATION_LIMIT: Status.ITERATION_LIMIT,
+    kinematics.STALLED: Status.STALLED,
+    kinematics.NUMERICAL_ERROR: Status.NUMERICAL_ERROR,
 }
 #: Iterations per kernel call: the wall-clock budget is checked between chunks.
 _CHUNK = 256
@@ -106,14 +107,14 @@ class LMSolver(Solver):
         return int(self.params.attempt_iterations)
 
     def setup(self) -> None:
-        self._geom = kernels.ChainGeometry(self.chain)
+        self._geom = kinematics.ChainGeometry(self.chain)
         self._no_rotation = np.eye(3)
         self._no_trace = np.empty((0, 2))
         self._args = {pose: self._build_kernel_args(pose) for pose in (False, True)}
         # Load (or compile, the first time) the kernel now, so that the first solve's
         # time_s measures the solve and not Numba.
         geometry, tuning = self._kernel_args(False)
-        kernels.lm_attempt(
+        lm_kernels.lm_attempt(
             self.chain.mid_configuration.copy(), np.zeros(3), self._no_rotation, False,
             *geometry, 1e-3, 1e-3, 1, *tuning, self._no_trace,
         )  # fmt: skip
@@ -130,7 +131,7 @@ class LMSolver(Solver):
             (p.orientation_weight, w_err, p.bias_damping, p.max_step, p.patience, p.progress_ratio),
         )
 
-    def _solve_once(self, problem: Problem, q: FloatArray) -> tuple[Status, int]:
+    def _solve_once(self, problem: Problem, q: FloatArray) -> Attempt:
         pose = problem.rotation is not None
         geometry, tuning = self._kernel_args(pose)
         target_rot = problem.rotation if pose else self._no_rotation
@@ -138,7 +139,7 @@ class LMSolver(Solver):
         while True:
             chunk = min(_CHUNK, problem.max_iterations - done)
             trace = np.empty((chunk, 2)) if problem.trace is not None else self._no_trace
-            code, iterations = kernels.lm_attempt(
+            code, iterations = lm_kernels.lm_attempt(
                 q, problem.position, target_rot, pose, *geometry,
                 problem.position_tolerance, problem.orientation_tolerance, chunk, *tuning, trace,
             )  # fmt: skip
@@ -148,9 +149,9 @@ class LMSolver(Solver):
             done += iterations
             status = _STATUS[code]
             if status is not Status.ITERATION_LIMIT or done >= problem.max_iterations:
-                return status, done
+                return Attempt(status, done)
             if problem.timed_out():
-                return Status.TIMEOUT, done
+                return Attempt(Status.TIMEOUT, done)
 
     # ------------------------------------------------------------------ batches
     def solve_batch(
@@ -192,7 +193,7 @@ class LMSolver(Solver):
         max_iter = opts.max_iterations or self.default_max_iterations
         q = starts.copy()
         best = np.full(count, np.inf)
-        codes = np.full(count, kernels.ITERATION_LIMIT, dtype=np.int64)
+        codes = np.full(count, kinematics.ITERATION_LIMIT, dtype=np.int64)
         iterations = np.zeros(count, dtype=np.int64)
         attempts = np.zeros(count, dtype=np.int64)
         done = np.zeros(count, dtype=bool)
@@ -209,7 +210,7 @@ class LMSolver(Solver):
                     break
                 block = active[lo : lo + _BLOCK]
                 t0 = time.perf_counter()
-                kernels.lm_batch_round(
+                lm_kernels.lm_batch_round(
                     block, attempt, starts, restarts, positions, rotations, pose, *geometry,
                     opts.position_tolerance, opts.orientation_tolerance, max_iter, *tuning,
                     q, best, codes, iterations, attempts, done,
@@ -260,7 +261,7 @@ class LMSolver(Solver):
                 status[i] = STATUS_CODES[Status.CONVERGED]
             elif timed_out[i]:
                 status[i] = STATUS_CODES[Status.TIMEOUT]
-            elif codes[i] == kernels.CONVERGED:
+            elif codes[i] == kinematics.CONVERGED:
                 status[i] = STATUS_CODES[Status.RECHECK_FAILED]
             else:
                 status[i] = STATUS_CODES[_STATUS[int(codes[i])]]

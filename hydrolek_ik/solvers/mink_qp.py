@@ -23,6 +23,7 @@ vectors map between the two models by joint name.
 
 from __future__ import annotations
 
+import threading
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from typing import Any
@@ -34,6 +35,7 @@ from hydrolek_ik.exceptions import InvalidOption, ModelError
 from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.results import Status
 from hydrolek_ik.solvers.base import (
+    Attempt,
     Problem,
     Solver,
     check_integer,
@@ -203,8 +205,7 @@ class MinkSolver(Solver):
         self.qpos_index = np.array(
             [model.jnt_qposadr[model.joint(name).id] for name in chain.joint_names], dtype=int
         )
-        self._qpos = model.qpos0.copy()
-        self.configuration = mink.Configuration(model, self._qpos)
+        self._local = threading.local()
         data = self.configuration.data
         # Non-chain joints are gone, so the base body's world pose is constant.
         bid = model.body(base_body).id
@@ -212,12 +213,20 @@ class MinkSolver(Solver):
         #: Pose of the chain's base frame in MuJoCo's world, shape ``(4, 4)``.
         self.base_in_world = world_base
         self._site_id = model.site(TIP_SITE).id
-        self._tasks = {
-            3: mink.FrameTask(TIP_SITE, "site", 1.0, 0.0, lm_damping=p.lm_damping),
-            6: mink.FrameTask(TIP_SITE, "site", 1.0, p.orientation_cost, lm_damping=p.lm_damping),
-        }
         self._limits = [mink.ConfigurationLimit(model, gain=p.limit_gain)]
         self._check_agreement()
+
+    def _workspace(self) -> _Workspace:
+        """This thread's MuJoCo configuration and tasks (mink writes into both)."""
+        ws = getattr(self._local, "workspace", None)
+        if ws is None:
+            ws = self._local.workspace = _Workspace.create(self.mj_model, self.params)
+        return ws
+
+    @property
+    def configuration(self) -> Any:
+        """The calling thread's ``mink.Configuration`` (its own MuJoCo data)."""
+        return self._workspace().configuration
 
     def tip_pose_mujoco(self, q: FloatArray) -> FloatArray:
         """Tip pose in the chain's base frame computed by MuJoCo, shape ``(4, 4)``.
@@ -244,7 +253,7 @@ class MinkSolver(Solver):
                 f"mid-range: MuJoCo reads this URDF differently (e.g. an rpy at gimbal lock)"
             )
 
-    def _set_target(self, problem: Problem) -> Any:
+    def _set_target(self, problem: Problem, ws: _Workspace) -> Any:
         from mink import SE3
 
         target = np.eye(4)
@@ -252,26 +261,27 @@ class MinkSolver(Solver):
         if problem.rotation is not None:
             target[:3, :3] = problem.rotation
         world = self.base_in_world @ target
-        task = self._tasks[problem.dim]
+        task = ws.tasks[problem.dim]
         task.set_target(SE3.from_matrix(world))
         return task
 
-    def _solve_once(self, problem: Problem, q: FloatArray) -> tuple[Status, int]:
+    def _solve_once(self, problem: Problem, q: FloatArray) -> Attempt:
         import mink
         import mujoco
 
         p = self.params
         lower, upper = self.chain.lower, self.chain.upper
-        model, conf, qpos, idx = self.mj_model, self.configuration, self._qpos, self.qpos_index
-        tasks = [self._set_target(problem)]
+        ws = self._workspace()
+        model, conf, qpos, idx = self.mj_model, ws.configuration, ws.qpos, self.qpos_index
+        tasks = [self._set_target(problem, ws)]
         previous = np.empty_like(q)
         still = 0
         for k in range(problem.max_iterations):
             _, pos_err, ori_err = problem.error(q)
             if problem.converged(pos_err, ori_err):
-                return Status.CONVERGED, k
+                return Attempt(Status.CONVERGED, k)
             if problem.timed_out():
-                return Status.TIMEOUT, k
+                return Attempt(Status.TIMEOUT, k)
             qpos[idx] = q
             conf.update(qpos)
             try:
@@ -279,7 +289,7 @@ class MinkSolver(Solver):
                     conf, tasks, p.dt, p.qp_solver, damping=p.damping, limits=self._limits
                 )
             except mink.NoSolutionFound:
-                return Status.NUMERICAL_ERROR, k
+                return Attempt(Status.NUMERICAL_ERROR, k)
             largest = float(np.abs(velocity).max()) * p.dt
             if largest > p.max_step:
                 velocity *= p.max_step / largest
@@ -289,11 +299,31 @@ class MinkSolver(Solver):
             moved = float(np.abs(q - previous).max())
             still = still + 1 if moved < STILL_THRESHOLD else 0
             if still >= p.stall_steps:
-                return Status.STALLED, k + 1
+                return Attempt(Status.STALLED, k + 1)
         _, pos_err, ori_err = problem.error(q)
         if problem.converged(pos_err, ori_err):
-            return Status.CONVERGED, problem.max_iterations
-        return Status.ITERATION_LIMIT, problem.max_iterations
+            return Attempt(Status.CONVERGED, problem.max_iterations)
+        return Attempt(Status.ITERATION_LIMIT, problem.max_iterations)
+
+
+@dataclass
+class _Workspace:
+    """Per-thread mutable state of :class:`MinkSolver`: joint positions, data, tasks."""
+
+    qpos: FloatArray
+    configuration: Any
+    tasks: dict[int, Any]
+
+    @classmethod
+    def create(cls, model: Any, p: MinkParams) -> _Workspace:
+        import mink
+
+        qpos = model.qpos0.copy()
+        tasks = {
+            3: mink.FrameTask(TIP_SITE, "site", 1.0, 0.0, lm_damping=p.lm_damping),
+            6: mink.FrameTask(TIP_SITE, "site", 1.0, p.orientation_cost, lm_damping=p.lm_damping),
+        }
+        return cls(qpos, mink.Configuration(model, qpos), tasks)
 
 
 def _quat_wxyz(rotation: FloatArray) -> FloatArray:

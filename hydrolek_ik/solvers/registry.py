@@ -11,7 +11,6 @@ A plugin that fails to import does not break the others: it is listed with its e
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from importlib import metadata
 from typing import Any
@@ -82,7 +81,7 @@ def discover(refresh: bool = False) -> dict[str, SolverInfo]:
         for ep in sorted(metadata.entry_points(group=ENTRY_POINT_GROUP), key=lambda e: e.name):
             if ep.name not in found:  # first distribution wins on a name clash
                 found[ep.name] = _load(ep)
-        if not found and not os.environ.get("HYDROLEK_IK_NO_PLUGINS_OK"):
+        if not found:
             raise UsageError(
                 "no solvers are registered: the hydrolek-ik distribution is not installed "
                 "(run `pip install -e .` in the source tree so its entry points exist)"
