@@ -52,6 +52,7 @@ import pinocchio as pin
 from hydrolek_ik.exceptions import InvalidOption, InvalidTarget, PresetNotFound, UsageError
 from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.results import STATUS_CODES, BatchResult, Result, Status
+from hydrolek_ik.solvers.tip_kinematics import KernelKinematics, PinocchioKinematics
 from hydrolek_ik.targets import Target, TargetSet
 
 
@@ -136,6 +137,10 @@ class EmptyParams:
     """Parameters of a solver that has none."""
 
 
+#: What :attr:`Problem.kinematics` may be.
+TipKinematics = PinocchioKinematics | KernelKinematics
+
+
 @dataclass(frozen=True)
 class Attempt:
     """What one attempt of a method produced (returned by :meth:`Solver._solve_once`).
@@ -173,16 +178,16 @@ class Problem:
         max_iterations: Iteration limit of this attempt.
         deadline: ``time.perf_counter()`` value after which the attempt must stop.
         trace: List the attempt appends ``(position_error, orientation_error)`` to, or None.
+        kinematics: Tip pose and Jacobian the attempt evaluates (``placement(q)``,
+            ``jacobian(q)``): Pinocchio unless another backend was given.
     """
 
     __slots__ = (
-        "_data",
         "_err",
-        "_model",
-        "_tip",
         "chain",
         "deadline",
         "dim",
+        "kinematics",
         "max_iterations",
         "orientation_tolerance",
         "position",
@@ -198,8 +203,10 @@ class Problem:
         options: SolveOptions,
         max_iterations: int,
         deadline: float,
+        kinematics: TipKinematics | None = None,
     ) -> None:
         self.chain = chain
+        self.kinematics = kinematics if kinematics is not None else PinocchioKinematics(chain)
         self.position = target.position
         self.rotation = target.rotation
         self.dim = 3 if target.rotation is None else 6
@@ -209,9 +216,6 @@ class Problem:
         self.deadline = deadline
         self.trace: list[tuple[float, float]] | None = None
         self._err = np.zeros(self.dim)
-        self._model = chain.model
-        self._data = chain.data
-        self._tip = chain.tip_id
 
     def error(self, q: FloatArray) -> tuple[FloatArray, float, float]:
         """Task-space error of configuration ``q`` and its norms.
@@ -222,14 +226,13 @@ class Problem:
             position [m], followed for pose targets by the rotation vector ``log(R_t R^T)``
             [rad], both in base-frame axes; ``orientation_error`` is 0.0 for position-only.
         """
-        pin.forwardKinematics(self._model, self._data, q)
-        placement = pin.updateFramePlacement(self._model, self._data, self._tip)
+        translation, rotation = self.kinematics.placement(q)
         e = self._err
-        e[:3] = self.position - placement.translation
+        e[:3] = self.position - translation
         pos_err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
         ori_err = 0.0
         if self.rotation is not None:
-            e[3:] = pin.log3(self.rotation @ placement.rotation.T)
+            e[3:] = pin.log3(self.rotation @ rotation.T)
             ori_err = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
         if self.trace is not None:
             self.trace.append((pos_err, ori_err if self.rotation is not None else math.nan))

@@ -162,23 +162,22 @@ class IKPIDSolver(Solver):
         kp, ki, kd = p.kp, p.ki, p.kd
         inv_len = 1.0 / p.length_unit
         scale, lower, upper, order = self._scale, self._lower, self._upper, self._order
-        model, data, tip = self.chain.model, self.chain.data, self.chain.tip_id
+        placement = problem.kinematics.placement
         tx, ty, tz = (float(v) for v in problem.position)
         rot_t = problem.rotation
         ori_w = p.orientation_scale / p.angle_unit  # length units per radian
         pos_tol, ori_tol = problem.position_tolerance, problem.orientation_tolerance
         pose = rot_t is not None
+        rot_target = rot_t if rot_t is not None else np.eye(3)
 
         def measure() -> tuple[float, float, float]:
             """(|e| in solver units, position error [m], orientation error [rad]) of q."""
-            pin.forwardKinematics(model, data, q)
-            m = pin.updateFramePlacement(model, data, tip)
-            t = m.translation
+            t, rot = placement(q)
             dx, dy, dz = tx - t[0], ty - t[1], tz - t[2]
             pos = math.sqrt(dx * dx + dy * dy + dz * dz)
             if not pose:
                 return pos * inv_len, pos, 0.0
-            ori = float(np.linalg.norm(pin.log3(rot_t @ m.rotation.T)))
+            ori = float(np.linalg.norm(pin.log3(rot_target @ rot.T)))
             a, b = pos * inv_len, ori * ori_w
             return math.sqrt(a * a + b * b), pos, ori
 

@@ -12,7 +12,6 @@ from abc import abstractmethod
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
@@ -24,10 +23,7 @@ STILL_THRESHOLD = 1e-12
 
 def jacobian_rows(problem: Problem, q: FloatArray) -> FloatArray:
     """Frame Jacobian of the tip for the problem's error dimension: ``(3, n)`` or ``(6, n)``."""
-    chain = problem.chain
-    jac = pin.computeFrameJacobian(
-        chain.model, chain.data, q, chain.tip_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-    )
+    jac = problem.kinematics.jacobian(q)
     return jac[:3] if problem.dim == 3 else jac
 
 

@@ -1,0 +1,70 @@
+"""The tip kinematics a Python attempt evaluates: Pinocchio (default) or the compiled kernel.
+
+A reference (Python) attempt asks its :class:`~hydrolek_ik.solvers.base.Problem` for the
+tip pose and Jacobian through one of these. Pinocchio is the project's reference
+kinematics and what every answer is re-checked with; :class:`KernelKinematics` evaluates
+the same quantities with the shared compiled kernel
+(:mod:`hydrolek_ik.solvers.kinematics`), so that a Python reference and a compiled
+attempt can be compared on bit-identical FK.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from hydrolek_ik.model import Chain, FloatArray
+from hydrolek_ik.solvers import kinematics
+
+
+class PinocchioKinematics:
+    """Tip pose and frame Jacobian from Pinocchio, on the calling thread's data."""
+
+    __slots__ = ("_data", "_model", "_tip")
+
+    def __init__(self, chain: Chain) -> None:
+        self._model = chain.model
+        self._data = chain.data
+        self._tip = chain.tip_id
+
+    def placement(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Tip position ``(3,)`` [m] and rotation ``(3, 3)`` in the base frame (views)."""
+        pin.forwardKinematics(self._model, self._data, q)
+        m = pin.updateFramePlacement(self._model, self._data, self._tip)
+        return m.translation, m.rotation
+
+    def jacobian(self, q: FloatArray) -> FloatArray:
+        """Tip Jacobian ``(6, n)`` in base-frame axes at the tip (``LOCAL_WORLD_ALIGNED``)."""
+        return pin.computeFrameJacobian(
+            self._model, self._data, q, self._tip, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        )
+
+
+class KernelKinematics:
+    """The same quantities from the compiled serial-chain kernel (one object per thread)."""
+
+    __slots__ = ("_geom", "_jac", "_pos", "_rot")
+
+    def __init__(self, chain: Chain) -> None:
+        self._geom = kinematics.ChainGeometry(chain)
+        self._pos = np.empty(3)
+        self._rot = np.empty((3, 3))
+        self._jac = np.empty((6, chain.n))
+
+    def _evaluate(self, q: FloatArray) -> None:
+        g = self._geom
+        kinematics.fk_jacobian(
+            np.ascontiguousarray(q, dtype=np.float64),
+            g.rot, g.trans, g.axes, g.revolute, g.tip_rot, g.tip_trans,
+            self._pos, self._rot, self._jac,
+        )  # fmt: skip
+
+    def placement(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Tip position ``(3,)`` and rotation ``(3, 3)`` (buffers reused between calls)."""
+        self._evaluate(q)
+        return self._pos, self._rot
+
+    def jacobian(self, q: FloatArray) -> FloatArray:
+        """Tip Jacobian ``(6, n)`` (a new array)."""
+        self._evaluate(q)
+        return self._jac.copy()
