@@ -81,3 +81,20 @@ def test_batch_honours_the_budget(right_arm: Chain) -> None:
     statuses = {batch[i].status.value for i in range(len(batch))}
     assert statuses == {"timeout"}
     assert batch.attempts.max() < 2000
+
+
+def test_tick_clock_measures_a_known_wait() -> None:
+    import time
+
+    from hydrolek_ik.solvers.kinematics import TickClock, ticks
+
+    clock = TickClock()
+    start = int(ticks())
+    time.sleep(0.05)
+    stop = int(ticks())
+    clock.stop()
+    if not clock.usable:  # a CPU without a cycle counter: callers fall back to wall time
+        assert stop == 0 or clock.elapsed < clock.MIN_CALIBRATION_S
+        return
+    waited = float(clock.seconds(np.array([stop - start]))[0])
+    assert 0.045 < waited < 0.5  # sleep may overrun on a loaded machine, never underrun

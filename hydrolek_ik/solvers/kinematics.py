@@ -15,10 +15,14 @@ Numba compiles on first use and caches the machine code next to this file.
 from __future__ import annotations
 
 import math
+import time
 from typing import Any
 
 import numba as nb
 import numpy as np
+from llvmlite import ir
+from numba.core import cgutils, types
+from numba.extending import intrinsic
 
 from hydrolek_ik.model import Chain, FloatArray
 
@@ -183,3 +187,62 @@ def log3(r, out):  # type: ignore[no-untyped-def]
                 ax, ay, az = -ax, -ay, -az
         norm = math.sqrt(ax * ax + ay * ay + az * az)
         out[0], out[1], out[2] = angle * ax / norm, angle * ay / norm, angle * az / norm
+
+
+@intrinsic
+def _cycle_counter(typingctx):  # type: ignore[no-untyped-def]
+    """LLVM's ``readcyclecounter`` (the TSC on x86-64; 0 where the CPU has none)."""
+    sig = types.uint64()
+
+    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+        fnty = ir.FunctionType(ir.IntType(64), [])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.readcyclecounter")
+        return builder.call(fn, [])
+
+    return sig, codegen
+
+
+@jit_kernel
+def ticks():  # type: ignore[no-untyped-def]
+    """A cheap (~10 ns) monotonic tick count for timing single targets inside a kernel.
+
+    Ticks are CPU cycle-counter units; convert them with :class:`TickClock`, calibrated
+    against ``time.perf_counter`` over the same run.
+    """
+    return _cycle_counter()  # type: ignore[call-arg]
+
+
+class TickClock:
+    """Converts kernel :func:`ticks` to seconds, calibrated against ``time.perf_counter``.
+
+    Usage: ``clock = TickClock()`` before a compiled batch, ``clock.stop()`` after it; then
+    ``clock.seconds(tick_counts)``. The rate is measured over the batch itself (no sleep);
+    when the counter is unavailable (0) or the run too short to calibrate, :attr:`usable`
+    is False and callers share the wall time equally instead.
+    """
+
+    #: Shortest run [s] over which the tick rate is trusted.
+    MIN_CALIBRATION_S = 2e-3
+
+    def __init__(self) -> None:
+        ticks()  # compiled (or loaded) before the window opens
+        self._t0 = time.perf_counter()
+        self._k0 = int(ticks())
+        self.rate = 0.0  # ticks per second, set by stop()
+        self.elapsed = 0.0
+
+    def stop(self) -> None:
+        """End the calibration window."""
+        k1 = int(ticks())
+        self.elapsed = time.perf_counter() - self._t0
+        if self._k0 > 0 and k1 > self._k0 and self.elapsed >= self.MIN_CALIBRATION_S:
+            self.rate = (k1 - self._k0) / self.elapsed
+
+    @property
+    def usable(self) -> bool:
+        """True when tick counts can be converted to seconds."""
+        return self.rate > 0.0
+
+    def seconds(self, tick_counts: FloatArray) -> FloatArray:
+        """Tick counts (any shape) in seconds."""
+        return np.asarray(tick_counts, dtype=np.float64) / self.rate
