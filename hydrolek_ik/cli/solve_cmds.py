@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 import numpy as np
 
+from hydrolek_ik.cli import options
 from hydrolek_ik.cli.common import (
     EXIT_FAILED,
     CLIContext,
@@ -19,7 +20,7 @@ from hydrolek_ik.targets import LENGTH_UNITS, Target, length_scale
 
 
 @click.command("solvers")
-@click.option("--json", "as_json", is_flag=True, help="Print a JSON list.")
+@options.as_json("a list")
 @handle_errors
 def solvers(as_json: bool) -> None:
     """List the registered solvers (built-in and plugins) and where each comes from."""
@@ -66,37 +67,15 @@ def solvers(as_json: bool) -> None:
     show_default=True,
     help="Length unit of --target.",
 )
-@click.option("--tol", type=float, default=1e-3, show_default=True, help="Position tolerance [m].")
-@click.option(
-    "--rot-tol",
-    type=float,
-    default=1e-3,
-    show_default=True,
-    help="Orientation tolerance [rad] (with --rpy).",
-)
-@click.option(
-    "--q0",
-    default=None,
-    help="Start configuration, comma-separated radians (default: mid-range of the limits).",
-)
-@click.option(
-    "--attempts",
-    type=int,
-    default=1,
-    show_default=True,
-    help="Starts: the first from --q0, the rest random within the limits.",
-)
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the restarts.")
-@click.option("--max-iterations", type=int, default=None, help="Iteration limit per attempt.")
-@click.option(
-    "--timeout",
-    type=float,
-    default=1.0,
-    show_default=True,
-    help="Wall-clock budget of the whole solve [s].",
-)
+@options.position_tolerance()
+@options.orientation_tolerance()
+@options.start_configuration()
+@options.attempts()
+@options.restart_seed(seed_alias=True)
+@options.max_iterations()
+@options.timeout(1.0, "an interactive solve answers within a second or reports a timeout")
 @click.option("--preset", default=None, help="Solver preset name or tuned-parameter file.")
-@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@options.as_json("one object")
 @pass_context
 @handle_errors
 def solve(
@@ -106,10 +85,10 @@ def solve(
     rpy: tuple[float, float, float] | None,
     units: str,
     tol: float,
-    rot_tol: float,
+    orientation_tol: float,
     q0: str | None,
     attempts: int,
-    seed: int,
+    restart_seed: int,
     max_iterations: int | None,
     timeout: float,
     preset: str | None,
@@ -122,11 +101,11 @@ def solve(
     start = None if q0 is None else parse_floats(q0, "--q0", chain.n)
     options = SolveOptions(
         position_tolerance=tol,
-        orientation_tolerance=rot_tol,
+        orientation_tolerance=orientation_tol,
         max_iterations=max_iterations,
         timeout=timeout,
         attempts=attempts,
-        seed=seed,
+        seed=restart_seed,
     )
     solver = create_solver(solver_name, chain, preset=preset)
     result = solver.solve(goal, q0=start, options=options)

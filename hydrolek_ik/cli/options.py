@@ -1,0 +1,158 @@
+"""Every option that more than one command takes, declared once: name, type, range, default, help.
+
+Commands apply these decorators instead of declaring their own ``click.option``, so the
+same option means the same thing everywhere. Where a default rightly differs by command
+(the per-solve timeout: 1 s for one interactive ``solve``, 10 s inside sweeps where a
+slow solver must not be cut short), the factory takes it as an argument and the help says
+why. Validation lives in the library (e.g. :class:`~hydrolek_ik.solvers.base.SolveOptions`
+refuses a non-finite or non-positive tolerance or timeout), so API and CLI users get the
+same rules and messages; the commands map its exceptions to exit codes. Only counts and
+seeds carry a click range, which is their type here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, TypeVar
+
+import click
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+#: Default orientation tolerance [rad] and position tolerance [m] of every command.
+DEFAULT_ORIENTATION_TOL = 1e-3
+DEFAULT_POSITION_TOL = 1e-3
+
+
+def position_tolerance(multiple: bool = False) -> Callable[[F], F]:
+    """``--tol METRES``: position tolerance (repeatable in sweeps: one run per value)."""
+    more = " (repeatable; the paper's: --tol 0.005 --tol 0.002 --tol 0.001 --tol 0.0001)"
+    return click.option(
+        "--tol",
+        "tolerances" if multiple else "tol",
+        type=float,
+        multiple=multiple,
+        default=None if multiple else DEFAULT_POSITION_TOL,
+        show_default=not multiple,
+        metavar="METRES",
+        help="Position tolerance [m]"
+        + (more + f" [default: {DEFAULT_POSITION_TOL:g}]." if multiple else "."),
+    )
+
+
+def orientation_tolerance() -> Callable[[F], F]:
+    """``--orientation-tol RAD`` (alias ``--rot-tol``): orientation tolerance, pose targets."""
+    return click.option(
+        "--orientation-tol",
+        "--rot-tol",
+        "orientation_tol",
+        type=float,
+        default=DEFAULT_ORIENTATION_TOL,
+        show_default=True,
+        metavar="RAD",
+        help="Orientation tolerance [rad] for targets with an orientation (--rot-tol: alias).",
+    )
+
+
+def attempts() -> Callable[[F], F]:
+    """``--attempts N``: starts per solve (the start, then seeded random restarts)."""
+    return click.option(
+        "--attempts",
+        type=click.IntRange(1, 100_000),
+        default=1,
+        show_default=True,
+        help="Starts per solve: the start, then seeded random restarts within the limits.",
+    )
+
+
+def restart_seed(seed_alias: bool = False) -> Callable[[F], F]:
+    """``--restart-seed S``: seed of the random restarts (``--seed`` alias in ``solve`` only).
+
+    ``solve`` samples no targets, so there ``--seed`` (its name before this option was
+    shared) stays an alias; everywhere else ``--seed`` is the target-sampling seed.
+    """
+    names = ("--restart-seed", "--seed") if seed_alias else ("--restart-seed",)
+    return click.option(
+        *names,
+        "restart_seed",
+        type=click.IntRange(min=0),
+        default=0,
+        show_default=True,
+        help="Seed of the random restarts." + (" (--seed: alias)" if seed_alias else ""),
+    )
+
+
+def target_seed(
+    help_text: str = "Seed of the target sampling (numpy default_rng).",
+) -> Callable[[F], F]:
+    """``--seed S``: seed of the sampled targets."""
+    return click.option(
+        "--seed",
+        type=click.IntRange(min=0),
+        default=0,
+        show_default=True,
+        help=help_text,
+    )
+
+
+def max_iterations(default: int | None = None, what: str = "attempt") -> Callable[[F], F]:
+    """``--max-iterations N``: iteration limit per attempt (None = each solver's own)."""
+    return click.option(
+        "--max-iterations",
+        "max_iterations",
+        type=click.IntRange(min=1),
+        default=default,
+        show_default=default is not None,
+        help=f"Iteration limit per {what}"
+        + (" [default: each solver's]." if default is None else "."),
+    )
+
+
+def timeout(default: float, why: str) -> Callable[[F], F]:
+    """``--timeout SECONDS``: wall-clock budget of one solve (all its attempts)."""
+    return click.option(
+        "--timeout",
+        type=float,
+        default=default,
+        show_default=True,
+        metavar="SECONDS",
+        help=f"Wall-clock budget of one solve, all attempts [s] ({why}).",
+    )
+
+
+def start_configuration() -> Callable[[F], F]:
+    """``--q0 Q1,Q2,...``: start configuration in rad (m for prismatic joints)."""
+    return click.option(
+        "--q0",
+        default=None,
+        metavar="Q1,Q2,...",
+        help="Start configuration, one value per joint in rad (m for prismatic joints), "
+        "clipped to the limits [default: mid-range of the limits].",
+    )
+
+
+def as_json(what: str) -> Callable[[F], F]:
+    """``--json``: machine-readable output on stdout."""
+    return click.option("--json", "as_json", is_flag=True, help=f"Print {what} as JSON on stdout.")
+
+
+def progress() -> Callable[[F], F]:
+    """``--progress/--no-progress``: progress on stderr (default: when stderr is a terminal)."""
+    return click.option(
+        "--progress/--no-progress",
+        "progress",
+        default=None,
+        help="Progress on stderr [default: when stderr is a terminal].",
+    )
+
+
+def target_count(default: int | None, help_text: str) -> Callable[[F], F]:
+    """``--n N``: number of sampled targets."""
+    return click.option(
+        "--n",
+        "n",
+        type=click.IntRange(min=1),
+        default=default,
+        show_default=default is not None,
+        help=help_text,
+    )
