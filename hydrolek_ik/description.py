@@ -15,6 +15,7 @@ Example:
 from __future__ import annotations
 
 import contextlib
+import difflib
 import io
 import os
 import re
@@ -28,7 +29,9 @@ __all__ = [
     "BUNDLED",
     "bundled_urdf",
     "bundled_xacro",
+    "check_xacro_arguments",
     "compile_xacro",
+    "declared_xacro_arguments",
     "load_description",
     "parse_mapping_args",
     "urdf_dir",
@@ -43,6 +46,7 @@ BUNDLED: dict[str, tuple[str, str]] = {
 # xacro keeps its state (file stack, substitution arguments) in module globals.
 _XACRO_LOCK = threading.Lock()
 
+_XACRO_NS = "http://www.ros.org/wiki/xacro"
 _MAPPING_RE = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*):=(.*)$", re.DOTALL)
 
 
@@ -147,6 +151,52 @@ def _header(path: Path, mappings: Mapping[str, str]) -> str:
     return "<!--" + text.replace("--", "- -") + "-->\n"
 
 
+def declared_xacro_arguments(path: str | os.PathLike[str]) -> list[str]:
+    """Names of the ``<xacro:arg>`` a xacro file declares, with its relative includes.
+
+    Includes whose file name uses substitutions (``$(find ...)``) are not followed.
+    """
+    from lxml import etree
+
+    seen: set[Path] = set()
+    names: set[str] = set()
+    pending = [Path(path).resolve()]
+    while pending:
+        current = pending.pop()
+        if current in seen or not current.is_file():
+            continue
+        seen.add(current)
+        try:
+            root = etree.parse(str(current)).getroot()
+        except etree.XMLSyntaxError:
+            continue  # xacro itself reports the syntax error
+        for element in root.iter(f"{{{_XACRO_NS}}}arg", f"{{{_XACRO_NS}}}include"):
+            name = element.get("name") if element.tag.endswith("arg") else None
+            if name:
+                names.add(name)
+            filename = element.get("filename") if element.tag.endswith("include") else None
+            if filename and "$" not in filename:
+                pending.append((current.parent / filename).resolve())
+    return sorted(names)
+
+
+def check_xacro_arguments(path: Path, mappings: Mapping[str, str]) -> None:
+    """Refuse argument names the xacro file does not declare (a typo would be ignored).
+
+    Raises:
+        UsageError: Naming the unknown argument, the closest valid name and all valid ones.
+    """
+    valid = declared_xacro_arguments(path)
+    for name in sorted(mappings):
+        if name not in valid:
+            close = difflib.get_close_matches(name, valid, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            listing = ", ".join(valid) if valid else "(it declares none)"
+            raise UsageError(
+                f"{path.name} has no xacro argument {name!r}{hint} valid arguments: {listing}"
+            )
+
+
 def compile_xacro(path: str | os.PathLike[str], mappings: Mapping[str, str] | None = None) -> str:
     """Expand a xacro file into URDF XML text, without ROS.
 
@@ -174,6 +224,7 @@ def compile_xacro(path: str | os.PathLike[str], mappings: Mapping[str, str] | No
     if not src.is_file():
         raise ModelFileNotFound(str(path))
     args = {str(k): str(v) for k, v in (mappings or {}).items()}
+    check_xacro_arguments(src, args)
     captured = io.StringIO()
     with _XACRO_LOCK:
         try:

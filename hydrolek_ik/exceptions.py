@@ -116,3 +116,7 @@ class InvalidOption(UsageError):
 
 class ParameterFileError(UsageError):
     """A tuned-parameter file cannot be read or does not match the solver or chain."""
+
+
+class OutputError(UsageError):
+    """An output location cannot be created or written (checked before work starts)."""

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from hydrolek_ik import files
 from hydrolek_ik.exceptions import ParameterFileError
 from hydrolek_ik.model import Chain
 
@@ -79,12 +80,7 @@ def chain_signature(chain: Chain) -> dict[str, Any]:
 
 def save_parameter_file(path: str | os.PathLike[str], pfile: ParameterFile) -> Path:
     """Write ``pfile`` as JSON (atomic replace); returns the path."""
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    tmp = p.with_name(p.name + ".tmp")
-    tmp.write_text(_compact_json(pfile.to_json()) + "\n")
-    os.replace(tmp, p)
-    return p
+    return files.atomic_write_text(path, _compact_json(pfile.to_json()) + "\n")
 
 
 class ParameterMismatchWarning(UserWarning):
@@ -96,7 +92,7 @@ _NUMBER_LIST = re.compile(r"\[\s*([-+0-9.eE]+(?:,\s*[-+0-9.eE]+)*)\s*\]")
 
 def _compact_json(doc: dict[str, Any]) -> str:
     """Indented JSON with every innermost list of numbers on one line (matrix rows)."""
-    text = json.dumps(doc, indent=2, sort_keys=False)
+    text = files.dumps(doc)
     return _NUMBER_LIST.sub(
         lambda m: "[" + ", ".join(v.strip() for v in m.group(1).split(",")) + "]", text
     )

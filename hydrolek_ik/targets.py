@@ -23,13 +23,48 @@ from hydrolek_ik.model import Chain, FloatArray
 LENGTH_UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 
 
-def _finite_array(value: npt.ArrayLike, shape: tuple[int, ...], what: str) -> FloatArray:
+def _shown(value: object) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _numeric(value: object, what: str, expected: str) -> FloatArray:
+    """``value`` as a float array if it holds only numbers (no strings, booleans, ragged)."""
     try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidTarget(f"{what} is not numeric: {exc}") from exc
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged nesting on some numpy versions
+        raise InvalidTarget(
+            f"{what} must be numbers ({expected}); got {_shown(value)}: {exc}"
+        ) from exc
+    if raw.dtype.kind not in "iuf":
+        ragged = raw.dtype.kind == "O" and isinstance(value, (list, tuple))
+        kind = "a ragged or mixed sequence" if ragged else type(value).__name__
+        raise InvalidTarget(f"{what} must be numbers ({expected}); got {kind} {_shown(value)}")
+    return raw.astype(float)
+
+
+def _finite_array(value: npt.ArrayLike, shape: tuple[int, ...], what: str) -> FloatArray:
+    """``value`` as a float array of ``shape`` with finite entries, else :class:`InvalidTarget`.
+
+    Only numbers are accepted: strings (even ``"0.9"``), booleans and ragged or
+    non-numeric sequences are refused (text is parsed at the edges, e.g. by the CLI).
+    """
+    expected = f"{len(shape)}-D array of shape {shape}" if shape else "a number"
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged nesting on some numpy versions
+        raise InvalidTarget(
+            f"{what} must be numbers ({expected}); got {_shown(value)}: {exc}"
+        ) from exc
+    if raw.dtype.kind not in "iuf":
+        ragged = raw.dtype.kind == "O" and isinstance(value, (list, tuple))
+        kind = "a ragged or mixed sequence" if ragged else type(value).__name__
+        raise InvalidTarget(f"{what} must be numbers ({expected}); got {kind} {_shown(value)}")
+    arr = raw.astype(float)
     if arr.shape != shape:
-        raise InvalidTarget(f"{what} must have shape {shape}; got {arr.shape}")
+        raise InvalidTarget(
+            f"{what} must have shape {shape}; got shape {arr.shape}: {_shown(value)}"
+        )
     if not np.all(np.isfinite(arr)):
         raise InvalidTarget(f"{what} has non-finite values: {arr.tolist()}")
     return arr.copy()
@@ -84,19 +119,28 @@ class Target:
 
     @classmethod
     def from_xyz(cls, x: float, y: float, z: float, units: str = "m") -> Target:
-        """Position-only target; ``units`` is one of ``m``, ``cm``, ``mm``."""
-        return cls(np.array([x, y, z], dtype=float) * length_scale(units))
+        """Position-only target; ``units`` is one of ``m``, ``cm``, ``mm``.
+
+        Raises:
+            InvalidTarget: A coordinate is not a single finite number (arrays, strings
+                such as ``"0.9"`` and booleans are refused), or the unit is unknown.
+        """
+        scale = length_scale(units)
+        coords = [
+            _finite_array(v, (), f"target {name}") for name, v in zip("xyz", (x, y, z), strict=True)
+        ]
+        return cls(np.array([float(c) for c in coords]) * scale)
 
     @classmethod
     def from_rpy(cls, position: npt.ArrayLike, rpy: npt.ArrayLike) -> Target:
         """Pose target from a position [m] and roll, pitch, yaw [rad] (URDF convention)."""
         angles = _finite_array(rpy, (3,), "roll-pitch-yaw")
-        return cls(np.asarray(position, dtype=float), np.array(pin.rpy.rpyToMatrix(angles)))
+        return cls(_finite_array(position, (3,), "target position"), pin.rpy.rpyToMatrix(angles))
 
     @classmethod
     def from_quaternion(cls, position: npt.ArrayLike, quat: npt.ArrayLike) -> Target:
         """Pose target from a position [m] and a quaternion ``(qx, qy, qz, qw)``."""
-        return cls(np.asarray(position, dtype=float), quaternion_to_matrix(quat))
+        return cls(_finite_array(position, (3,), "target position"), quaternion_to_matrix(quat))
 
     @classmethod
     def from_matrix(cls, pose: npt.ArrayLike) -> Target:
@@ -107,7 +151,7 @@ class Target:
 
 def length_scale(units: str) -> float:
     """Metres per unit for ``m``, ``cm`` or ``mm``."""
-    if units not in LENGTH_UNITS:
+    if not isinstance(units, str) or units not in LENGTH_UNITS:
         raise InvalidTarget(f"unknown length unit {units!r}; use one of {', '.join(LENGTH_UNITS)}")
     return LENGTH_UNITS[units]
 
@@ -131,14 +175,14 @@ class TargetSet:
     metadata: dict[str, object] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        p = np.asarray(self.positions, dtype=float)
+        p = _numeric(self.positions, "target positions", "an (N, 3) array")
         if p.ndim != 2 or p.shape[1] != 3:
             raise InvalidTarget(f"target positions must have shape (N, 3); got {p.shape}")
         if not np.all(np.isfinite(p)):
             raise InvalidTarget("target positions contain non-finite values")
         self.positions = p
         if self.rotations is not None:
-            r = np.asarray(self.rotations, dtype=float)
+            r = _numeric(self.rotations, "target rotations", "an (N, 3, 3) array")
             if r.shape != (p.shape[0], 3, 3) or not np.all(np.isfinite(r)):
                 raise InvalidTarget(f"target rotations must have shape ({p.shape[0]}, 3, 3)")
             err = np.abs(np.einsum("nij,nkj->nik", r, r) - np.eye(3)).max() if len(r) else 0.0

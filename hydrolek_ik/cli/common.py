@@ -6,7 +6,6 @@ Exit codes: 0 success, 1 "ran but did not solve" (a command's own failure result
 
 from __future__ import annotations
 
-import json
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -16,6 +15,7 @@ from typing import Any, TypeVar
 import click
 import numpy as np
 
+from hydrolek_ik import files
 from hydrolek_ik.exceptions import HydrolekError, ModelError, UsageError
 from hydrolek_ik.model import DEFAULT_BASE, DEFAULT_TIP, Chain, RobotModel
 
@@ -94,13 +94,5 @@ def parse_floats(text: str, what: str, count: int | None = None) -> list[float]:
 
 
 def echo_json(obj: Any) -> None:
-    """Print one JSON document on stdout."""
-    click.echo(json.dumps(obj, indent=2, default=_json_default))
-
-
-def _json_default(obj: Any) -> Any:
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, np.generic):
-        return obj.item()
-    raise TypeError(f"not JSON-serialisable: {type(obj).__name__}")
+    """Print one standard JSON document on stdout (non-finite numbers as null)."""
+    click.echo(files.dumps(obj))

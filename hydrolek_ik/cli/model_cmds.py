@@ -6,9 +6,11 @@ from pathlib import Path
 
 import click
 
+from hydrolek_ik import files
 from hydrolek_ik.cli.common import EXIT_MODEL, fail, handle_errors
 from hydrolek_ik.description import bundled_xacro, compile_xacro, parse_mapping_args
-from hydrolek_ik.exceptions import ModelFileNotFound, URDFError, UsageError
+from hydrolek_ik.exceptions import ModelFileNotFound, URDFError
+from hydrolek_ik.model import RobotModel
 from hydrolek_ik.validate import validate_urdf_file
 
 
@@ -22,38 +24,25 @@ def urdf(xacro_file: str | None, mappings: tuple[str, ...], out: str | None) -> 
 
     MAPPINGS are xacro arguments as name:=value, e.g. right_mount_xyz:="0.5 -0.3 0.9";
     they may come without XACRO_FILE (a first argument containing := is a mapping).
-    Without -o the URDF is printed on stdout; -o creates missing parent directories.
+    Without -o the URDF is printed on stdout; -o creates missing parent directories and
+    replaces the file atomically. Unknown argument names are refused (exit 2); a URDF
+    that does not validate is not written (exit 3, the validator's findings).
     """
     if xacro_file is not None and ":=" in xacro_file:
         # `urdf name:=value ...`: click put the first mapping into XACRO_FILE.
         mappings = (xacro_file, *mappings)
         xacro_file = None
     source = Path(xacro_file) if xacro_file else bundled_xacro()
-    xml = compile_xacro(source, parse_mapping_args(mappings))
     if out:
-        _write_text(Path(out), xml)
+        files.check_output_file(out)
+    xml = compile_xacro(source, parse_mapping_args(mappings))
+    # Never write (or print) a URDF that our own validator or Pinocchio would refuse.
+    RobotModel(xml, f"URDF compiled from {source.name}")
+    if out:
+        files.atomic_write_text(out, xml)
         click.echo(f"wrote {out}", err=True)
     else:
         click.echo(xml, nl=False)
-
-
-def _write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path``, creating its parent directories.
-
-    Raises:
-        UsageError: The directory cannot be created or the file cannot be written.
-    """
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text, encoding="utf-8")
-    except (FileExistsError, NotADirectoryError) as exc:  # a parent is a file
-        raise UsageError(
-            f"cannot write {path}: {exc.filename or path.parent} is not a directory"
-        ) from exc
-    except OSError as exc:
-        reason = exc.strerror or type(exc).__name__
-        where = f" ({exc.filename})" if exc.filename and str(exc.filename) != str(path) else ""
-        raise UsageError(f"cannot write {path}: {reason}{where}") from exc
 
 
 @click.command("validate")
@@ -80,8 +69,6 @@ def validate(file: str) -> None:
             click.echo(f"{path}: {line}", err=True)
         fail(f"{path}: {len(problems)} defect(s) found", EXIT_MODEL)
     # Also make sure Pinocchio accepts what the structural check passed.
-    from hydrolek_ik.model import RobotModel
-
     try:
         robot = RobotModel.load(path)
     except URDFError as exc:

@@ -49,7 +49,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from hydrolek_ik.exceptions import InvalidOption, InvalidTarget, PresetNotFound, UsageError
+from hydrolek_ik.exceptions import InvalidOption, PresetNotFound, UsageError
 from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.results import STATUS_CODES, BatchResult, Result, Status
 from hydrolek_ik.solvers.tip_kinematics import KernelKinematics, PinocchioKinematics
@@ -549,17 +549,14 @@ def as_target(target: Target | npt.ArrayLike) -> Target:
     """Accept a :class:`Target` or a position ``(3,)`` [m]."""
     if isinstance(target, Target):
         return target
-    return Target(np.asarray(target, dtype=float))
+    return Target(target)  # type: ignore[arg-type]  # Target validates (numbers, shape (3,))
 
 
 def as_target_set(targets: TargetSet | npt.ArrayLike) -> TargetSet:
     """Accept a :class:`TargetSet` or positions ``(N, 3)`` [m]."""
     if isinstance(targets, TargetSet):
         return targets
-    try:
-        return TargetSet(np.asarray(targets, dtype=float))
-    except (TypeError, ValueError) as exc:
-        raise InvalidTarget(f"targets must be a TargetSet or an (N, 3) array: {exc}") from exc
+    return TargetSet(targets)  # type: ignore[arg-type]  # TargetSet validates (numbers, (N, 3))
 
 
 __all__ = [
