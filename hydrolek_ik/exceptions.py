@@ -35,11 +35,19 @@ class ModelError(HydrolekError):
 
 
 class ModelFileNotFound(ModelError, FileNotFoundError):
-    """The URDF or xacro file does not exist."""
+    """The URDF or xacro file does not exist.
 
-    def __init__(self, path: str) -> None:
+    Attributes:
+        path: The missing file.
+        hint: What would provide it (empty when there is nothing to add).
+    """
+
+    def __init__(self, path: str, hint: str = "") -> None:
         self.path = path
-        super().__init__(f"robot description file not found: {path}")
+        self.hint = hint
+        super().__init__(
+            f"robot description file not found: {path}" + (f"; {hint}" if hint else "")
+        )
 
 
 class XacroError(ModelError):

@@ -3,28 +3,18 @@
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
 import pytest
 
+from hydrolek_ik.example_robots import EXAMPLE_ROBOTS, example_robot_urdf
 from hydrolek_ik.model import Chain, RobotModel
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
-def example_robot_data_urdf(relative: str) -> Path:
-    """Path of a URDF shipped inside the example-robot-data wheel."""
-    import cmeel  # installed with example-robot-data
-
-    root = Path(cmeel.__file__).resolve().parents[1] / "cmeel.prefix"
-    path = root / "share" / "example-robot-data" / "robots" / relative
-    if not path.is_file():
-        raise FileNotFoundError(f"{path} not found: pip install example-robot-data")
-    return path
-
-
-PANDA_URDF = "panda_description/urdf/panda.urdf"
-UR5_URDF = "ur_description/urdf/ur5_joint_limited_robot.urdf"
+# tests/test_tuning.py imports these two names from here.
+PANDA_URDF = EXAMPLE_ROBOTS["panda"].urdf
+example_robot_data_urdf = example_robot_urdf
 
 
 @pytest.fixture(scope="session")
@@ -56,12 +46,15 @@ def planar() -> Chain:
 @pytest.fixture(scope="session")
 def panda() -> Chain:
     """Franka Panda from example-robot-data, panda_link0 -> panda_hand_tcp."""
-    return RobotModel.load(example_robot_data_urdf(PANDA_URDF)).chain(
-        "panda_link0", "panda_hand_tcp"
-    )
+    return _example_chain("panda")
 
 
 @pytest.fixture(scope="session")
 def ur5() -> Chain:
     """UR5 (joint-limited) from example-robot-data, base_link -> tool0."""
-    return RobotModel.load(example_robot_data_urdf(UR5_URDF)).chain("base_link", "tool0")
+    return _example_chain("ur5")
+
+
+def _example_chain(name: str) -> Chain:
+    robot = EXAMPLE_ROBOTS[name]
+    return RobotModel.load(example_robot_urdf(name)).chain(robot.base, robot.tip)

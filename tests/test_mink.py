@@ -7,6 +7,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from hydrolek_ik.example_robots import example_robot_urdf
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import Chain, RobotModel
 from hydrolek_ik.results import Status
@@ -57,9 +58,7 @@ def test_only_chain_joints_move(mink_right: MinkSolver, right_arm: Chain) -> Non
 
 def test_panda_urdf_compiles_without_meshes() -> None:
     """Panda's package:// meshes are stripped and the MuJoCo extension injected."""
-    from conftest import PANDA_URDF, example_robot_data_urdf
-
-    xml = example_robot_data_urdf(PANDA_URDF).read_text()
+    xml = example_robot_urdf("panda").read_text()
     assert "<mujoco" not in xml
     prepared = mujoco_urdf(xml)
     assert "package://" not in prepared and 'fusestatic="false"' in prepared
