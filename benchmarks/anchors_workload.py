@@ -29,20 +29,15 @@ import numpy as np
 import pinocchio as pin
 
 from hydrolek_ik import SolveOptions, create_solver, load_chain, sample_targets
+from hydrolek_ik.example_robots import example_robot_urdf
 from hydrolek_ik.model import Chain
 from hydrolek_ik.sweep import environment_info
 from hydrolek_ik.targets import TargetSet
 
-PANDA = "panda_description/urdf/panda.urdf"
-
 
 def panda_urdf() -> Path:
     """Panda URDF inside the example-robot-data wheel."""
-    import cmeel
-
-    return Path(cmeel.__file__).resolve().parents[1] / (
-        "cmeel.prefix/share/example-robot-data/robots/" + PANDA
-    )
+    return example_robot_urdf("panda")
 
 
 def recheck(chain: Chain, targets: TargetSet, q: np.ndarray) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Success counts and per-solve times of the Jacobian baselines and mink (issue 3).
+"""Success counts and per-solve times of the Jacobian baselines (pinv, transpose, dls) and mink.
 
 Workload (the anchors' one): ``--n`` targets = FK of configurations drawn uniformly
 within the limits (``sample_targets``, ``--seed``), every solve started from mid-range,
@@ -11,7 +11,9 @@ each with a single start and with ``--attempts`` seeded random restarts. Times a
 time per ``solve()`` call (median, p95, mean) in ms, after a warm-up; model loading and
 solver construction are excluded. Run::
 
-    python benchmarks/issue3_counts.py --n 1000 --seed 0 --attempts 20
+    python benchmarks/baseline_counts.py --n 1000 --seed 0 --attempts 20
+
+The workload in full is in benchmarks/README.md.
 """
 
 from __future__ import annotations
@@ -24,26 +26,24 @@ import argparse
 import platform
 import time
 from importlib import metadata
-from pathlib import Path
 
 import numpy as np
 
+from hydrolek_ik.example_robots import EXAMPLE_ROBOTS, example_robot_urdf
+from hydrolek_ik.exceptions import ModelFileNotFound
 from hydrolek_ik.model import Chain, RobotModel
 from hydrolek_ik.solvers import SolveOptions, create_solver
 from hydrolek_ik.targets import TargetSet, sample_targets
 
-PANDA_URDF = "panda_description/urdf/panda.urdf"
-
 
 def panda_chain() -> Chain:
     """Panda from the example-robot-data wheel, panda_link0 -> panda_hand_tcp."""
-    import cmeel
-
-    root = Path(cmeel.__file__).resolve().parents[1] / "cmeel.prefix"
-    path = root / "share" / "example-robot-data" / "robots" / PANDA_URDF
-    if not path.is_file():
-        raise SystemExit(f"{path} not found: pip install example-robot-data")
-    return RobotModel.load(path).chain("panda_link0", "panda_hand_tcp")
+    panda = EXAMPLE_ROBOTS["panda"]
+    try:
+        path = example_robot_urdf("panda")
+    except ModelFileNotFound as exc:
+        raise SystemExit(str(exc)) from None
+    return RobotModel.load(path).chain(panda.base, panda.tip)
 
 
 def run(solver_name: str, chain: Chain, targets: TargetSet, options: SolveOptions) -> dict:

@@ -1,4 +1,4 @@
-"""Success counts, iterations and solve times of IK-PID and the state-space solver.
+"""Success counts, iterations and solve times of the paper's solvers: IK-PID and state-space.
 
 Workload (as in the anchors): ``--n`` targets = FK of joint configurations drawn
 uniformly within the limits with ``numpy.random.default_rng(--seed)``; success =
@@ -14,7 +14,9 @@ each solver's default preset from mid-range.
 
 Run::
 
-    python benchmarks/issue4_counts.py --n 1000 --seed 0
+    python benchmarks/paper_solver_counts.py --n 1000 --seed 0
+
+The workload in full is in benchmarks/README.md.
 """
 
 from __future__ import annotations
@@ -26,11 +28,12 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import argparse
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 from hydrolek_ik.description import bundled_urdf
+from hydrolek_ik.example_robots import EXAMPLE_ROBOTS, example_robot_urdf
+from hydrolek_ik.exceptions import ModelFileNotFound
 from hydrolek_ik.model import Chain, RobotModel
 from hydrolek_ik.solvers import SolveOptions, create_solver
 from hydrolek_ik.targets import sample_targets
@@ -38,15 +41,12 @@ from hydrolek_ik.targets import sample_targets
 
 def panda_chain() -> Chain | None:
     """The Panda from the example-robot-data wheel, or None when it is not installed."""
+    panda = EXAMPLE_ROBOTS["panda"]
     try:
-        import cmeel
-    except ImportError:
+        urdf = example_robot_urdf("panda")
+    except ModelFileNotFound:
         return None
-    root = Path(cmeel.__file__).resolve().parents[1] / "cmeel.prefix"
-    urdf = root / "share" / "example-robot-data" / "robots" / "panda_description/urdf/panda.urdf"
-    if not urdf.is_file():
-        return None
-    return RobotModel.load(urdf).chain("panda_link0", "panda_hand_tcp")
+    return RobotModel.load(urdf).chain(panda.base, panda.tip)
 
 
 def run(

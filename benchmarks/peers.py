@@ -55,6 +55,7 @@ import pinocchio as pin
 
 import hydrolek_ik
 from hydrolek_ik import SolveOptions, create_solver, load_chain, sample_targets
+from hydrolek_ik.example_robots import example_robot_urdf
 from hydrolek_ik.model import Chain
 from hydrolek_ik.sweep import environment_info
 from hydrolek_ik.targets import Target, TargetSet
@@ -76,11 +77,7 @@ INSTALL = {
 
 def panda_urdf() -> Path:
     """Panda URDF inside the example-robot-data wheel."""
-    import cmeel
-
-    return Path(cmeel.__file__).resolve().parents[1] / (
-        "cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf"
-    )
+    return example_robot_urdf("panda")
 
 
 def version(dist: str) -> str:
