@@ -214,7 +214,14 @@ def test_pose_support_follows_the_parameters(right_arm: Chain) -> None:
         paper.solve(Target(pos.copy(), rot.copy()))
     with pytest.raises(InvalidOption, match=r"position-only.*\(6, 6\)"):
         paper.solve_batch(poses)
-    assert paper.solve(pos.copy()).success in (True, False)  # position targets still work
+    # Position targets still work: the paper gains solve this near-mid target from mid-range,
+    # and the reported error is the FK error of the returned configuration.
+    result = paper.solve(pos.copy())
+    assert result.success and result.status is Status.CONVERGED
+    assert result.orientation_error is None and right_arm.within_limits(result.q)
+    fk_error = np.linalg.norm(right_arm.fk_position(result.q) - pos)
+    assert result.position_error == pytest.approx(fk_error, abs=1e-12)
+    assert fk_error <= 1e-3
     six = StateSpaceSolver(right_arm, preset="paper", B=np.zeros((6, 6)).tolist())
     assert six.supports_orientation
     position_rows = StateSpaceSolver(
