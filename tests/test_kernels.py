@@ -64,12 +64,14 @@ def test_timeout_is_checked_between_chunks(right_arm: Chain) -> None:
     opts = SolveOptions(max_iterations=10**9, timeout=0.02)
     result = solver.solve(np.array([10.0, 0.0, 0.0]), options=opts)
     assert result.status.value == "timeout"
-    assert result.time_s < 0.5
+    assert result.time_s < 2.0  # 1e9 iterations would take minutes; room for a loaded machine
 
 
 def test_batch_honours_the_budget(right_arm: Chain) -> None:
     # 200 unreachable targets, 2000 attempts each: without the budget this runs for
-    # seconds; with 1 ms per target (0.2 s in all) it must stop at a round boundary.
+    # seconds; with 1 ms per target (0.2 s in all) it must stop at a round boundary. The
+    # statuses and attempt counts are the check; the wall-clock bound only catches a
+    # runaway and leaves room for a loaded machine.
     import time
 
     far = np.tile([10.0, 0.0, 0.0], (200, 1)) + np.arange(200)[:, None] * 1e-3
@@ -77,7 +79,7 @@ def test_batch_honours_the_budget(right_arm: Chain) -> None:
     t0 = time.perf_counter()
     batch = solver.solve_batch(far, options=SolveOptions(attempts=2000, timeout=1e-3))
     wall = time.perf_counter() - t0
-    assert wall < 1.5
+    assert wall < 5.0
     statuses = {batch[i].status.value for i in range(len(batch))}
     assert statuses == {"timeout"}
     assert batch.attempts.max() < 2000

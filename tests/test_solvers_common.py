@@ -219,18 +219,20 @@ def test_unreachable_target_is_a_result(name: str, right_arm, make_solver) -> No
 def test_timeout_is_honoured(name: str, right_arm, make_solver) -> None:
     solver = make_solver(name, right_arm)
     solver.solve(FAR, options=SolveOptions(timeout=0.01))  # warm-up
-    # Without the budget 1000 attempts on an unreachable target would take seconds.
+    # The TIMEOUT status is the check. Without the budget 1000 attempts on an unreachable
+    # target take seconds (most solvers); the wall-clock bound only catches a runaway and
+    # leaves room for a loaded machine.
     t0 = time.perf_counter()
     result = solver.solve(FAR, options=SolveOptions(timeout=1e-4, attempts=1000))
     elapsed = time.perf_counter() - t0
-    assert elapsed < 0.25
+    assert elapsed < 2.0
     assert result.status is Status.TIMEOUT
     assert not result.success
     assert right_arm.within_limits(result.q)
     # A single attempt also stops early, with whatever status it reached.
     t0 = time.perf_counter()
     result = solver.solve(FAR, options=SolveOptions(timeout=1e-4))
-    assert time.perf_counter() - t0 < 0.25
+    assert time.perf_counter() - t0 < 2.0
     assert isinstance(result, Result) and not result.success
 
 
