@@ -1,8 +1,9 @@
 """Contract tests run against every registered solver (built-in or plugin).
 
 Each test is parametrised over every entry point of the ``hydrolek_ik.solvers`` group,
-including solvers that fail to load: those fail here, except a solver whose own module
-does not exist yet (a colleague is writing it), which is an expected failure.
+including solvers that fail to load: those fail here. The built-in solvers (modules under
+``hydrolek_ik.``) all ship with the package, so a missing one always fails; only a
+third-party plugin whose own module does not exist yet is an expected failure.
 """
 
 from __future__ import annotations
@@ -39,11 +40,16 @@ ROUND_TRIP_ATTEMPTS = {"state-space": 20}
 
 
 def _not_written_yet(name: str) -> bool:
-    """True when the solver's entry point points at a module that does not exist yet."""
+    """True when a plugin's entry point points at a module that does not exist yet.
+
+    Never for a built-in solver: those ship with the package and must load.
+    """
     info = discover()[name]
     if info.cls is not None:
         return False
     module = info.value.split(":")[0]
+    if module.startswith("hydrolek_ik."):
+        return False
     return "ModuleNotFoundError" in (info.error or "") and module in (info.error or "")
 
 
