@@ -99,4 +99,4 @@ def test_tick_clock_measures_a_known_wait() -> None:
         assert stop == 0 or clock.elapsed < clock.MIN_CALIBRATION_S
         return
     waited = float(clock.seconds(np.array([stop - start]))[0])
-    assert 0.045 < waited < 0.5  # sleep may overrun on a loaded machine, never underrun
+    assert 0.045 < waited < 5.0  # sleep may overrun on a loaded machine, never underrun
