@@ -179,9 +179,13 @@ class Chain:
         q_ref = pin.neutral(full)
         reduced = pin.buildReducedModel(full, lock, q_ref) if lock else full.copy()
         # Re-root the reduced model so that its world frame is the base frame.
-        rdata = reduced.createData()
-        pin.framesForwardKinematics(reduced, rdata, pin.neutral(reduced))
-        base_in_world = rdata.oMf[reduced.getFrameId(base, pin.FrameType.BODY)].copy()
+        # Every joint upstream of the base is locked, so in the reduced model the base frame
+        # hangs from the universe: its placement is its world pose (no Data, no FK needed;
+        # a Pinocchio Data costs O(n^3) memory on long chains, so none is made here).
+        base_frame = reduced.frames[reduced.getFrameId(base, pin.FrameType.BODY)]
+        if base_frame.parentJoint != 0:  # cannot happen for a base upstream of the tip
+            raise ChainError(f"base {base!r} moves with a chain joint")
+        base_in_world = base_frame.placement.copy()
         world_in_base = base_in_world.inverse()
         for j in range(1, reduced.njoints):
             if reduced.parents[j] == 0:
@@ -193,9 +197,8 @@ class Chain:
         self.base_frame = base
         self.tip_frame = tip
         self.model: pin.Model = reduced
-        # Pinocchio scratch data, one per thread (see :attr:`data`); this thread's is rdata.
+        # Pinocchio scratch data, one per thread, created on first use (see :attr:`data`).
         self._local = threading.local()
-        self._local.data = rdata
         self.tip_id: int = int(reduced.getFrameId(tip, pin.FrameType.BODY))
         self.joint_names: list[str] = [reduced.names[j] for j in range(1, reduced.njoints)]
         self.n: int = reduced.nq
