@@ -27,6 +27,7 @@ from hydrolek_ik.exceptions import ModelFileNotFound, URDFError, UsageError, Xac
 
 __all__ = [
     "BUNDLED",
+    "BUNDLED_CHAINS",
     "bundled_urdf",
     "bundled_xacro",
     "check_xacro_arguments",
@@ -42,6 +43,12 @@ BUNDLED: dict[str, tuple[str, str]] = {
     "planar_3dof": ("planar_3dof.urdf.xacro", "planar_3dof.urdf"),
 }
 """Bundled robot name -> (xacro file name, compiled URDF file name), both in :func:`urdf_dir`."""
+
+BUNDLED_CHAINS: dict[str, tuple[str, str]] = {
+    "brokk_hydrolek": ("right_base", "right_tool0"),
+    "planar_3dof": ("base_link", "tool0"),
+}
+"""Bundled robot name -> the (base, tip) frames of its usual chain."""
 
 # xacro keeps its state (file stack, substitution arguments) in module globals.
 _XACRO_LOCK = threading.Lock()

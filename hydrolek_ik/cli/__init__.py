@@ -10,8 +10,10 @@ from __future__ import annotations
 from importlib import metadata
 
 import click
+from click.core import ParameterSource
 
-from hydrolek_ik.cli.common import CLIContext
+from hydrolek_ik.cli.common import CLIContext, handle_errors
+from hydrolek_ik.exceptions import UsageError
 from hydrolek_ik.model import DEFAULT_BASE, DEFAULT_TIP
 
 COMMAND_GROUP = "hydrolek_ik.commands"
@@ -62,14 +64,59 @@ def _broken_command(name: str, value: str, exc: Exception) -> click.Command:
     default=None,
     help="URDF or xacro file (default: the bundled Brokk-HydroLek robot).",
 )
+@click.option(
+    "--robot",
+    default=None,
+    metavar="NAME",
+    help="A bundled robot or an arm that example-robot-data ships (`hydrolek-ik robots` "
+    "lists them), with its usual base and tip frames unless --base/--tip are given; "
+    "instead of --urdf.",
+)
 @click.option("--base", default=DEFAULT_BASE, show_default=True, help="Base frame of the chain.")
 @click.option("--tip", default=DEFAULT_TIP, show_default=True, help="Tip frame of the chain.")
 @click.version_option(package_name="hydrolek-ik")
 @click.pass_context
-def main(ctx: click.Context, urdf: str | None, base: str, tip: str) -> None:
+@handle_errors
+def main(ctx: click.Context, urdf: str | None, robot: str | None, base: str, tip: str) -> None:
     """Inverse kinematics for URDF arms (SI units: metres, radians).
 
     Targets are expressed in the chain's base frame; the default chain is the bundled
     Brokk-HydroLek's right arm, right_base (DH frame 0) to right_tool0.
+
+    Exit codes: 0 success; 1 ran but did not solve (or track); 2 usage errors and every
+    input file other than the robot description (targets, presets, scenes, paths) and
+    unwritable outputs; 3 the robot description (URDF, xacro, SRDF).
     """
+    if robot is not None:
+        urdf, base, tip = _example_robot(ctx, robot, urdf, base, tip)
     ctx.obj = CLIContext(urdf=urdf, base=base, tip=tip)
+
+
+def _example_robot(
+    ctx: click.Context, name: str, urdf: str | None, base: str, tip: str
+) -> tuple[str, str, str]:
+    """(URDF path, base, tip) of ``--robot NAME``; explicit --base/--tip win."""
+    from hydrolek_ik.description import BUNDLED_CHAINS, bundled_urdf
+    from hydrolek_ik.example_robots import EXAMPLE_ROBOTS, example_robot_urdf
+
+    if urdf is not None:
+        raise UsageError("give either --robot or --urdf, not both")
+    if name in BUNDLED_CHAINS:
+        path, (usual_base, usual_tip) = bundled_urdf(name), BUNDLED_CHAINS[name]
+    elif name in EXAMPLE_ROBOTS:
+        path, usual_base, usual_tip = example_robot_urdf(name), *EXAMPLE_ROBOTS[name][1:]
+    else:
+        names = sorted([*BUNDLED_CHAINS, *EXAMPLE_ROBOTS])
+        raise UsageError(
+            f"unknown --robot {name!r}; robots: {', '.join(names)} "
+            "(`hydrolek-ik robots` lists them with their frames)"
+        )
+    explicit = {
+        p: ctx.get_parameter_source(p) not in (None, ParameterSource.DEFAULT)
+        for p in ("base", "tip")
+    }
+    return (
+        str(path),
+        base if explicit["base"] else usual_base,
+        tip if explicit["tip"] else usual_tip,
+    )

@@ -7,7 +7,8 @@ from pathlib import Path
 import click
 
 from hydrolek_ik import files
-from hydrolek_ik.cli.common import EXIT_MODEL, fail, handle_errors
+from hydrolek_ik.cli import options
+from hydrolek_ik.cli.common import EXIT_MODEL, echo_json, fail, handle_errors
 from hydrolek_ik.description import bundled_xacro, compile_xacro, parse_mapping_args
 from hydrolek_ik.exceptions import ModelFileNotFound, URDFError
 from hydrolek_ik.model import RobotModel
@@ -77,3 +78,38 @@ def validate(file: str) -> None:
         f"{path}: OK ({robot.name}: {len(robot.joint_names)} joints, "
         f"{len(robot.frame_names)} frames)"
     )
+
+
+@click.command("robots")
+@options.as_json("the list")
+@handle_errors
+def robots(as_json: bool) -> None:
+    """List the robots usable without a URDF path: bundled ones and example-robot-data arms.
+
+    Select one with the global --robot NAME, which also selects its usual base and tip
+    frames (--base/--tip override them); the default robot is brokk_hydrolek.
+    """
+    from hydrolek_ik.description import BUNDLED_CHAINS, bundled_urdf
+    from hydrolek_ik.example_robots import EXAMPLE_ROBOTS, example_robot_urdf
+
+    rows: list[dict[str, object]] = [
+        {"name": name, "source": "bundled", "urdf": str(bundled_urdf(name)), "base": base,
+         "tip": tip, "available": bundled_urdf(name).is_file()}
+        for name, (base, tip) in sorted(BUNDLED_CHAINS.items())
+    ]  # fmt: skip
+    for name, arm in sorted(EXAMPLE_ROBOTS.items()):
+        try:
+            path, available = str(example_robot_urdf(name)), True
+        except ModelFileNotFound:
+            path, available = arm.urdf, False
+        rows.append(
+            {"name": name, "source": "example-robot-data", "urdf": path, "base": arm.base,
+             "tip": arm.tip, "available": available}
+        )  # fmt: skip
+    if as_json:
+        echo_json(rows)
+        return
+    for row in rows:
+        frames = f"{row['base']} -> {row['tip']}"
+        flag = "" if row["available"] else "  [not installed: pip install example-robot-data]"
+        click.echo(f"{row['name']:<15} {row['source']:<19} {frames}{flag}")
