@@ -1,135 +1,10 @@
 """Numerical tuning of the feedback-control solvers (``ik-pid``, ``state-space``).
 
-The paper tunes its state-space matrices with particle-swarm optimisation (section 6.2)
-and the IK-PID gains by trial and error (section 6.1). This module does both with the
-derivative-free optimisers of `nevergrad <https://facebookresearch.github.io/nevergrad/>`_
-(particle swarm, CMA-ES, differential evolution, ...) on a *training* set of sampled
-targets and reports the result on a separate *held-out* set.
-
-**Objective.** Each candidate parameter vector builds a solver and runs it on the
-training targets from the mid-range start with ``SolveOptions(attempts=1,
-position_tolerance=tol, max_iterations=cap)``. The score is::
-
-    score = failures * cap + mean iterations over the successes
-
-so one more success always outweighs any saving of iterations (the mean over successes
-is below ``cap``): success rate first, speed second. A candidate that is already worse
-than the best so far after a chunk of targets is abandoned early (its failure count is
-extrapolated to the whole set); this keeps bad particles cheap.
-
-**Time limit.** ``TuneConfig.time_limit`` is one wall-clock deadline for the whole of
-:func:`tune` (from its start, once nevergrad is imported: search-space set-up, target sampling, the start point's
-training evaluation, every optimiser's search and the held-out scoring). Every
-evaluation is given the deadline (:func:`evaluate`): no solve starts after it and each
-solve's own timeout is cut to the time left, so the run overshoots by at most one
-solver iteration plus the non-interruptible set-up steps (a fraction of a second). A
-search stops before the deadline minus an estimated reserve for the held-out scoring;
-an evaluation the deadline interrupts is *cut short* (``Score.cut_short``) and never
-selects a winner. If no optimiser completes a single evaluation, :func:`tune` raises
-:class:`~hydrolek_ik.exceptions.UsageError` saying how long one evaluation takes.
-
-**Train/held-out split.** Training targets use ``seed``, held-out targets
-``seed + HOLDOUT_SEED_OFFSET``; :func:`split_targets` refuses sets that share a target.
-The held-out set is only evaluated after the search (never used to select anything).
-
-**Search spaces** (every optimiser works on ``u`` in ``[-1, 1]^d``, mapped to the
-parameters around a start point; ``u = 0`` is the start, evaluated first):
-
-* ``ik-pid`` / ``plain``: ``log10`` of ``Kp``, ``Ki``, ``Kd`` around the ``paper`` preset
-  (+-1.5 decades; mm/deg units as in the paper).
-* ``state-space`` / ``plain`` (the paper's approach): the elements of ``A``, ``B``, ``C``
-  around the method's default preset (``paper`` on the HydroLek), in its units and
-  error frame. ``parameterisation`` = ``full`` (all ``n^2 + 3n + n^2`` elements: 90 for
-  six joints), ``diag`` (diagonal ``A`` and ``C`` plus ``B``: 30) or ``scalar``
-  (``A = aI``, ``C = cI`` plus ``B``: 20).
-* ``state-space`` / ``jacobian`` (beyond the paper): ``B`` is built from the model, not
-  searched element by element. With ``J`` the position Jacobian at a reference
-  configuration ``q_ref``, ``W = diag(w)`` joint weights and damping ``lambda``::
-
-      B = g (1 - a) W J^T (J W J^T + lambda s^2 I)^-1,   A = a I,   C = I
-
-  in SI units (``s`` = largest singular value of ``J W^1/2``), with the state update
-  before the output (no one-step delay). The optimiser searches the loop gain ``g``,
-  the momentum ``a``, the weights ``w`` (how much each joint is used), the damping and
-  ``q_ref`` itself: ``2n + 3`` numbers (15 for six joints) whose every point is a
-  sensible controller, instead of 90 raw elements. Still a constant matrix: no Jacobian
-  is evaluated at solve time.
-* ``state-space`` / ``scheduled`` (beyond the paper, the default): the same
-  Jacobian-derived ``B``, but one per cell of a grid over the joints that move the tip
-  (:func:`schedule_layout`: up to 1024 cells), evaluated at the cell centre; the solver
-  picks the cell of the current configuration each iteration (``schedule`` parameter of
-  ``state-space``; a table look-up, no Jacobian at solve time). Searched: gain, ``a``,
-  weights, damping and the reference values of the unscheduled joints.
-* ``state-space`` / ``scheduled-limits`` (beyond the paper; the shipped HydroLek
-  ``tuned`` preset): the ``scheduled`` table with two more families of searched numbers,
-  both aimed at the configurations next to joint limits, and a two-stage search:
-
-  - *non-uniform bins*: each inner cell edge of each scheduled joint moves by up to
-    :data:`EDGE_SHIFT` of a bin width (``(bins - 1) k`` numbers), so cells can be
-    narrow where the best gain changes fast (the table solver is exactly the old one
-    with other ``edges``: the solver always accepted any increasing edges);
-  - *limit-aware weights by cell* (weighted least norm, in the spirit of Chan and
-    Dubey's joint-limit weighting): joint ``j``'s weight in ``W`` is scaled by
-    ``10^(+-1)`` in the cells of its lowest and of its highest bin (``2k`` numbers), so a
-    table can lean off a joint that sits next to a limit, or onto it, where that helps;
-  - ``stall_iterations = 200`` (:data:`LIMIT_STALL_ITERATIONS`) instead of 25: some runs
-    that touch a limit recover after 25-200 idle iterations (measured on the old preset:
-    998 instead of 997 held-out, 10981 instead of 10971 of 11000 targets over 11 seeds);
-    it only costs iterations on failures;
-  - two stages (:attr:`SearchSpace.stage_dimension`): each optimiser first searches the
-    ``scheduled`` numbers alone (:data:`FIRST_STAGE_SHARE` of its budget) on the uniform
-    training targets alone, then all of them, on all training targets (boundary ones
-    included), from that stage's best. In one stage from the start point, CMA-ES stalled
-    at 3972 of 4000 training targets after 200 of 300 evaluations (PSO: 3922 after 300).
-
-  Why (diagnosis of the 3 held-out failures of the previous ``tuned`` preset, 997/1000):
-  all three end with the shoulder (joint 1) pinned, at its upper limit in targets 396
-  and 418 and at its lower limit in 516, and the wrist pitch (joint 4) pinned at the
-  other end of its narrow range (lower in 396 and 418, upper in 516). 396 and 418 are
-  in cells 1012 and 724; both targets come from configurations with the shoulder at
-  98-99 % of its range and the wrist pitch at 95-99 %, but from mid-range the first
-  step (error 0.43-0.69 m) throws the wrist pitch to its lower limit, and the error
-  then creeps down by about 1 um per iteration (10 mm and 1.4 mm left after 2000
-  iterations). 516 (cell 567) was converging: 2.8 mm after 5 iterations, then an
-  oscillation above that best while joint 1 was held, so the 25-idle-iteration stall
-  rule ended it at 31 iterations; it reaches 1 mm after about 140. Across 11 seeds of
-  1000 uniform targets the preset fails 29 times, almost always with the shoulder and a
-  second joint at limits; the source configurations have the shoulder within 4 % of a
-  limit. Measured alternatives (held-out = seed 1000003; "11 seeds" = it plus seeds
-  1-10, 11000 targets):
-
-  - the exact Jacobian at the current configuration with the same weights (a table of
-    infinite resolution), gain 0.4-1.06: 3969-3983 of 4000 targets against the table's
-    3988; so finer cells are not the lever, the failures are basins of attraction;
-  - a second table for pinned joints (``B`` re-derived without the joints held at a
-    limit, the ``lm`` idea as a look-up): 3947 of 4000 (exact Jacobian: 3941-3966), worse,
-    because the freed joints then run into their own limits;
-  - clamping the error fed to ``B`` to 0.05-0.3 m: 3974-3987 of 4000, no gain;
-  - ``scheduled`` re-tuned on 3000 uniform targets: held-out 995, 11 seeds 10975;
-  - ``scheduled-limits`` on 3000 uniform targets: held-out 999, 11 seeds 10978;
-  - ``scheduled-limits`` on 2000 uniform + 2000 boundary targets (``boundary_train``,
-    :func:`sample_boundary_targets`): held-out 1000, 11 seeds 10987 (median 6, p95 9):
-    the boundary targets are what halves the failure rate, by showing the optimiser
-    a hundred hard cases instead of a handful. (These three rows were warm-started from
-    the previous preset's optimum; the rows below are ``hydrolek-ik tune`` runs from the
-    start point, CMA-ES, 2000 + 2000 training targets, seed 0.)
-  - both stages on all 4000 targets, budget 500: held-out 998 (median 8, p95 58),
-    11 seeds 10974, 577 s;
-  - stage 1 on the uniform targets, budget 600: held-out 998 (median 5, p95 15), 11 seeds
-    10982, 267 s;
-  - the same with budget 1000 (the shipped preset, its ``tuning`` section has the exact
-    command): training 3988 of 4000, held-out 999 (median 6, p95 19), 11 seeds 10988
-    (12 failures against the previous preset's 29), 432 s on 2 cores. 396, 418 and 516
-    now succeed (26, 388 and 20 iterations); the one held-out failure left is target 964
-    (source configuration: shoulder at 98 % and elbow at 0 % of their ranges), which the
-    previous preset solved in 68 iterations: it stalls after 963 iterations 30 mm short,
-    shoulder at its upper limit, elbow at its lower one and forearm roll at its upper
-    one (cell 462), the same failure type.
-
-**Boundary training targets.** ``TuneConfig.boundary_train`` (``--boundary-train``)
-appends targets with one tip-moving joint within :data:`BOUNDARY_BAND` of a limit to the
-uniform training set; the held-out set stays uniform, so the reported score is on the
-same distribution as before.
+Derivative-free optimisers (nevergrad) search a solver's parameters on sampled training
+targets (success first, iterations second) and the winner is scored on a disjoint
+held-out set; :func:`tune` runs the whole search under one wall-clock deadline. The
+objective, the search spaces and the measurements behind them are described in
+``docs/tuning.md``.
 """
 
 from __future__ import annotations
@@ -193,7 +68,7 @@ class Score:
         p95_iterations: 95th percentile of the successes' iterations (NaN if none).
         mean_iterations: Mean iterations of the successes (NaN if none).
         mean_time_ms: Mean wall time per solve [ms].
-        score: The objective (lower is better), see the module docstring.
+        score: The objective (lower is better), see :func:`objective_value`.
         complete: False when the evaluation was abandoned early (counts extrapolated)
             or cut short by a deadline.
         cut_short: True when a deadline stopped the evaluation: ``count`` and
@@ -817,7 +692,7 @@ class TuneConfig:
         time_limit: Wall-clock deadline of the whole :func:`tune` run [s], from its
             start: set-up, the start point's training evaluation, the searches (which
             stop early to leave time for the held-out scoring) and the held-out scoring
-            all stop at it; see the module docstring.
+            all stop at it; see ``docs/tuning.md``.
         seed: Training seed (held-out: ``seed + HOLDOUT_SEED_OFFSET``); also seeds the
             optimisers.
         train: Number of (uniformly sampled) training targets.
@@ -1174,7 +1049,7 @@ def _search(
 
 
 def tune(chain: Chain, config: TuneConfig, progress: Progress | None = None) -> TuneResult:
-    """Tune ``config.solver`` on ``chain``; see the module docstring.
+    """Tune ``config.solver`` on ``chain`` (the method: ``docs/tuning.md``).
 
     Every phase runs against one deadline, ``config.time_limit`` seconds after the call:
     the start point's training evaluation, the searches (stopped early to leave an
