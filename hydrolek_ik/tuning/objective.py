@@ -115,65 +115,121 @@ def evaluate(
         position_tolerance=tol, max_iterations=cap, attempts=1, timeout=timeout, seed=0
     )
     weight = cap if cap is not None else solver.default_max_iterations
+    solved = _solve_chunks(solver, targets, opts, weight, abandon_above, deadline)
+    return _score(solved, len(targets), weight)
+
+
+@dataclass
+class _Solved:
+    """What :func:`_solve_chunks` solved: one entry per target scored, in order."""
+
+    success: np.ndarray
+    iterations: np.ndarray
+    elapsed_s: float
+    complete: bool
+    cut_short: bool
+
+
+def _solve_chunks(
+    solver: Solver,
+    targets: TargetSet,
+    opts: SolveOptions,
+    weight: int,
+    abandon_above: float,
+    deadline: float | None,
+) -> _Solved:
+    """Solve ``targets`` in chunks of :data:`CHUNK` until done, abandoned or cut short.
+
+    Abandoned: after a chunk (not the last), ``failures so far * weight`` is above
+    ``abandon_above``. Cut short: the ``deadline`` stopped a chunk.
+    """
     total = len(targets)
     success_parts: list[np.ndarray] = []
     iteration_parts: list[np.ndarray] = []
     elapsed = 0.0
-    done = 0
+    failures = 0
     complete = True
     cut_short = False
     for start in range(0, total, CHUNK):
         stop = min(start + CHUNK, total)
         t0 = time.perf_counter()
-        if deadline is None:
-            batch = solver.solve_batch(TargetSet(targets.positions[start:stop]), options=opts)
-            ok_part = np.asarray(batch.success, dtype=bool)
-            it_part = np.asarray(batch.iterations, dtype=float)
-        else:
-            ok_part, it_part, cut_short = _solve_until(
-                solver, targets.positions[start:stop], opts, deadline
-            )
+        ok_part, it_part, cut_short = _solve_chunk(
+            solver, targets.positions[start:stop], opts, deadline
+        )
         elapsed += time.perf_counter() - t0
         success_parts.append(ok_part)
         iteration_parts.append(it_part)
-        done = start + ok_part.size
         if cut_short:
             complete = False
             break
-        failures_so_far = int(done - sum(int(s.sum()) for s in success_parts))
-        if stop < total and failures_so_far * weight > abandon_above:
+        failures += int(ok_part.size - int(ok_part.sum()))
+        if stop < total and failures * weight > abandon_above:
             complete = False
             break
-    success = np.concatenate(success_parts) if success_parts else np.zeros(0, dtype=bool)
-    iterations = np.concatenate(iteration_parts) if iteration_parts else np.zeros(0)
-    ok_iters = iterations[success]
-    if ok_iters.size:
-        median = float(np.median(ok_iters))
-        p95 = float(np.percentile(ok_iters, 95))
-        mean = float(ok_iters.mean())
-    else:
-        median = p95 = mean = math.nan
-    failures = float(done - int(success.sum()))
-    if cut_short:
+    return _Solved(
+        success=np.concatenate(success_parts) if success_parts else np.zeros(0, dtype=bool),
+        iterations=np.concatenate(iteration_parts) if iteration_parts else np.zeros(0),
+        elapsed_s=elapsed,
+        complete=complete,
+        cut_short=cut_short,
+    )
+
+
+def _solve_chunk(
+    solver: Solver, positions: FloatArray, opts: SolveOptions, deadline: float | None
+) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Successes and iterations of one chunk, and whether the deadline cut it short.
+
+    Without a deadline the chunk is one batch solve; with one, :func:`_solve_until`.
+    """
+    if deadline is not None:
+        return _solve_until(solver, positions, opts, deadline)
+    batch = solver.solve_batch(TargetSet(positions), options=opts)
+    return np.asarray(batch.success, dtype=bool), np.asarray(batch.iterations, dtype=float), False
+
+
+def _score(solved: _Solved, total: int, weight: int) -> Score:
+    """The :class:`Score` of ``solved`` out of ``total`` targets (failure weight ``weight``).
+
+    An abandoned evaluation extrapolates its failures to ``total``; one cut short keeps
+    the counts of the targets scored and extrapolates only the objective.
+    """
+    success = solved.success
+    done = success.size
+    median, p95, mean = _iteration_stats(solved.iterations[success])
+    successes = int(success.sum())
+    failures = float(done - successes)
+    if solved.cut_short:
         value = objective_value(failures * total / done, mean, weight) if done else math.inf
-        count, successes = done, int(success.sum())
+        count = done
     else:
-        if not complete:
+        if not solved.complete:
             failures = failures * total / done
+            successes = round(total - failures)
         value = objective_value(failures, mean, weight)
         count = total
-        successes = int(success.sum()) if complete else round(total - failures)
     return Score(
         count=count,
         successes=successes,
         median_iterations=median,
         p95_iterations=p95,
         mean_iterations=mean,
-        mean_time_ms=1000.0 * elapsed / max(done, 1),
+        mean_time_ms=1000.0 * solved.elapsed_s / max(done, 1),
         score=value,
-        complete=complete,
-        cut_short=cut_short,
-        elapsed_s=elapsed,
+        complete=solved.complete,
+        cut_short=solved.cut_short,
+        elapsed_s=solved.elapsed_s,
+    )
+
+
+def _iteration_stats(iterations: np.ndarray) -> tuple[float, float, float]:
+    """Median, 95th percentile and mean of ``iterations`` (NaN each when empty)."""
+    if not iterations.size:
+        return math.nan, math.nan, math.nan
+    return (
+        float(np.median(iterations)),
+        float(np.percentile(iterations, 95)),
+        float(iterations.mean()),
     )
 
 
