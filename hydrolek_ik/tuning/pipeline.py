@@ -17,7 +17,7 @@ from hydrolek_ik.solvers.registry import get_solver_class
 from hydrolek_ik.targets import TargetSet
 from hydrolek_ik.tuning.config import OptimizerRun, Progress, TuneConfig, TuneResult
 from hydrolek_ik.tuning.objective import Score, evaluate
-from hydrolek_ik.tuning.search import run_optimizer
+from hydrolek_ik.tuning.search import SearchJob, run_optimizer
 from hydrolek_ik.tuning.space import build_solver
 from hydrolek_ik.tuning.spaces import search_space
 from hydrolek_ik.tuning.splits import HOLDOUT_SEED_OFFSET, split_targets
@@ -90,7 +90,7 @@ def tune(chain: Chain, config: TuneConfig, progress: Progress | None = None) -> 
     for i, name in enumerate(config.optimizers):
         remaining = len(config.optimizers) - i
         share = (deadline - time.perf_counter()) / remaining
-        run = run_optimizer(
+        job = SearchJob(
             name,
             solver_cls,
             chain,
@@ -98,10 +98,9 @@ def tune(chain: Chain, config: TuneConfig, progress: Progress | None = None) -> 
             training,
             config,
             time.perf_counter() + share,
-            config.seed + i,
             progress,
-            first_stage_training=uniform,
         )
+        run = run_optimizer(job, config.seed + i, first_stage_training=uniform)
         runs.append(run)
         t = run.train
         say(
