@@ -115,6 +115,8 @@ class OptimizerRun:
             time limit let no evaluation complete.
         history: ``(evaluation, best score so far)`` at each improvement.
         stopped: ``"budget"`` or ``"time-limit"``.
+        holdout: Held-out score of ``best_u``, set by :func:`~hydrolek_ik.tuning.tune`
+            after every search.
     """
 
     optimizer: str

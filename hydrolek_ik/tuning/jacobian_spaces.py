@@ -23,6 +23,17 @@ from hydrolek_ik.tuning.model_gain import (
 )
 from hydrolek_ik.tuning.space import SearchSpace
 
+#: Largest shift of a schedule edge in the ``scheduled-limits`` strategy, as a fraction
+#: of the uniform bin width (0.8: neighbouring bins may shrink to 0.2 of the width).
+EDGE_SHIFT = 0.8
+
+#: Decades by which the ``scheduled-limits`` strategy may scale a joint's weight in its
+#: lowest and in its highest bin.
+LIMIT_WEIGHT_DECADES = 1.0
+
+#: ``stall_iterations`` of the ``scheduled-limits`` tables (the solver's default is 25).
+LIMIT_STALL_ITERATIONS = 200
+
 
 def _gain_names(n: int) -> list[str]:
     """Names of the numbers every model-derived space starts with: gain, a, weights, damping."""
@@ -61,18 +72,6 @@ def jacobian_state_space(chain: Chain) -> SearchSpace:
         f"B = g(1-a) W J(q_ref)^T (J W J^T + lambda)^-1, A = aI, C = I; searched: gain, a, "
         f"joint weights, damping, q_ref ({len(names)} numbers)",
     )
-
-
-#: Largest shift of a schedule edge in the ``scheduled-limits`` strategy, as a fraction
-#: of the uniform bin width (0.8: neighbouring bins may shrink to 0.2 of the width).
-EDGE_SHIFT = 0.8
-
-#: Decades by which the ``scheduled-limits`` strategy may scale a joint's weight in its
-#: lowest and in its highest bin.
-LIMIT_WEIGHT_DECADES = 1.0
-
-#: ``stall_iterations`` of the ``scheduled-limits`` tables (the solver's default is 25).
-LIMIT_STALL_ITERATIONS = 200
 
 
 def _bin_fractions(bins: int, shifts: FloatArray | None) -> FloatArray:

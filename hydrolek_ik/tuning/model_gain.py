@@ -10,6 +10,9 @@ import numpy as np
 
 from hydrolek_ik.model import Chain, FloatArray
 
+#: Upper bound on the number of cells of a gain schedule.
+MAX_CELLS = 1024
+
 
 def weighted_pinv_matrix(
     chain: Chain,
@@ -28,10 +31,6 @@ def weighted_pinv_matrix(
     s = float(np.linalg.norm(jac * np.sqrt(w)[None, :], 2))
     m = jw @ jac.T + damping * max(s * s, 1e-12) * np.eye(3)
     return np.asarray(jw.T @ np.linalg.inv(m), dtype=float)
-
-
-#: Upper bound on the number of cells of a gain schedule.
-MAX_CELLS = 1024
 
 
 def schedule_layout(chain: Chain, max_cells: int = MAX_CELLS) -> tuple[list[int], int]:

@@ -27,7 +27,7 @@ from hydrolek_ik.tuning.splits import HOLDOUT_SEED_OFFSET, split_targets
 
 @dataclass(frozen=True)
 class _Tuning:
-    """The fixed pieces of one tuning tuning: what is tuned, on which targets, by when."""
+    """The fixed pieces of one tuning run: what is tuned, on which targets, by when."""
 
     chain: Chain
     config: TuneConfig
@@ -35,7 +35,7 @@ class _Tuning:
     solver_cls: type[Solver]
     training: TargetSet
     held_out: TargetSet
-    #: ``time.perf_counter()`` at the start of the tuning, and its deadline.
+    #: ``time.perf_counter()`` at the start of the run, and its deadline.
     t_start: float
     final: float
     progress: Progress | None
@@ -116,7 +116,7 @@ def tune(chain: Chain, config: TuneConfig, progress: Progress | None = None) -> 
 
 
 def _set_up(chain: Chain, config: TuneConfig, progress: Progress | None) -> _Tuning:
-    """Start the clock, build the search space and the target sets, announce the tuning.
+    """Start the clock, build the search space and the target sets, announce the run.
 
     Sets ``config.strategy`` to the strategy used (the solver's default when None).
     """
@@ -244,8 +244,9 @@ def _no_held_out_time(config: TuneConfig, baseline_train: Score, holdout_estimat
     )
 
 
-def _train_score(tuning: OptimizerRun) -> float:
-    return math.inf if tuning.train is None else tuning.train.score
+def _train_score(run: OptimizerRun) -> float:
+    """The run's best training score (infinite when it completed no evaluation)."""
+    return math.inf if run.train is None else run.train.score
 
 
 def _too_short(

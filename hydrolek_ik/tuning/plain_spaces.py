@@ -18,6 +18,7 @@ from hydrolek_ik.tuning.space import SearchSpace
 
 
 def ikpid_space(solver_cls: type[Solver], chain: Chain) -> SearchSpace:
+    """``ik-pid`` / ``plain``: ``log10`` of ``Kp``, ``Ki``, ``Kd``, +-1.5 decades around ``paper``."""
     probe = solver_cls(chain, "paper")
     start = probe.parameters_dict()
     floor = {"kp": 1e-6, "ki": 1e-10, "kd": 1e-6}
@@ -39,6 +40,7 @@ def ikpid_space(solver_cls: type[Solver], chain: Chain) -> SearchSpace:
 
 
 def plain_state_space(solver_cls: type[Solver], chain: Chain, param: str) -> SearchSpace:
+    """``state-space`` / ``plain``: elements of ``A``, ``B``, ``C`` (``param``: full, diag, scalar)."""
     # Start from the method's own default preset, never from a shipped `tuned` file, so
     # that re-tuning is reproducible.
     base = solver_cls(chain).default_preset()

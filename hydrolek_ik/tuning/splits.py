@@ -16,6 +16,17 @@ from hydrolek_ik.tuning.model_gain import schedule_layout
 #: Held-out seed = training seed + this offset (a large prime).
 HOLDOUT_SEED_OFFSET = 1000003
 
+#: Width of the band next to a limit that :func:`sample_boundary_targets` samples in,
+#: as a fraction of the joint's range.
+BOUNDARY_BAND = 0.05
+
+#: Second word of the seed of :func:`sample_boundary_targets` (an independent stream).
+BOUNDARY_STREAM = 1
+#: Second word of the seed of the uniform training targets: ``default_rng((seed, 2))`` is
+#: independent of ``default_rng(seed)``, so training never contains the standard
+#: ``sample_targets(chain, n, seed=0)`` workload that sweeps and reports are measured on.
+TRAIN_STREAM = 2
+
 
 def split_targets(
     chain: Chain, train: int, holdout: int, seed: int, boundary: int = 0
@@ -49,18 +60,6 @@ def split_targets(
     held_out = sample_targets(chain, int(holdout), int(seed) + HOLDOUT_SEED_OFFSET)
     assert_disjoint(training, held_out)
     return training, held_out
-
-
-#: Width of the band next to a limit that :func:`sample_boundary_targets` samples in,
-#: as a fraction of the joint's range.
-BOUNDARY_BAND = 0.05
-
-#: Second word of the seed of :func:`sample_boundary_targets` (an independent stream).
-BOUNDARY_STREAM = 1
-#: Second word of the seed of the uniform training targets: ``default_rng((seed, 2))`` is
-#: independent of ``default_rng(seed)``, so training never contains the standard
-#: ``sample_targets(chain, n, seed=0)`` workload that sweeps and reports are measured on.
-TRAIN_STREAM = 2
 
 
 def sample_boundary_targets(chain: Chain, count: int, seed: int) -> TargetSet:
