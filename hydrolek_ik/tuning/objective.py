@@ -162,7 +162,7 @@ def _solve_chunks(
         if cut_short:
             complete = False
             break
-        failures += int(ok_part.size - int(ok_part.sum()))
+        failures += ok_part.size - int(ok_part.sum())
         if stop < total and failures * weight > abandon_above:
             complete = False
             break
