@@ -71,7 +71,7 @@ def test_unsolved_exits_1() -> None:
         (["--urdf", "missing.urdf", "solve", "--target", "1", "0", "0"], 3, "not found"),
         (["solve", "--solver", "nope", "--target", "1", "0", "0"], 2, "available solvers"),
         (["solve", "--target", "1", "0", "0", "--q0", "1,2"], 2, "6 values"),
-        (["solve", "--target", "1", "0", "0", "--tol", "-1"], 2, "position_tolerance"),
+        (["solve", "--target", "1", "0", "0", "--tol", "-1"], 2, "'--tol'"),
         (["solve", "--target", "1", "0", "0", "--preset", "nope"], 2, "available presets"),
         (["solve", "--target", "1", "0", "0", "--attempts", "0"], 2, "attempts"),
     ],

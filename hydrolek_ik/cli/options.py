@@ -4,20 +4,31 @@ Commands apply these decorators instead of declaring their own ``click.option``,
 same option means the same thing everywhere. Where a default rightly differs by command
 (the per-solve timeout: 1 s for one interactive ``solve``, 10 s inside sweeps where a
 slow solver must not be cut short), the factory takes it as an argument and the help says
-why. Validation lives in the library (e.g. :class:`~hydrolek_ik.solvers.base.SolveOptions`
-refuses a non-finite or non-positive tolerance or timeout), so API and CLI users get the
-same rules and messages; the commands map its exceptions to exit codes. Only counts and
-seeds carry a click range, which is their type here.
+why. The rules are the library's (e.g. :class:`~hydrolek_ik.solvers.base.SolveOptions`
+refuses a non-finite or non-positive tolerance or timeout, and the commands map its
+exceptions to exit codes); the options check the same ranges first so that a usage
+message names the command-line option (``--tol``), not the library field.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any, TypeVar
 
 import click
 
 F = TypeVar("F", bound=Callable[..., Any])
+
+
+def finite_positive(ctx: click.Context, param: click.Parameter, value: Any) -> Any:
+    """Callback: every given number finite and > 0 (None and empty tuples pass)."""
+    values = value if isinstance(value, tuple) else (value,)
+    for v in values:
+        if v is not None and (not math.isfinite(v) or v <= 0):
+            raise click.BadParameter(f"must be a finite number > 0; got {v:g}")
+    return value
+
 
 #: Default orientation tolerance [rad] and position tolerance [m] of every command.
 DEFAULT_ORIENTATION_TOL = 1e-3
@@ -34,6 +45,7 @@ def position_tolerance(multiple: bool = False) -> Callable[[F], F]:
         multiple=multiple,
         default=None if multiple else DEFAULT_POSITION_TOL,
         show_default=not multiple,
+        callback=finite_positive,
         metavar="METRES",
         help="Position tolerance [m]"
         + (more + f" [default: {DEFAULT_POSITION_TOL:g}]." if multiple else "."),
@@ -49,6 +61,7 @@ def orientation_tolerance() -> Callable[[F], F]:
         type=float,
         default=DEFAULT_ORIENTATION_TOL,
         show_default=True,
+        callback=finite_positive,
         metavar="RAD",
         help="Orientation tolerance [rad] for targets with an orientation (--rot-tol: alias).",
     )
@@ -115,6 +128,7 @@ def timeout(default: float, why: str) -> Callable[[F], F]:
         type=float,
         default=default,
         show_default=True,
+        callback=finite_positive,
         metavar="SECONDS",
         help=f"Wall-clock budget of one solve, all attempts [s] ({why}).",
     )

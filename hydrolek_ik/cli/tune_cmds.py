@@ -1,12 +1,17 @@
-"""``hydrolek-ik tune``: tune ``ik-pid`` or ``state-space`` and write a parameter file."""
+"""``hydrolek-ik tune``: tune a paper solver's parameters and write a parameter file."""
 
 from __future__ import annotations
 
 import math
+import os
 import shlex
+import tempfile
+from pathlib import Path
 
 import click
 
+from hydrolek_ik import files
+from hydrolek_ik.cli import options
 from hydrolek_ik.cli.common import (
     EXIT_USAGE,
     CLIContext,
@@ -15,7 +20,8 @@ from hydrolek_ik.cli.common import (
     handle_errors,
     pass_context,
 )
-from hydrolek_ik.parameters import save_parameter_file
+from hydrolek_ik.exceptions import OutputError
+from hydrolek_ik.parameters import ParameterFile, save_parameter_file
 from hydrolek_ik.tuning import (
     OPTIMIZERS,
     PARAMETERISATIONS,
@@ -57,6 +63,17 @@ def _fmt(v: float | None) -> str:
     return "-" if v is None or not math.isfinite(v) else f"{v:.0f}"
 
 
+def _save_or_rescue(out: str, pfile: ParameterFile) -> Path:
+    """Write the parameter file; if that fails now, save it elsewhere and say where."""
+    try:
+        return save_parameter_file(out, pfile)
+    except OutputError as exc:
+        fd, rescue = tempfile.mkstemp(prefix="hydrolek-ik-tuned-", suffix=".json")
+        os.close(fd)
+        save_parameter_file(rescue, pfile)
+        raise OutputError(f"{exc}; the tuned parameters were saved to {rescue} instead") from exc
+
+
 @click.command("tune")
 @click.option(
     "--solver", "solver_name", required=True, help=f"Solver to tune: {', '.join(TUNABLE_SOLVERS)}."
@@ -82,12 +99,9 @@ def _fmt(v: float | None) -> str:
     "marked cut_short). Not counted: loading the model and the optimisation library, and writing --out. If no optimiser "
     "completes one evaluation in time, nothing is written and the exit code is 2.",
 )
-@click.option(
-    "--seed",
-    type=click.IntRange(min=0),
-    default=0,
-    show_default=True,
-    help="Seed: training targets from the stream (seed, 2), never the plain-seed sweep workload; held-out: seed + 1000003.",
+@options.target_seed(
+    "Seed: training targets from the stream (seed, 2), never the plain-seed sweep workload; "
+    "held-out: seed + 1000003."
 )
 @click.option(
     "--out",
@@ -121,23 +135,8 @@ def _fmt(v: float | None) -> str:
     show_default=True,
     help="Held-out targets.",
 )
-@click.option(
-    "--tol",
-    type=click.FloatRange(min=0, min_open=True),
-    callback=_finite,
-    default=1e-3,
-    show_default=True,
-    metavar="METRES",
-    help="Position tolerance [m].",
-)
-@click.option(
-    "--max-iterations",
-    "cap",
-    type=click.IntRange(min=1),
-    default=300,
-    show_default=True,
-    help="Iteration cap per training solve.",
-)
+@options.position_tolerance()
+@options.max_iterations(default=300, what="training solve")
 @click.option(
     "--optimizer",
     default="pso,cma",
@@ -161,7 +160,7 @@ def _fmt(v: float | None) -> str:
 @click.option(
     "--preset-name", default="tuned", show_default=True, help="Preset name recorded in the file."
 )
-@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON on stdout.")
+@options.as_json("the result")
 @pass_context
 @handle_errors
 def tune(
@@ -175,7 +174,7 @@ def tune(
     n_boundary: int,
     n_holdout: int,
     tol: float,
-    cap: int,
+    max_iterations: int,
     optimizer: str,
     strategy: str | None,
     parameterisation: str,
@@ -206,15 +205,16 @@ def tune(
         boundary_train=n_boundary,
         holdout=n_holdout,
         tol=tol,
-        cap=cap,
+        cap=max_iterations,
         parameterisation=parameterisation,
     )
     config.validate()
+    files.check_output_file(out)  # before hours of tuning, not after
     chain = ctx.chain()
     result = run_tune(chain, config, progress=lambda msg: click.echo(msg, err=True))
     command = _command_line(ctx)
     pfile = result.parameter_file(chain, preset_name=preset_name or None, command=command)
-    path = save_parameter_file(out, pfile)
+    path = _save_or_rescue(out, pfile)
     if as_json:
         echo_json({"file": str(path), **pfile.to_json()["tuning"]})
         return
