@@ -38,11 +38,12 @@ from typing import Any
 import numpy as np
 
 from hydrolek_ik import plots
+from hydrolek_ik.environment import environment_info
 from hydrolek_ik.exceptions import HydrolekError, UsageError
 from hydrolek_ik.model import Chain, FloatArray, RobotModel
 from hydrolek_ik.solvers.base import SolveOptions, Solver
 from hydrolek_ik.solvers.registry import create_solver, discover
-from hydrolek_ik.sweep import SolverSpec, SweepSummary, environment_info, run_sweep
+from hydrolek_ik.sweep import SolverSpec, SweepSummary, run_sweep
 from hydrolek_ik.targets import Target, TargetSet, sample_targets
 
 # ---------------------------------------------------------------------------- the paper's numbers
