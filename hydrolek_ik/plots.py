@@ -1,9 +1,10 @@
 """Figures of sweeps and of the paper reproduction (matplotlib, Agg canvas, PNG).
 
-The functions build figures with matplotlib's object-oriented API on an Agg canvas, so
-they never touch pyplot's global state or the user's interactive backend. Quantities
-arrive in SI (m, s, rad) and are shown in mm and ms, as the paper does, with the unit in
-every axis label.
+The functions only draw the arrays they are given (computing them, solving included, is
+the caller's job: :mod:`hydrolek_ik.sweep.figures`, :mod:`hydrolek_ik.reproduce`). They
+build figures with matplotlib's object-oriented API on an Agg canvas, so they never touch
+pyplot's global state or the user's interactive backend. Quantities arrive in SI (m, s,
+rad) and are shown in mm and ms, as the paper does, with the unit in every axis label.
 """
 
 from __future__ import annotations
@@ -20,11 +21,6 @@ import numpy.typing as npt
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
-
-    from hydrolek_ik.model import Chain
-    from hydrolek_ik.solvers.base import Solver
-    from hydrolek_ik.sweep import SolverSpec, SweepSummary
-    from hydrolek_ik.targets import TargetSet
 
 DPI = 110
 _FLOOR_MM = 1e-6  # errors are drawn on a log axis: exact zeros are shown at this floor
@@ -196,34 +192,34 @@ def plot_workspace(
 
 
 # ---------------------------------------------------------------------------- per-solver charts
-def _by_solver(results: Sequence[dict[str, Any]]) -> tuple[list[str], list[float]]:
-    labels = list(dict.fromkeys(r["solver"] for r in results))
-    tols = sorted({float(r["tolerance_m"]) for r in results}, reverse=True)
-    return labels, tols
+def plot_success(
+    labels: Sequence[str],
+    tolerances_m: Sequence[float],
+    successes: npt.ArrayLike,
+    n_max: int,
+    path: str | Path,
+    title: str,
+) -> Path:
+    """Successes per solver, one bar per tolerance (grouped bar chart).
 
-
-def _lookup(results: Sequence[dict[str, Any]], label: str, tol: float) -> dict[str, Any] | None:
-    for r in results:
-        if r["solver"] == label and float(r["tolerance_m"]) == tol:
-            return r
-    return None
-
-
-def plot_success(results: Sequence[dict[str, Any]], path: str | Path, title: str) -> Path:
-    """Successes per solver, one bar per tolerance (grouped bar chart)."""
-    labels, tols = _by_solver(results)
+    Args:
+        labels: Solver labels (x axis).
+        tolerances_m: Tolerances [m], one bar per solver each.
+        successes: ``(len(labels), len(tolerances_m))`` targets solved; NaN = not run.
+        n_max: Targets per solver (the y axis reaches a little above it).
+        path: PNG to write.
+        title: Figure title.
+    """
+    vals = np.asarray(successes, dtype=float)
+    tols = list(tolerances_m)
     fig = _figure(max(7.0, 1.1 * len(labels) + 3), 4.6)
     ax = fig.add_subplot()
     width = 0.8 / max(len(tols), 1)
     x = np.arange(len(labels))
-    n_max = 0
     for k, tol in enumerate(tols):
-        vals = []
-        for label in labels:
-            r = _lookup(results, label, tol)
-            vals.append(np.nan if r is None else r["successes"])
-            n_max = max(n_max, 0 if r is None else r["n"])
-        bars = ax.bar(x + (k - (len(tols) - 1) / 2) * width, vals, width, label=f"{tol * 1e3:g} mm")
+        bars = ax.bar(
+            x + (k - (len(tols) - 1) / 2) * width, vals[:, k], width, label=f"{tol * 1e3:g} mm"
+        )
         ax.bar_label(bars, fmt="%g", fontsize=6, rotation=90, padding=2)
     ax.set_xticks(x, labels, rotation=25, ha="right")
     ax.set_ylabel(f"targets solved (of {n_max})")
@@ -235,21 +231,34 @@ def plot_success(results: Sequence[dict[str, Any]], path: str | Path, title: str
     return _save(fig, path)
 
 
-def plot_times(results: Sequence[dict[str, Any]], path: str | Path, title: str) -> Path:
-    """Median (left) and 95th-percentile (right) time per solve [ms] against tolerance."""
-    labels, tols = _by_solver(results)
+def plot_times(
+    labels: Sequence[str],
+    tolerances_m: Sequence[float],
+    median_s: npt.ArrayLike,
+    p95_s: npt.ArrayLike,
+    path: str | Path,
+    title: str,
+) -> Path:
+    """Median (left) and 95th-percentile (right) time per solve [ms] against tolerance.
+
+    Args:
+        labels: Solver labels, one line each.
+        tolerances_m: Tolerances [m] (x axis, in this order).
+        median_s: ``(len(labels), len(tolerances_m))`` median times [s]; NaN = not run.
+        p95_s: The same for the 95th percentiles.
+        path: PNG to write.
+        title: Figure title.
+    """
+    tols = list(tolerances_m)
     fig = _figure(11.0, 4.8)
     axes = fig.subplots(1, 2, sharey=True)
     x = np.arange(len(tols))
     markers = "osD^v<>pPX*h"
+    grids = (np.asarray(median_s, dtype=float), np.asarray(p95_s, dtype=float))
     for k, label in enumerate(labels):
         style = {"color": f"C{k % 10}", "marker": markers[k % len(markers)]}
-        for ax, key in zip(axes, ("median_time_s", "p95_time_s"), strict=True):
-            vals = []
-            for tol in tols:
-                r = _lookup(results, label, tol)
-                vals.append(np.nan if r is None else r[key] * 1e3)
-            ax.plot(x, vals, label=label, **style)
+        for ax, grid in zip(axes, grids, strict=True):
+            ax.plot(x, grid[k] * 1e3, label=label, **style)
     for ax, what in zip(axes, ("median", "95th percentile"), strict=True):
         ax.set_xticks(x, [f"{t * 1e3:g}" for t in tols])
         ax.set_xlabel("position tolerance (mm)")
@@ -262,112 +271,6 @@ def plot_times(results: Sequence[dict[str, Any]], path: str | Path, title: str) 
     return _save(fig, path)
 
 
-# ---------------------------------------------------------------------------- sweep bundle
-def reachable_cloud(chain: Chain, count: int = 4000, seed: int = 12345) -> npt.NDArray[np.float64]:
-    """Tip positions [m] of ``count`` configurations uniform within the limits."""
-    rng = np.random.default_rng(seed)
-    return np.asarray(chain.fk_batch(chain.random_configurations(count, rng))[:, :3, 3])
-
-
-def record_traces(
-    solver: Solver,
-    targets: TargetSet,
-    indices: Sequence[int],
-    q_start: npt.ArrayLike,
-    tolerance: float,
-    orientation_tolerance: float = 1e-3,
-    max_iterations: int | None = None,
-    timeout: float = 10.0,
-) -> list[npt.NDArray[np.float64]]:
-    """Re-solve ``indices`` with ``record_trace=True``; the ``(k, 2)`` traces (untimed)."""
-    from hydrolek_ik.solvers.base import SolveOptions
-
-    opts = SolveOptions(
-        position_tolerance=tolerance,
-        orientation_tolerance=orientation_tolerance,
-        max_iterations=max_iterations,
-        timeout=timeout,
-        record_trace=True,
-    )
-    out = []
-    for i in indices:
-        res = solver.solve(targets[int(i)], q0=q_start, options=opts)
-        out.append(np.zeros((0, 2)) if res.trace is None else np.asarray(res.trace))
-    return out
-
-
-def sweep_plots(
-    out: Path,
-    chain: Chain,
-    targets: TargetSet,
-    summary: SweepSummary,
-    solvers: Sequence[Solver],
-    specs: Sequence[SolverSpec],
-    q_start: npt.ArrayLike,
-    trace_indices: Sequence[int],
-    orientation_tolerance: float,
-    max_iterations: int | None,
-    timeout: float,
-) -> dict[str, Path]:
-    """The plots of a sweep directory: success, time, workspace per solver, traces."""
-    written: dict[str, Path] = {}
-    n = len(targets)
-    written["success_plot"] = plot_success(
-        summary.results, out / "success.png", f"Targets solved per solver and tolerance (n = {n})"
-    )
-    written["time_plot"] = plot_times(
-        summary.results, out / "time.png", f"Time per solve (n = {n}, all targets)"
-    )
-    tightest = min(float(t) for t in summary.run["tolerances_m"])
-    cloud = reachable_cloud(chain)
-    start_tip = chain.fk_position(np.asarray(q_start, dtype=float)).copy()
-    for spec in specs:
-        rows = summary.rows_for(spec.label, tightest)
-        failed = np.zeros(n, dtype=bool)
-        for r in rows:
-            failed[r.index] = not r.success
-        key = f"workspace_{safe_name(spec.label)}"
-        written[key] = plot_workspace(
-            targets.positions,
-            failed,
-            out / f"{key}.png",
-            f"{spec.label}: targets at {tightest * 1e3:g} mm tolerance",
-            cloud=cloud,
-            start=start_tip,
-            failed_label=f"failed ({spec.label})",
-        )
-    if trace_indices:
-        panels = []
-        traces = {
-            spec.label: record_traces(
-                solver,
-                targets,
-                trace_indices,
-                q_start,
-                tightest,
-                orientation_tolerance,
-                max_iterations,
-                timeout,
-            )
-            for spec, solver in zip(specs, solvers, strict=True)
-        }
-        for k, i in enumerate(trace_indices):
-            pos = targets.positions[int(i)] * 1e3
-            series = [TraceSeries(label, tr[k]) for label, tr in traces.items()]
-            panels.append(
-                TracePanel(
-                    f"target {int(i)} at ({pos[0]:.1f}, {pos[1]:.1f}, {pos[2]:.1f}) mm",
-                    series,
-                    tightest,
-                    "iteration (one trace sample per error evaluation)",
-                )
-            )
-        written["traces_plot"] = plot_traces(
-            panels, out / "traces.png", "Error against iteration from the sweep's start"
-        )
-    return written
-
-
 __all__ = [
     "TracePanel",
     "TraceSeries",
@@ -375,8 +278,5 @@ __all__ = [
     "plot_times",
     "plot_traces",
     "plot_workspace",
-    "reachable_cloud",
-    "record_traces",
     "safe_name",
-    "sweep_plots",
 ]

@@ -43,7 +43,7 @@ from hydrolek_ik.exceptions import HydrolekError, UsageError
 from hydrolek_ik.model import Chain, FloatArray, RobotModel
 from hydrolek_ik.solvers.base import SolveOptions, Solver
 from hydrolek_ik.solvers.registry import create_solver, discover
-from hydrolek_ik.sweep import SolverSpec, SweepSummary, run_sweep
+from hydrolek_ik.sweep import SolverSpec, SweepSummary, figures, run_sweep
 from hydrolek_ik.targets import Target, TargetSet, sample_targets
 
 # ---------------------------------------------------------------------------- the paper's numbers
@@ -519,11 +519,8 @@ def _paper_label(label: str, optimised: str | None) -> str | None:
     return None
 
 
-def _lookup(results: Sequence[dict[str, Any]], label: str, tol: float) -> dict[str, Any] | None:
-    for r in results:
-        if r["solver"] == label and r["tolerance_m"] == tol:
-            return r
-    return None
+def _lookup(results: Any, label: str, tol: float) -> Any:
+    return results.get(label, tol)
 
 
 def _params_text(solver: Solver, keys: Sequence[str]) -> str:
@@ -594,15 +591,15 @@ def reproduce(
     sweep_s = time.perf_counter() - t_sweep
     results = summary.results
     files: dict[str, str] = {}
-    files["success"] = plots.plot_success(
+    files["success"] = figures.success_chart(
         results, out / "success.png", f"Targets solved of {n_targets} (start: mid-range)"
     ).name
-    files["time"] = plots.plot_times(
+    files["time"] = figures.time_chart(
         results, out / "time.png", f"Time per solve over all {n_targets} targets"
     ).name
     # Fig. 6: workspace with the state-space failures at 1 mm.
     tol_1mm = 1e-3 if 1e-3 in budget.tolerances else min(budget.tolerances)
-    cloud = plots.reachable_cloud(chain, budget.cloud)
+    cloud = figures.reachable_cloud(chain, budget.cloud)
     tip0 = np.asarray(chain.fk_position(start)).copy()
     fig6 = {}
     for label in (optimised, "state-space:paper"):
@@ -662,7 +659,7 @@ def reproduce(
         "missing": missing,
         "optimised_stand_in": optimised,
         "common_over": common_over,
-        "results": results,
+        "results": results.to_dict(),
         "goal_search": {
             "samples": budget.search_samples,
             "refine_starts": budget.refine_starts,
@@ -703,7 +700,7 @@ def _json_default(obj: Any) -> Any:
 
 
 def _report(data: dict[str, Any], solvers: dict[str, Solver], summary: SweepSummary) -> str:
-    results = data["results"]
+    results = summary.results
     tols = data["tolerances_m"]
     n = data["n"]
     env = data["environment"]
@@ -806,7 +803,7 @@ def _report(data: dict[str, Any], solvers: dict[str, Solver], summary: SweepSumm
                 continue
             v = PAPER_TABLE2[paper_key][PAPER_TOLERANCES.index(t)]
             paper_vals.append("N/A" if v is None else f"{v:.3f}")
-        ours = [_ms((_lookup(results, label, t) or {}).get("mean_time_s")) for t in tols]
+        ours = [_ms(r.mean_time_s if (r := _lookup(results, label, t)) else None) for t in tols]
         add(f"| `{label}` | " + " | ".join(paper_vals) + " | " + " | ".join(ours) + " |")
     add("")
     add("Over the common set (mean ms per solve; targets in the set in brackets):")
@@ -1058,7 +1055,7 @@ def _report(data: dict[str, Any], solvers: dict[str, Solver], summary: SweepSumm
     return "\n".join(lines)
 
 
-def _ratio(results: Sequence[dict[str, Any]], tols: Sequence[float], a: str, b: str) -> str:
+def _ratio(results: Any, tols: Sequence[float], a: str, b: str) -> str:
     parts = []
     for t in tols:
         ra, rb = _lookup(results, a, t), _lookup(results, b, t)

@@ -13,13 +13,16 @@ import math
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from hydrolek_ik.cli.common import CLIContext, echo_json, handle_errors, parse_floats
 from hydrolek_ik.exceptions import InvalidTarget, UsageError
 from hydrolek_ik.targets import TargetSet, read_targets, sample_targets
+
+if TYPE_CHECKING:
+    from hydrolek_ik.sweep import StatsTable
 
 
 def _positive_metres(
@@ -95,14 +98,14 @@ def _parse_presets(values: tuple[str, ...]) -> str | dict[str, str] | None:
     return glob[0] if glob else per
 
 
-def _table(results: list[dict[str, Any]]) -> str:
+def _table(results: StatsTable) -> str:
     head = f"{'solver':<24} {'tol mm':>7} {'solved':>11} {'median ms':>10} {'p95 ms':>9} {'mean ms':>9} {'med it':>7}"
     lines = [head, "-" * len(head)]
     for r in results:
         lines.append(
-            f"{r['solver']:<24} {r['tolerance_m'] * 1e3:>7g} {r['successes']:>5}/{r['n']:<5} "
-            f"{r['median_time_s'] * 1e3:>10.3f} {r['p95_time_s'] * 1e3:>9.3f} "
-            f"{r['mean_time_s'] * 1e3:>9.3f} {r['median_iterations']:>7g}"
+            f"{r.solver:<24} {r.tolerance_m * 1e3:>7g} {r.successes:>5}/{r.n:<5} "
+            f"{r.median_time_s * 1e3:>10.3f} {r.p95_time_s * 1e3:>9.3f} "
+            f"{r.mean_time_s * 1e3:>9.3f} {r.median_iterations:>7g}"
         )
     return "\n".join(lines)
 

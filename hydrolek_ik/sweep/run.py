@@ -1,0 +1,213 @@
+"""The run loop: :func:`run_sweep` solves every (solver, tolerance, target), one warm-up per
+block, each row appended to ``solutions.csv`` as it finishes."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from contextlib import nullcontext
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hydrolek_ik.environment import environment_info
+from hydrolek_ik.exceptions import InvalidOption
+from hydrolek_ik.model import Chain, FloatArray
+from hydrolek_ik.solvers.base import SolveOptions, Solver
+from hydrolek_ik.sweep.config import ProgressCallback, SweepConfig
+from hydrolek_ik.sweep.figures import write_sweep_plots
+from hydrolek_ik.sweep.rows import RowKey, SweepRow, csv_line
+from hydrolek_ik.sweep.specs import (
+    SolverPlan,
+    SolverSpec,
+    check_tolerances,
+    plan_solvers,
+    resolve_start,
+)
+from hydrolek_ik.sweep.stats import summarize
+from hydrolek_ik.sweep.store import (
+    DoneRows,
+    SweepDirectory,
+    SweepMismatch,
+    fingerprint,
+    run_document,
+    targets_info,
+)
+from hydrolek_ik.sweep.summary import SweepSummary
+from hydrolek_ik.targets import TargetSet
+
+#: One block of a sweep: a solver at one tolerance, over every target.
+Block = tuple[SolverSpec, Solver, float]
+
+
+def restart_seed_for(restart_seed: int, index: int) -> int:
+    """Seed of the random restarts of target ``index``: same for every solver and tolerance."""
+    return int(np.random.SeedSequence([restart_seed, index]).generate_state(1, dtype=np.uint32)[0])
+
+
+def run_sweep(
+    chain: Chain,
+    solvers: Sequence[str | SolverSpec],
+    targets: TargetSet,
+    tolerances: Sequence[float],
+    config: SweepConfig | None = None,
+    **options: Any,
+) -> SweepSummary:
+    """Solve every target with every solver at every tolerance.
+
+    Args:
+        chain: The chain (targets are in its base frame).
+        solvers: Solver names, ``"name:preset"`` strings or :class:`SolverSpec`; ``"all"``
+            adds every other registered solver (see :func:`plan_solvers` for how those
+            are held to the targets and presets).
+        targets: The targets.
+        tolerances: Position tolerances [m], each > 0.
+        config: The other settings (:class:`SweepConfig`; default: its defaults).
+        **options: :class:`SweepConfig` fields that replace those of ``config``
+            (``out_dir=..., resume=True``).
+
+    Raises:
+        UsageError: Bad arguments, unknown solver or preset, a named solver that cannot
+            solve these targets, or a directory holding another sweep; always before any
+            solve and before any file is written.
+    """
+    cfg = SweepConfig.build(config, options)
+    tols, start = _check_arguments(chain, targets, tolerances, cfg)
+    # Every solver is built and checked against the targets before any solve or file.
+    plan = plan_solvers(chain, solvers, targets, cfg.presets)
+    if cfg.notice is not None:
+        for line in plan.notices:
+            cfg.notice(line)
+    run = fingerprint(chain, targets, plan, tols, start, cfg)
+    env = environment_info()
+    tinfo = targets_info(targets, run)
+    blocks = [
+        (spec, solver, tol)
+        for spec, solver in zip(plan.specs, plan.solvers, strict=True)
+        for tol in tols
+    ]
+    order = _canonical_order(blocks, len(targets))
+    store = None if cfg.out_dir is None else SweepDirectory(Path(cfg.out_dir), chain.n)
+    done: DoneRows = {}
+    files: dict[str, str] = {}
+    if store is not None:
+        done = store.prepare(
+            run, run_document(run, tinfo, plan.solvers, env), cfg.resume, cfg.overwrite
+        )
+        _check_no_stray_rows(store, done, order)
+        files["run"] = str(store.run_path)
+        files["solutions"] = str(store.solutions_path)
+    with nullcontext(None) if store is None else store.appending() as write:
+        sink = _RowSink(len(order) - len(done), cfg.progress, write)
+        _solve_blocks(blocks, targets, start[1], done, sink, cfg)
+    ordered = sorted({**done, **sink.rows}.items(), key=lambda kv: order[kv[0]])
+    rows = [row for _, (row, _) in ordered]
+    if store is not None:
+        store.ensure_canonical_order([line for _, (_, line) in ordered])
+    summary = SweepSummary(
+        results=summarize(rows, [s.label for s in plan.specs], tols, cfg.common_over),
+        rows=rows,
+        environment=env,
+        run=run,
+        targets=tinfo,
+        out_dir=None if store is None else store.root,
+        files=files,
+        rows_skipped=len(done),
+        skipped=plan.skipped,
+        notices=plan.notices,
+    )
+    if store is not None:
+        _write_outputs(store, chain, targets, summary, plan, start[1], cfg)
+    return summary
+
+
+def _check_arguments(
+    chain: Chain, targets: TargetSet, tolerances: Sequence[float], cfg: SweepConfig
+) -> tuple[list[float], tuple[str, FloatArray]]:
+    """The checked tolerances and ``(start kind, q)``; refuses bad arguments before any solve."""
+    if not isinstance(targets, TargetSet):
+        raise InvalidOption(f"targets must be a TargetSet; got {type(targets).__name__}")
+    tols = check_tolerances(tolerances)
+    start = resolve_start(chain, cfg.start)
+    # Validates attempts, seeds, timeout and the iteration limit in one place.
+    cfg.solve_options(tols[0])
+    bad_traces = [i for i in cfg.trace_indices if not 0 <= int(i) < len(targets)]
+    if bad_traces:
+        raise InvalidOption(f"trace indices out of range 0..{len(targets) - 1}: {bad_traces}")
+    return tols, start
+
+
+def _canonical_order(blocks: Sequence[Block], n_targets: int) -> dict[RowKey, int]:
+    """Position of every row of the sweep in the canonical order (solver, tolerance, index)."""
+    keys = ((spec.label, tol, i) for spec, _, tol in blocks for i in range(n_targets))
+    return {key: k for k, key in enumerate(keys)}
+
+
+def _check_no_stray_rows(store: SweepDirectory, done: DoneRows, order: dict[RowKey, int]) -> None:
+    stray = [k for k in done if k not in order]
+    if stray:
+        raise SweepMismatch(
+            f"{store.solutions_path} holds rows that are not part of this sweep "
+            f"(e.g. {stray[0]}); use another --out directory"
+        )
+
+
+@dataclass
+class _RowSink:
+    """Where finished rows go: memory, ``solutions.csv`` (``write``) and the progress callback."""
+
+    total: int
+    progress: ProgressCallback | None
+    write: Callable[[str], None] | None = None
+    rows: DoneRows = field(default_factory=dict)
+
+    def add(self, row: SweepRow) -> None:
+        line = csv_line(row.fields())
+        if self.write is not None:
+            self.write(line)
+        self.rows[row.key] = (row, line)
+        if self.progress is not None:
+            self.progress(len(self.rows), self.total)
+
+
+def _solve_blocks(
+    blocks: Sequence[Block],
+    targets: TargetSet,
+    q_start: FloatArray,
+    done: DoneRows,
+    sink: _RowSink,
+    cfg: SweepConfig,
+) -> None:
+    """Solve every row not in ``done``, each block after one warm-up, into ``sink``."""
+    for spec, solver, tol in blocks:
+        todo = [i for i in range(len(targets)) if (spec.label, tol, i) not in done]
+        if not todo:
+            continue
+        _warm_up(solver, targets, q_start, cfg.single_start_options(tol))
+        for i in todo:
+            opts = cfg.solve_options(tol, restart_seed_for(cfg.restart_seed, i))
+            result = solver.solve(targets[i], q0=q_start, options=opts)
+            sink.add(SweepRow.from_result(result, spec.label, solver.preset, tol, i))
+
+
+def _warm_up(solver: Solver, targets: TargetSet, start: FloatArray, opts: SolveOptions) -> None:
+    """One untimed solve so that first-call costs (allocation, caches) stay out of the rows."""
+    solver.solve(targets[0], q0=start, options=opts)
+
+
+def _write_outputs(
+    store: SweepDirectory,
+    chain: Chain,
+    targets: TargetSet,
+    summary: SweepSummary,
+    plan: SolverPlan,
+    q_start: FloatArray,
+    cfg: SweepConfig,
+) -> None:
+    """The plots (if asked) and ``summary.json``, recorded in ``summary.files``."""
+    if cfg.plots:
+        written = write_sweep_plots(store.root, chain, targets, summary, plan, q_start, cfg)
+        summary.files.update({k: str(v) for k, v in written.items()})
+    summary.files["summary"] = str(store.summary_path)
+    store.write_summary(summary.to_dict())
