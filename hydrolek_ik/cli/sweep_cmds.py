@@ -387,6 +387,6 @@ def reproduce(
     log: Callable[[str], None] | None = (lambda msg: click.echo(msg, err=True)) if enabled else None
     result = run(out_dir, chain=chain, n=n, seed=seed, quick=quick, log=log)
     if as_json:
-        echo_json(result.data)
+        echo_json(result.data.to_dict())
         return
     click.echo(f"wrote {result.report} in {result.elapsed_s:.1f} s")
