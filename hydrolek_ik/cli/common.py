@@ -80,6 +80,11 @@ def handle_errors(func: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
+def progress_enabled(flag: bool | None) -> bool:
+    """A ``--progress/--no-progress`` flag, or (unset) whether stderr is a terminal."""
+    return sys.stderr.isatty() if flag is None else flag
+
+
 def parse_floats(text: str, what: str, count: int | None = None) -> list[float]:
     """Parse ``"a,b,c"`` into floats (raises click.BadParameter with the reason)."""
     try:

@@ -1,9 +1,8 @@
-"""``hydrolek-ik sweep`` and ``hydrolek-ik reproduce``: thin click layers over
-:mod:`hydrolek_ik.sweep` and :mod:`hydrolek_ik.reproduce`.
+"""``hydrolek-ik sweep``: a thin click layer over :mod:`hydrolek_ik.sweep`.
 
-Registered under the ``hydrolek_ik.commands`` entry-point group as ``sweep`` and
-``reproduce``. Stdout carries the result (a table, or one JSON document with ``--json``);
-the progress bar and messages go to stderr.
+Registered under the ``hydrolek_ik.commands`` entry-point group as ``sweep``. Stdout
+carries the result (a table, or one JSON document with ``--json``); the progress bar and
+messages go to stderr.
 """
 
 from __future__ import annotations
@@ -11,13 +10,18 @@ from __future__ import annotations
 import csv
 import math
 import sys
-from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import click
 
-from hydrolek_ik.cli.common import CLIContext, echo_json, handle_errors, parse_floats
+from hydrolek_ik.cli.common import (
+    CLIContext,
+    echo_json,
+    handle_errors,
+    parse_floats,
+    progress_enabled,
+)
 from hydrolek_ik.exceptions import InvalidTarget, UsageError
 from hydrolek_ik.targets import TargetSet, read_targets, sample_targets
 
@@ -68,10 +72,6 @@ class _Progress:
             self._bar.__exit__(None, None, None)
             self._bar = None
             self._shown = 0
-
-
-def _progress_enabled(flag: bool | None) -> bool:
-    return sys.stderr.isatty() if flag is None else flag
 
 
 def load_target_file(path: str) -> TargetSet:
@@ -286,7 +286,7 @@ def sweep(
     if q0 is not None:
         start_arg = parse_floats(q0, "--q0", chain.n)
     targets = load_target_file(targets_file) if targets_file else sample_targets(chain, n, seed)
-    bar = _Progress("sweep", _progress_enabled(progress))
+    bar = _Progress("sweep", progress_enabled(progress))
     try:
         summary = run_sweep(
             chain,
@@ -327,66 +327,3 @@ def sweep(
         click.echo(f"(resumed: {summary.rows_skipped} rows were already done)")
     if out_dir is not None:
         click.echo(f"wrote {Path(out_dir) / 'summary.json'} and solutions.csv")
-
-
-@click.command("reproduce")
-@click.option(
-    "--out",
-    "out_dir",
-    type=click.Path(file_okay=False),
-    required=True,
-    help="Directory for report.md, the figures and the sweeps' files.",
-)
-@click.option(
-    "--quick",
-    is_flag=True,
-    help="Reduced run (few targets, two tolerances, small searches) for tests.",
-)
-@click.option(
-    "--n",
-    "n",
-    type=click.IntRange(min=1),
-    default=None,
-    help="Number of sampled targets [default: 1000, or 12 with --quick].",
-)
-@click.option(
-    "--seed",
-    type=click.IntRange(min=0),
-    default=0,
-    show_default=True,
-    help="Seed of the target sampling.",
-)
-@click.option(
-    "--progress/--no-progress",
-    "progress",
-    default=None,
-    help="Progress messages on stderr [default: when stderr is a terminal].",
-)
-@click.option("--json", "as_json", is_flag=True, help="Print the collected numbers as JSON.")
-@click.pass_context
-@handle_errors
-def reproduce(
-    ctx: click.Context,
-    out_dir: str,
-    quick: bool,
-    n: int | None,
-    seed: int,
-    progress: bool | None,
-    as_json: bool,
-) -> None:
-    """Run the paper's experiments (sections 6.1-6.4, Figs. 4-6, Table II) and write report.md.
-
-    Uses the chain of the global options (default: the bundled right HydroLek arm) and the
-    bundled planar_3dof arm for section 6.4.
-    """
-    from hydrolek_ik.reproduce import reproduce as run
-
-    obj = ctx.ensure_object(CLIContext)
-    chain = obj.chain()
-    enabled = _progress_enabled(progress)
-    log: Callable[[str], None] | None = (lambda msg: click.echo(msg, err=True)) if enabled else None
-    result = run(out_dir, chain=chain, n=n, seed=seed, quick=quick, log=log)
-    if as_json:
-        echo_json(result.data.to_dict())
-        return
-    click.echo(f"wrote {result.report} in {result.elapsed_s:.1f} s")
