@@ -19,7 +19,6 @@ from hydrolek_ik.reproduce import (
     singularity_case,
     substitute_goal,
 )
-from hydrolek_ik.solvers import solver_names
 
 
 def _runner() -> CliRunner:
@@ -66,8 +65,7 @@ def test_quick_reproduce_writes_the_report(quick_run: tuple[Path, dict, float]) 
     assert json.loads((out / "data.json").read_text())["n"] == data["n"]
     # Paper numbers quoted beside ours.
     assert "994" in report and "665" in report and "0.823" in report
-    if "state-space" in solver_names():
-        assert ("state-space:tuned" in data["missing"]) != ("state-space:tuned" in data["solvers"])
+    assert ("state-space:tuned" in data["missing"]) != ("state-space:tuned" in data["solvers"])
 
 
 def test_quick_report_summary_matches_the_sweep_rows(quick_run: tuple[Path, dict, float]) -> None:
@@ -87,9 +85,6 @@ def test_single_goal_is_not_reachable(right_arm: Chain) -> None:
     assert np.linalg.norm(right_arm.fk_position(q) - pos) < 1e-12
 
 
-@pytest.mark.skipif(
-    not {"transpose", "pinv", "state-space"} <= set(solver_names()), reason="solvers not installed"
-)
 def test_singularity_case(tmp_path: Path) -> None:
     data = singularity_case(tmp_path, tolerances=(1e-3,))
     by = {r["solver"]: r for r in data["runs"]}
