@@ -105,16 +105,7 @@ def reproduce(
     targets = sample_targets(chain, n_targets, seed)
     say(f"sweep: {len(specs)} solvers x {len(budget.tolerances)} tolerances x {n_targets} targets")
     summary, sweep_s = _sweep(chain, specs, targets, budget.tolerances, out, common_over, say)
-    files = {
-        "success": success_chart(
-            summary.results,
-            out / "success.png",
-            f"Targets solved of {n_targets} (start: mid-range)",
-        ).name,
-        "time": time_chart(
-            summary.results, out / "time.png", f"Time per solve over all {n_targets} targets"
-        ).name,
-    }
+    files = _charts(summary, out, n_targets)
     # Fig. 6: workspace with the state-space failures at 1 mm.
     tol_1mm = 1e-3 if 1e-3 in budget.tolerances else min(budget.tolerances)
     drawn = [x for x in (optimised, "state-space:paper") if x is not None and x in labels]
@@ -193,6 +184,17 @@ def _sweep(
         common_over=common_over,
     )
     return summary, time.perf_counter() - t_sweep
+
+
+def _charts(summary: SweepSummary, out: Path, n_targets: int) -> dict[str, str]:
+    """The success and time charts of the sweep: ``{"success", "time"}`` -> PNG name."""
+    success = success_chart(
+        summary.results, out / "success.png", f"Targets solved of {n_targets} (start: mid-range)"
+    )
+    times = time_chart(
+        summary.results, out / "time.png", f"Time per solve over all {n_targets} targets"
+    )
+    return {"success": success.name, "time": times.name}
 
 
 def _single_goal(
