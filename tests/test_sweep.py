@@ -426,3 +426,29 @@ def test_shared_preset_missing_on_a_named_solver() -> None:
     assert "'dls'" in lines[0] and "'paper'" in lines[0] and "--preset SOLVER=NAME" in lines[0]
     res = _invoke(["sweep", "--preset", "no-such-preset", "--n", "2"])
     assert res.exit_code == 2 and "no solver of the sweep has preset" in res.stderr
+
+
+# ---------------------------------------------------------------------------- typed results
+def test_stats_table_round_trips_through_its_json(
+    right_arm: Chain, small_targets: TargetSet
+) -> None:
+    from hydrolek_ik.sweep import StatsTable, SweepConfig
+
+    cfg = SweepConfig(common_over=["dls"])
+    summary = run_sweep(right_arm, ["dls", "pinv"], small_targets, TOLS, cfg)
+    table = summary.results
+    doc = table.to_dict()
+    assert StatsTable.from_dicts(json.loads(json.dumps(doc))).to_dict() == doc
+    assert [(s.solver, s.tolerance_m) for s in table] == [
+        (x, t) for x in ("dls", "pinv") for t in TOLS
+    ]
+    stats = table.get("pinv", 1e-3)
+    assert stats is not None and stats.n == N == stats["n"]
+    assert stats.common_over == ("dls",) and doc[-1]["common_over"] == ["dls"]
+    assert stats.failures == len(stats.failed_indices)
+    assert table.get("pinv", 2e-3) is None and table.get("lm", 1e-3) is None
+    # Keywords replace fields of a given config.
+    again = run_sweep(right_arm, ["dls", "pinv"], small_targets, (1e-3,), cfg, common_over=None)
+    first = again.results.get("dls", 1e-3)
+    assert first is not None and first.common_over == ("dls", "pinv")
+    assert cfg.common_over == ["dls"]
