@@ -21,13 +21,20 @@ import click
 F = TypeVar("F", bound=Callable[..., Any])
 
 
-def finite_positive(ctx: click.Context, param: click.Parameter, value: Any) -> Any:
-    """Callback: every given number finite and > 0 (None and empty tuples pass)."""
-    values = value if isinstance(value, tuple) else (value,)
-    for v in values:
-        if v is not None and (not math.isfinite(v) or v <= 0):
-            raise click.BadParameter(f"must be a finite number > 0; got {v:g}")
-    return value
+def finite_positive(what: str) -> Callable[[click.Context, click.Parameter, Any], Any]:
+    """Callback: every given number finite and > 0 (None and empty tuples pass).
+
+    ``what`` names the quantity and its unit in the message, e.g. "tolerance [m]".
+    """
+
+    def check(ctx: click.Context, param: click.Parameter, value: Any) -> Any:
+        values = value if isinstance(value, tuple) else (value,)
+        for v in values:
+            if v is not None and (not math.isfinite(v) or v <= 0):
+                raise click.BadParameter(f"{what} must be a finite number > 0; got {v:g}")
+        return value
+
+    return check
 
 
 #: Default orientation tolerance [rad] and position tolerance [m] of every command.
@@ -45,7 +52,7 @@ def position_tolerance(multiple: bool = False) -> Callable[[F], F]:
         multiple=multiple,
         default=None if multiple else DEFAULT_POSITION_TOL,
         show_default=not multiple,
-        callback=finite_positive,
+        callback=finite_positive("position tolerance [m]"),
         metavar="METRES",
         help="Position tolerance [m]"
         + (more + f" [default: {DEFAULT_POSITION_TOL:g}]." if multiple else "."),
@@ -61,7 +68,7 @@ def orientation_tolerance() -> Callable[[F], F]:
         type=float,
         default=DEFAULT_ORIENTATION_TOL,
         show_default=True,
-        callback=finite_positive,
+        callback=finite_positive("orientation tolerance [rad]"),
         metavar="RAD",
         help="Orientation tolerance [rad] for targets with an orientation (--rot-tol: alias).",
     )
@@ -128,7 +135,7 @@ def timeout(default: float, why: str) -> Callable[[F], F]:
         type=float,
         default=default,
         show_default=True,
-        callback=finite_positive,
+        callback=finite_positive("timeout [s]"),
         metavar="SECONDS",
         help=f"Wall-clock budget of one solve, all attempts [s] ({why}).",
     )

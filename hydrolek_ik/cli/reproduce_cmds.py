@@ -11,6 +11,7 @@ from collections.abc import Callable
 
 import click
 
+from hydrolek_ik.cli import options
 from hydrolek_ik.cli.common import CLIContext, echo_json, handle_errors, progress_enabled
 
 
@@ -27,27 +28,10 @@ from hydrolek_ik.cli.common import CLIContext, echo_json, handle_errors, progres
     is_flag=True,
     help="Reduced run (few targets, two tolerances, small searches) for tests.",
 )
-@click.option(
-    "--n",
-    "n",
-    type=click.IntRange(min=1),
-    default=None,
-    help="Number of sampled targets [default: 1000, or 12 with --quick].",
-)
-@click.option(
-    "--seed",
-    type=click.IntRange(min=0),
-    default=0,
-    show_default=True,
-    help="Seed of the target sampling.",
-)
-@click.option(
-    "--progress/--no-progress",
-    "progress",
-    default=None,
-    help="Progress messages on stderr [default: when stderr is a terminal].",
-)
-@click.option("--json", "as_json", is_flag=True, help="Print the collected numbers as JSON.")
+@options.target_count(None, "Number of sampled targets [default: 1000, or 12 with --quick].")
+@options.target_seed()
+@options.progress()
+@options.as_json("the collected numbers")
 @click.pass_context
 @handle_errors
 def reproduce(

@@ -8,13 +8,13 @@ messages go to stderr.
 from __future__ import annotations
 
 import csv
-import math
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import click
 
+from hydrolek_ik.cli import options
 from hydrolek_ik.cli.common import (
     CLIContext,
     echo_json,
@@ -27,21 +27,6 @@ from hydrolek_ik.targets import TargetSet, read_targets, sample_targets
 
 if TYPE_CHECKING:
     from hydrolek_ik.sweep import StatsTable
-
-
-def _positive_metres(
-    ctx: click.Context, param: click.Parameter, values: tuple[float, ...]
-) -> tuple[float, ...]:
-    for v in values:
-        if not math.isfinite(v) or v <= 0:
-            raise click.BadParameter(f"tolerance must be a finite number of metres > 0; got {v:g}")
-    return values
-
-
-def _positive(ctx: click.Context, param: click.Parameter, value: float | None) -> float | None:
-    if value is not None and (not math.isfinite(value) or value <= 0):
-        raise click.BadParameter(f"must be finite and > 0; got {value:g}")
-    return value
 
 
 def _explicit(ctx: click.Context, name: str) -> bool:
@@ -121,21 +106,10 @@ def _table(results: StatsTable) -> str:
     "cannot solve the targets (e.g. position-only solvers and pose targets) are skipped "
     "with a notice; a named one is refused.",
 )
-@click.option(
-    "--n",
-    "n",
-    type=click.IntRange(min=1),
-    default=1000,
-    show_default=True,
-    help="Number of sampled targets (uniform in joint space within the limits, FK'd).",
+@options.target_count(
+    1000, "Number of sampled targets (uniform in joint space within the limits, FK'd)."
 )
-@click.option(
-    "--seed",
-    type=click.IntRange(min=0),
-    default=0,
-    show_default=True,
-    help="Seed of the target sampling (numpy default_rng).",
-)
+@options.target_seed()
 @click.option(
     "--targets",
     "targets_file",
@@ -144,51 +118,17 @@ def _table(results: StatsTable) -> str:
     help="Target file instead of sampling: CSV `x,y,z[,qx,qy,qz,qw]` in metres in the "
     "chain's base frame, or .npy (N,3)/(N,7).",
 )
-@click.option(
-    "--tol",
-    "tolerances",
-    type=float,
-    multiple=True,
-    callback=_positive_metres,
-    metavar="METRES",
-    help="Position tolerance in metres (repeatable) [default: 0.001]. "
-    "The paper's: --tol 0.005 --tol 0.002 --tol 0.001 --tol 0.0001.",
-)
-@click.option(
-    "--orientation-tol",
-    type=float,
-    default=1e-3,
-    show_default=True,
-    callback=_positive,
-    metavar="RAD",
-    help="Orientation tolerance for pose targets.",
-)
-@click.option(
-    "--q0",
-    default=None,
-    metavar="Q1,Q2,...",
-    help="Start configuration in rad/m, one value per joint (clipped to the limits).",
-)
+@options.position_tolerance(multiple=True)
+@options.orientation_tolerance()
+@options.start_configuration()
 @click.option(
     "--start",
     type=click.Choice(["mid", "zero"]),
     default=None,
     help="Start at mid-range of the limits or at zero clipped to them [default: mid].",
 )
-@click.option(
-    "--attempts",
-    type=click.IntRange(1, 100_000),
-    default=1,
-    show_default=True,
-    help="Starts per solve: the start, then seeded random restarts.",
-)
-@click.option(
-    "--restart-seed",
-    type=click.IntRange(min=0),
-    default=0,
-    show_default=True,
-    help="Seed of the random restarts.",
-)
+@options.attempts()
+@options.restart_seed()
 @click.option(
     "--preset",
     "presets",
@@ -198,21 +138,8 @@ def _table(results: StatsTable) -> str:
     "every solver is applied to the solvers `all` adds only where they have it (the "
     "others keep their default, with a notice); a named solver must have it.",
 )
-@click.option(
-    "--max-iterations",
-    type=click.IntRange(min=1),
-    default=None,
-    help="Iteration limit per attempt [default: each solver's].",
-)
-@click.option(
-    "--timeout",
-    type=float,
-    default=10.0,
-    show_default=True,
-    callback=_positive,
-    metavar="SECONDS",
-    help="Wall-clock budget per solve.",
-)
+@options.max_iterations()
+@options.timeout(10.0, "sweeps measure slow solvers too: a solve is cut only when far off")
 @click.option(
     "--trace-index",
     "trace_indices",
@@ -230,13 +157,8 @@ def _table(results: StatsTable) -> str:
 @click.option("--resume", is_flag=True, help="Complete the interrupted sweep in --out.")
 @click.option("--overwrite", is_flag=True, help="Replace a sweep already in --out.")
 @click.option("--plots/--no-plots", default=True, show_default=True, help="Write PNG plots.")
-@click.option(
-    "--progress/--no-progress",
-    "progress",
-    default=None,
-    help="Progress bar on stderr [default: when stderr is a terminal].",
-)
-@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON on stdout.")
+@options.progress()
+@options.as_json("the summary")
 @click.pass_context
 @handle_errors
 def sweep(
