@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Run one cosmic-ray configuration: a fresh session, every mutant, then the report.
+set -euo pipefail
+config=${1:?usage: mutation/run.sh mutation/<group>.toml}
+session=${config%.toml}.sqlite
+rm -f "$session"
+cosmic-ray init "$config" "$session"
+cosmic-ray baseline "$config" || { echo "the tests fail without mutations" >&2; exit 1; }
+cosmic-ray exec "$config" "$session"
+cr-report "$session" --show-pending | tail -n 40
+cr-rate "$session"
