@@ -249,6 +249,10 @@ class Problem:
         return time.perf_counter() > self.deadline
 
 
+#: An attempt: updates ``q`` in place for a :class:`Problem`, returns its outcome.
+AttemptFunction = Callable[[Problem, FloatArray], "Attempt | tuple[Status, int]"]
+
+
 @dataclass(frozen=True)
 class _Checked:
     """One attempt after the base class's re-check (private to :meth:`Solver.solve`)."""
@@ -396,6 +400,12 @@ class Solver(ABC):
         Returns:
             A :class:`Result`; failure to converge is reported there, not raised.
         """
+        return self._solve_checked(*self._solve_inputs(target, q0, options))
+
+    def _solve_inputs(
+        self, target: Target | npt.ArrayLike, q0: npt.ArrayLike | None, options: SolveOptions | None
+    ) -> tuple[Target, FloatArray, SolveOptions]:
+        """Validated ``(target, start, options)`` of :meth:`solve`."""
         target = as_target(target)
         opts = options if options is not None else SolveOptions()
         if not isinstance(opts, SolveOptions):
@@ -406,14 +416,23 @@ class Solver(ABC):
             if q0 is None
             else self.chain.clip(self.chain.check_configuration(q0, "q0"))
         )
-        return self._solve_checked(target, start, opts)
+        return target, start, opts
 
-    def _solve_checked(self, target: Target, start: FloatArray, opts: SolveOptions) -> Result:
+    def _solve_checked(
+        self,
+        target: Target,
+        start: FloatArray,
+        opts: SolveOptions,
+        kinematics: TipKinematics | None = None,
+        run: AttemptFunction | None = None,
+    ) -> Result:
+        """:meth:`solve`'s loop, attempts ``run`` (None: _solve_once) on ``kinematics``."""
+        run = self._solve_once if run is None else run
         chain = self.chain
         t0 = time.perf_counter()
         deadline = t0 + opts.timeout
         max_iter = opts.max_iterations or self.default_max_iterations
-        problem = Problem(chain, target, opts, max_iter, deadline)
+        problem = Problem(chain, target, opts, max_iter, deadline, kinematics)
         rng: np.random.Generator | None = None
         best: _Checked | None = None
         total_iterations = 0
@@ -425,7 +444,7 @@ class Solver(ABC):
                 if rng is None:
                     rng = np.random.default_rng(opts.seed)
                 attempt_start = chain.random_configurations(1, rng)[0]
-            checked = self._run_attempt(problem, attempt_start, opts.record_trace)
+            checked = self._run_attempt(problem, attempt_start, opts.record_trace, run)
             total_iterations += checked.iterations
             if best is None or checked.ok or checked.score < best.score:
                 best = checked
@@ -449,13 +468,15 @@ class Solver(ABC):
             extras=dict(best.extras),
         )
 
-    def _run_attempt(self, problem: Problem, start: FloatArray, record_trace: bool) -> _Checked:
+    def _run_attempt(
+        self, problem: Problem, start: FloatArray, record_trace: bool, run: AttemptFunction
+    ) -> _Checked:
         """One attempt from ``start`` (not modified), then the independent FK re-check."""
         chain = self.chain
         q = start.copy()
         problem.trace = [] if record_trace else None
         try:
-            outcome = as_attempt(self._solve_once(problem, q))
+            outcome = as_attempt(run(problem, q))
         except (FloatingPointError, np.linalg.LinAlgError, ArithmeticError):
             outcome = Attempt(Status.NUMERICAL_ERROR, 0)
         status = outcome.status
@@ -565,6 +586,7 @@ def as_target_set(targets: TargetSet | npt.ArrayLike) -> TargetSet:
 __all__ = [
     "STATUS_CODES",
     "Attempt",
+    "AttemptFunction",
     "EmptyParams",
     "Problem",
     "SolveOptions",

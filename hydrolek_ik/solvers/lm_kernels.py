@@ -12,6 +12,7 @@ import math
 import numba as nb
 import numpy as np
 
+from hydrolek_ik.solvers.compiled_kernels import load_start, record_attempt
 from hydrolek_ik.solvers.kinematics import (
     CONVERGED,
     ITERATION_LIMIT,
@@ -21,6 +22,7 @@ from hydrolek_ik.solvers.kinematics import (
     jit_kernel,
     jit_parallel_kernel,
     log3,
+    ticks,
 )
 
 
@@ -181,58 +183,33 @@ def _cap_and_clip(q, dq, lower, upper, max_step, q_new):  # type: ignore[no-unty
 
 @jit_parallel_kernel
 def lm_batch_round(  # type: ignore[no-untyped-def]
-    active, attempt, starts, restarts, target_pos, target_rot, pose, rot, trans, axes,
-    revolute, tip_rot, tip_trans, lower, upper, tol_p, tol_r, max_iter, w_ori, w_err, bias,
-    max_step, patience, progress_ratio, out_q, out_best, out_status, out_iter, out_attempts,
-    out_done,
+    active, attempt, starts, restarts, target_pos, target_rot, pose, geometry, tol_p, tol_r,
+    max_iter, w_ori, w_err, bias, max_step, patience, progress_ratio, out_q, out_best,
+    out_status, out_iter, out_attempts, out_done, out_ticks,
 ):  # fmt: skip
     """Attempt number ``attempt`` for the targets ``active`` in parallel threads (``prange``).
 
-    Attempt 0 starts from ``starts[i]``, attempt ``a >= 1`` from ``restarts[a - 1]``
-    (shared by all targets, as in :meth:`Solver.solve`), so a batch reproduces
-    per-target solves. Per target it keeps the configuration with the lowest error
-    (position plus orientation, the score of :meth:`Solver.solve`) in ``out_q`` /
-    ``out_best`` / ``out_status``, adds the iterations, and sets ``out_done`` on
-    convergence. The caller loops over attempts and checks its wall-clock budget.
+    One round of :meth:`hydrolek_ik.solvers.compiled.CompiledSolver.solve_batch`: per
+    target, the start of :func:`~hydrolek_ik.solvers.compiled_kernels.load_start`, one
+    whole :func:`lm_attempt`, and the bookkeeping of
+    :func:`~hydrolek_ik.solvers.compiled_kernels.record_attempt` (``geometry`` is the tuple
+    of :func:`~hydrolek_ik.solvers.compiled_kernels.geometry_arrays`).
     """
+    rot, trans, axes, revolute, tip_rot, tip_trans, lower, upper = geometry
     n = starts.shape[1]
     empty_trace = np.empty((0, 2))
     for k in nb.prange(active.shape[0]):
+        t0 = np.int64(ticks())
         i = active[k]
         q = np.empty(n)
-        pos = np.empty(3)
-        r = np.empty((3, 3))
-        jac = np.empty((6, n))
-        rel = np.empty((3, 3))
-        vec = np.empty(3)
-        for j in range(n):
-            q[j] = starts[i, j] if attempt == 0 else restarts[attempt - 1, j]
+        load_start(i, attempt, starts, restarts, q)
         st, its = lm_attempt(
             q, target_pos[i], target_rot[i], pose, rot, trans, axes, revolute, tip_rot,
             tip_trans, lower, upper, tol_p, tol_r, max_iter, w_ori, w_err, bias, max_step,
             patience, progress_ratio, empty_trace,
         )  # fmt: skip
-        out_iter[i] += its
-        out_attempts[i] = attempt + 1
-        fk_jacobian(q, rot, trans, axes, revolute, tip_rot, tip_trans, pos, r, jac)
-        dx = target_pos[i, 0] - pos[0]
-        dy = target_pos[i, 1] - pos[1]
-        dz = target_pos[i, 2] - pos[2]
-        score = math.sqrt(dx * dx + dy * dy + dz * dz)
-        if pose:
-            for u in range(3):
-                for v in range(3):
-                    rel[u, v] = (
-                        target_rot[i, u, 0] * r[v, 0]
-                        + target_rot[i, u, 1] * r[v, 1]
-                        + target_rot[i, u, 2] * r[v, 2]
-                    )
-            log3(rel, vec)
-            score += math.sqrt(vec[0] * vec[0] + vec[1] * vec[1] + vec[2] * vec[2])
-        if st == CONVERGED or score < out_best[i] or attempt == 0:
-            out_best[i] = score
-            out_status[i] = st
-            for j in range(n):
-                out_q[i, j] = q[j]
-        if st == CONVERGED:
-            out_done[i] = True
+        record_attempt(
+            i, attempt, st, its, t0, q, starts, restarts, target_pos[i], target_rot[i], pose,
+            geometry, tol_p, tol_r, out_q, out_best, out_status, out_iter, out_attempts,
+            out_done, out_ticks,
+        )  # fmt: skip

@@ -1,0 +1,110 @@
+"""Numba pieces every compiled solver shares: the task-space error and batch-round bookkeeping.
+
+:func:`tip_error` is :meth:`hydrolek_ik.solvers.base.Problem.error` on the shared kernel's
+FK; :func:`load_start` and :func:`record_attempt` are what one target's attempt in a
+parallel batch round (:meth:`hydrolek_ik.solvers.compiled.CompiledSolver._batch_round`)
+does before and after the method's own attempt, so that a batch keeps the same best
+answer per target as :meth:`hydrolek_ik.solvers.base.Solver.solve` does. Geometry is
+passed as the tuple of :func:`geometry_arrays`. Units: m, rad.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hydrolek_ik.solvers.kinematics import NUMERICAL_ERROR, fk_jacobian, jit_kernel, log3, ticks
+
+
+def geometry_arrays(geom: object) -> tuple[np.ndarray, ...]:
+    """``(rot, trans, axes, revolute, tip_rot, tip_trans, lower, upper)`` of a ChainGeometry."""
+    return tuple(
+        getattr(geom, name)
+        for name in ("rot", "trans", "axes", "revolute", "tip_rot", "tip_trans", "lower", "upper")
+    )
+
+
+@jit_kernel
+def tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec):  # type: ignore[no-untyped-def]
+    """Error of the tip pose ``(pos, r)``: writes ``e`` (3 or 6 used), returns the two norms.
+
+    ``e[:3]`` is the target minus the tip position [m]; for pose targets ``e[3:6]`` is
+    ``log3(R_target R^T)`` [rad]. Returns ``(position_error, orientation_error)``, the
+    latter 0.0 for position-only targets. ``rel`` (3, 3) and ``vec`` (3,) are scratch.
+    """
+    e[0] = target_pos[0] - pos[0]
+    e[1] = target_pos[1] - pos[1]
+    e[2] = target_pos[2] - pos[2]
+    pos_err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+    ori_err = 0.0
+    if pose:
+        for a in range(3):
+            for b in range(3):
+                rel[a, b] = (
+                    target_rot[a, 0] * r[b, 0]
+                    + target_rot[a, 1] * r[b, 1]
+                    + target_rot[a, 2] * r[b, 2]
+                )
+        log3(rel, vec)
+        e[3] = vec[0]
+        e[4] = vec[1]
+        e[5] = vec[2]
+        ori_err = math.sqrt(vec[0] * vec[0] + vec[1] * vec[1] + vec[2] * vec[2])
+    return pos_err, ori_err
+
+
+@jit_kernel
+def load_start(i, attempt, starts, restarts, q):  # type: ignore[no-untyped-def]
+    """Start of attempt ``attempt`` of target ``i`` into ``q``.
+
+    Attempt 0 starts from ``starts[i]``, attempt ``a >= 1`` from ``restarts[a - 1]``
+    (shared by all targets, the seeded restarts of :meth:`Solver.solve`).
+    """
+    for j in range(q.shape[0]):
+        q[j] = starts[i, j] if attempt == 0 else restarts[attempt - 1, j]
+
+
+@jit_kernel
+def record_attempt(  # type: ignore[no-untyped-def]
+    i, attempt, code, iterations, t0, q, starts, restarts, target_pos, target_rot, pose, geometry,
+    tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks,
+):  # fmt: skip
+    """Book attempt ``attempt`` of target ``i`` (its end state ``q``, modified here).
+
+    As :meth:`Solver._run_attempt` does: ``q`` is clipped to the limits and re-checked
+    (kernel FK; a non-finite error means NUMERICAL_ERROR and the start configuration);
+    the attempt replaces the best one so far when it is the first, converged, or has a
+    lower score (position plus orientation error). Iterations add up, ``out_attempts[i]``
+    becomes ``attempt + 1``, ``out_done[i]`` is set on convergence, and the ticks since
+    ``t0`` (from :func:`~hydrolek_ik.solvers.kinematics.ticks`) add to ``out_ticks[i]``.
+    """
+    rot, trans, axes, revolute, tip_rot, tip_trans, lower, upper = geometry
+    n = q.shape[0]
+    pos = np.empty(3)
+    r = np.empty((3, 3))
+    jac = np.empty((6, n))
+    e = np.empty(6)
+    rel = np.empty((3, 3))
+    vec = np.empty(3)
+    for j in range(n):
+        q[j] = min(max(q[j], lower[j]), upper[j])
+    fk_jacobian(q, rot, trans, axes, revolute, tip_rot, tip_trans, pos, r, jac)
+    pos_err, ori_err = tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec)
+    if not (math.isfinite(pos_err) and math.isfinite(ori_err)):
+        code = NUMERICAL_ERROR
+        load_start(i, attempt, starts, restarts, q)
+        fk_jacobian(q, rot, trans, axes, revolute, tip_rot, tip_trans, pos, r, jac)
+        pos_err, ori_err = tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec)
+    ok = pos_err <= tol_p and (not pose or ori_err <= tol_r)
+    score = pos_err + ori_err if pose else pos_err
+    out_iter[i] += iterations
+    out_attempts[i] = attempt + 1
+    if attempt == 0 or ok or score < out_best[i]:
+        out_best[i] = score
+        out_codes[i] = code
+        for j in range(n):
+            out_q[i, j] = q[j]
+    if ok:
+        out_done[i] = True
+    out_ticks[i] += np.int64(ticks()) - t0
