@@ -201,16 +201,16 @@ class CompiledSolver(Solver):
         rng = np.random.default_rng(opts.seed)
         restarts = chain.random_configurations(opts.attempts - 1, rng)
         if tset.rotations is not None:
-            rotations = np.ascontiguousarray(tset.rotations, dtype=np.float64)
+            rotations = _kernel_array(tset.rotations)
         else:
             rotations = np.broadcast_to(np.eye(3), (count, 3, 3)).copy()
-        starts = np.ascontiguousarray(starts, dtype=np.float64)
+        starts = _kernel_array(starts)
         return BatchRound(
             block=np.empty(0, dtype=np.int64),
             attempt=0,
             starts=starts,
-            restarts=np.ascontiguousarray(restarts, dtype=np.float64),
-            positions=np.ascontiguousarray(tset.positions, dtype=np.float64),
+            restarts=_kernel_array(restarts),
+            positions=_kernel_array(tset.positions),
             rotations=rotations,
             pose=tset.rotations is not None,
             position_tolerance=float(opts.position_tolerance),
@@ -295,6 +295,11 @@ class CompiledSolver(Solver):
             time_s=times,
             solver=self.name,
         )
+
+
+def _kernel_array(values: npt.ArrayLike) -> FloatArray:
+    """A writable C-contiguous float64 copy (one Numba specialisation for every caller)."""
+    return np.array(values, dtype=np.float64, order="C", copy=True)
 
 
 def _batch_status(

@@ -1,7 +1,9 @@
-"""Damped least squares (Levenberg-Marquardt style) IK on Pinocchio's frame Jacobian.
+"""Damped least squares (Levenberg-Marquardt style) IK on the tip Jacobian.
 
 Each iteration solves ``(J J^T + lambda^2 I) y = e`` and steps ``dq = J^T y``, then
-saturates the joints at their limits (as the paper does for every method).
+saturates the joints at their limits (as the paper does for every method). The attempt
+runs compiled (:mod:`hydrolek_ik.solvers.jacobian_kernels`; the system is solved by LU
+with partial pivoting, as ``numpy.linalg.solve`` does in the Python reference).
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hydrolek_ik.model import FloatArray
+from hydrolek_ik.solvers import jacobian_kernels
 from hydrolek_ik.solvers.base import check_positive
 from hydrolek_ik.solvers.jacobian import JacobianStepSolver
 
@@ -36,12 +39,13 @@ class DLSParams:
 
 
 class DLSSolver(JacobianStepSolver):
-    """Damped least squares on Pinocchio's Jacobian, saturating at the joint limits."""
+    """Damped least squares on the tip Jacobian, saturating at the joint limits."""
 
     name = "dls"
-    description = "damped least squares on Pinocchio's frame Jacobian, joint-limit saturation"
+    description = "damped least squares on the tip Jacobian, joint-limit saturation"
     Params = DLSParams
     default_max_iterations = 500
+    kernel_method = jacobian_kernels.DLS
 
     def validate_params(self, params: DLSParams) -> DLSParams:
         params.damping = check_positive(self.name, "damping", params.damping)
@@ -49,6 +53,10 @@ class DLSSolver(JacobianStepSolver):
 
     def setup(self) -> None:
         self._damping_eye = {m: (self.params.damping**2) * np.eye(m) for m in (3, 6)}
+        super().setup()
+
+    def kernel_parameter(self) -> float:
+        return float(self.params.damping**2)
 
     def step(self, jac: FloatArray, error: FloatArray) -> FloatArray:
         y = np.linalg.solve(jac @ jac.T + self._damping_eye[jac.shape[0]], error)

@@ -1,24 +1,36 @@
 """The loop shared by the paper's Jacobian baselines (pinv, transpose, dls).
 
 Each iteration evaluates the error, stops on convergence or the wall-clock budget, asks
-the method for a step from the (row-weighted) frame Jacobian of Pinocchio, caps the
-step at ``max_step``, saturates the joints at their limits as the paper does, and ends
-the attempt as stalled after ``stall_steps`` iterations without joint movement.
+the method for a step from the (row-weighted) tip Jacobian, caps the step at
+``max_step``, saturates the joints at their limits as the paper does, and ends the
+attempt as stalled after ``stall_steps`` iterations without joint movement.
+
+The attempt runs compiled (:mod:`hydrolek_ik.solvers.jacobian_kernels`, in chunks of
+iterations with the budget checked between them); the same loop in Python on the
+methods' :meth:`JacobianStepSolver.step` stays as the reference
+(:meth:`~hydrolek_ik.solvers.compiled.CompiledSolver.solve_reference`).
 """
 
 from __future__ import annotations
 
 from abc import abstractmethod
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers.base import Attempt, Problem, Solver, check_integer, check_positive
+from hydrolek_ik.solvers import jacobian_kernels, kinematics
+from hydrolek_ik.solvers.base import Attempt, Problem, check_integer, check_positive
+from hydrolek_ik.solvers.compiled import BatchRound, CompiledSolver, kernel_status
+from hydrolek_ik.solvers.compiled_kernels import geometry_arrays
 
 #: A joint move below this size [rad or m] counts as "no movement" for stall detection.
-STILL_THRESHOLD = 1e-12
+STILL_THRESHOLD = jacobian_kernels.STILL_THRESHOLD
+#: Iterations per kernel call of a single solve: the budget is checked between chunks.
+_CHUNK = 256
+_NO_ROTATION = np.eye(3)
+_NO_TRACE = np.empty((0, 2))
 
 
 def jacobian_rows(problem: Problem, q: FloatArray) -> FloatArray:
@@ -40,12 +52,16 @@ def apply_step(q: FloatArray, dq: FloatArray, lower: FloatArray, upper: FloatArr
     return float(max(dq.max(), -dq.min()))
 
 
-class JacobianStepSolver(Solver):
+class JacobianStepSolver(CompiledSolver):
     """Base of methods that differ only in how a step follows from ``J`` and ``e``.
 
     The parameter dataclass of a subclass must have ``max_step`` [rad or m],
-    ``orientation_weight`` [m/rad] and ``stall_steps`` fields.
+    ``orientation_weight`` [m/rad] and ``stall_steps`` fields; a subclass names its
+    compiled step rule (:attr:`kernel_method`) and that rule's :meth:`kernel_parameter`.
     """
+
+    #: Step rule of the compiled attempt (a constant of :mod:`jacobian_kernels`).
+    kernel_method: ClassVar[int] = -1
 
     def validate_params(self, params: Any) -> Any:
         for field in ("max_step", "orientation_weight"):
@@ -57,10 +73,63 @@ class JacobianStepSolver(Solver):
     def step(self, jac: FloatArray, error: FloatArray) -> FloatArray:
         """Joint step ``(n,)`` from the weighted Jacobian ``(m, n)`` and error ``(m,)``.
 
-        The returned array may be modified by the caller.
+        The Python reference of the compiled step rule. The returned array may be
+        modified by the caller.
         """
 
-    def _solve_once(self, problem: Problem, q: FloatArray) -> Attempt:
+    def kernel_parameter(self) -> float:
+        """The compiled step rule's parameter (pinv: rcond; dls: lambda^2; else unused)."""
+        return 0.0
+
+    def kernel_gain(self) -> float:
+        """Scale of the compiled step (the ``gain`` parameter where the method has one)."""
+        return float(getattr(self.params, "gain", 1.0))
+
+    def setup(self) -> None:
+        p = self.params
+        self._geometry = geometry_arrays(kinematics.ChainGeometry(self.chain))
+        self._tuning = (
+            int(self.kernel_method), float(p.orientation_weight), float(p.max_step),
+            int(p.stall_steps), float(self.kernel_parameter()), float(self.kernel_gain()),
+        )  # fmt: skip
+        # Load (or compile, the first time) the kernels now, so that the first solve's
+        # time_s measures the solve and not Numba.
+        jacobian_kernels.jacobian_attempt(
+            self.chain.mid_configuration.copy(), np.zeros(3), _NO_ROTATION, False,
+            self._geometry, 1e-3, 1e-3, 1, True, 0, self._tuning, _NO_TRACE,
+        )  # fmt: skip
+        self._warm_up_batch()
+
+    def _kernel_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
+        pose = problem.rotation is not None
+        target_rot = problem.rotation if pose else _NO_ROTATION
+        done = still = 0
+        while True:
+            chunk = min(_CHUNK, problem.max_iterations - done)
+            final = done + chunk >= problem.max_iterations
+            trace = np.empty((chunk + 1, 2)) if problem.trace is not None else _NO_TRACE
+            code, iterations, still, rows = jacobian_kernels.jacobian_attempt(
+                q, problem.position, target_rot, pose, self._geometry,
+                problem.position_tolerance, problem.orientation_tolerance, chunk, final, still,
+                self._tuning, trace,
+            )  # fmt: skip
+            if problem.trace is not None:
+                problem.trace.extend((float(a), float(b)) for a, b in trace[:rows])
+            done += iterations
+            status = kernel_status(code)
+            if status is not Status.ITERATION_LIMIT or final:
+                return Attempt(status, done)
+            if problem.timed_out():
+                return Attempt(Status.TIMEOUT, done)
+
+    def _batch_round(self, r: BatchRound) -> None:
+        jacobian_kernels.jacobian_batch_round(
+            r.block, r.attempt, r.starts, r.restarts, r.positions, r.rotations, r.pose,
+            self._geometry, r.position_tolerance, r.orientation_tolerance, r.max_iterations,
+            self._tuning, r.q, r.best, r.codes, r.iterations, r.attempts, r.done, r.ticks,
+        )  # fmt: skip
+
+    def _reference_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
         p = self.params
         lower, upper = self.chain.lower, self.chain.upper
         weights = np.ones(problem.dim)

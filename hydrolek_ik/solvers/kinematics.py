@@ -78,13 +78,35 @@ class ChainGeometry:
 @jit_kernel
 def fk_jacobian(q, rot, trans, axes, revolute, tip_rot, tip_trans, out_pos, out_rot, out_jac):  # type: ignore[no-untyped-def]
     """Tip pose and Jacobian of a serial chain (writes ``out_pos``, ``out_rot``, ``out_jac``)."""
+    fk_jacobian_work(
+        q, rot, trans, axes, revolute, tip_rot, tip_trans, out_pos, out_rot, out_jac,
+        fk_work(q.shape[0]),
+    )  # fmt: skip
+
+
+@jit_kernel
+def fk_work(n):  # type: ignore[no-untyped-def]
+    """Scratch of :func:`fk_jacobian_work` for ``n`` joints, for loops that evaluate the
+    kinematics every iteration (allocating costs about as much as a 6-joint FK)."""
+    return np.empty((2 * n + 10, 3))
+
+
+@jit_kernel
+def fk_jacobian_work(  # type: ignore[no-untyped-def]
+    q, rot, trans, axes, revolute, tip_rot, tip_trans, out_pos, out_rot, out_jac, work
+):  # fmt: skip
+    """:func:`fk_jacobian` on scratch ``work`` from :func:`fk_work` (no allocation per call)."""
     n = q.shape[0]
-    r = np.eye(3)
-    t = np.zeros(3)
-    origins = np.empty((n, 3))
-    waxes = np.empty((n, 3))
-    rp = np.empty((3, 3))
-    m = np.empty((3, 3))
+    r = work[0:3]
+    rp = work[3:6]
+    m = work[6:9]
+    t = work[9]
+    origins = work[10 : 10 + n]
+    waxes = work[10 + n : 10 + 2 * n]
+    for a in range(3):
+        t[a] = 0.0
+        for b in range(3):
+            r[a, b] = 1.0 if a == b else 0.0
     for i in range(n):
         # placement: r <- r * rot_i, t <- r * trans_i + t
         for a in range(3):

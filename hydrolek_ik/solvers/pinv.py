@@ -15,6 +15,7 @@ import numpy as np
 
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
+from hydrolek_ik.solvers import jacobian_kernels
 from hydrolek_ik.solvers.base import check_positive
 from hydrolek_ik.solvers.jacobian import JacobianStepSolver
 
@@ -41,12 +42,13 @@ class PinvParams:
 
 
 class PinvSolver(JacobianStepSolver):
-    """Jacobian pseudo-inverse steps on Pinocchio's Jacobian, saturating at the limits."""
+    """Jacobian pseudo-inverse steps on the tip Jacobian, saturating at the limits."""
 
     name = "pinv"
     description = "Jacobian pseudo-inverse (minimum-norm least squares), joint-limit saturation"
     Params = PinvParams
     default_max_iterations = 500
+    kernel_method = jacobian_kernels.PINV
 
     def validate_params(self, params: PinvParams) -> PinvParams:
         for field in ("rcond", "gain"):
@@ -56,6 +58,9 @@ class PinvSolver(JacobianStepSolver):
         if params.gain > 1:
             raise InvalidOption(f"pinv: gain must be in (0, 1]; got {params.gain!r}")
         return super().validate_params(params)
+
+    def kernel_parameter(self) -> float:
+        return float(self.params.rcond)
 
     def step(self, jac: FloatArray, error: FloatArray) -> FloatArray:
         # Minimum-norm least squares = J^+ e, without forming J^+ explicitly.

@@ -18,11 +18,12 @@ import numpy as np
 
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
+from hydrolek_ik.solvers import jacobian_kernels
 from hydrolek_ik.solvers.base import check_positive
 from hydrolek_ik.solvers.jacobian import JacobianStepSolver
 
 #: ``|J J^T e|^2`` below this is treated as the 0/0 case of eq. (12) [m^2].
-DEGENERATE = 1e-300
+DEGENERATE = jacobian_kernels.DEGENERATE
 
 
 @dataclass
@@ -51,6 +52,7 @@ class TransposeSolver(JacobianStepSolver):
     Params = TransposeParams
     # Steepest descent zig-zags on ill-conditioned Jacobians: it needs many iterations.
     default_max_iterations = 2000
+    kernel_method = jacobian_kernels.TRANSPOSE
 
     def validate_params(self, params: TransposeParams) -> TransposeParams:
         params.gain = check_positive(self.name, "gain", params.gain)
