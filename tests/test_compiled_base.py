@@ -8,7 +8,7 @@ import numba
 import numpy as np
 import pytest
 
-from hydrolek_ik.exceptions import InvalidOption, UsageError
+from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import Chain
 from hydrolek_ik.solvers import SolveOptions, create_solver
 from hydrolek_ik.solvers import kinematics as kernels
@@ -16,12 +16,17 @@ from hydrolek_ik.solvers.compiled import CompiledSolver
 from hydrolek_ik.targets import sample_targets
 
 
-def test_lm_is_compiled_without_a_reference(right_arm: Chain) -> None:
-    solver = create_solver("lm", right_arm)
+@pytest.mark.parametrize("name", ["pinv", "transpose", "dls", "lm"])
+def test_compiled_solvers_have_a_reference(name: str, right_arm: Chain) -> None:
+    solver = create_solver(name, right_arm)
     assert isinstance(solver, CompiledSolver)
     target = sample_targets(right_arm, 1, seed=0)[0]
-    with pytest.raises(UsageError, match="no Python reference"):
-        solver.solve_reference(target)
+    for kinematics in ("pinocchio", "kernel"):
+        ref = solver.solve_reference(target, kinematics=kinematics)
+        compiled = solver.solve(target)
+        assert ref.success and compiled.success
+        assert ref.iterations == compiled.iterations
+        np.testing.assert_allclose(ref.q, compiled.q, rtol=0, atol=1e-9)
 
 
 def test_unknown_reference_kinematics(right_arm: Chain) -> None:

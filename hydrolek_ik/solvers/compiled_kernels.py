@@ -18,9 +18,14 @@ from hydrolek_ik.solvers.kinematics import NUMERICAL_ERROR, fk_jacobian, jit_ker
 
 
 def geometry_arrays(geom: object) -> tuple[np.ndarray, ...]:
-    """``(rot, trans, axes, revolute, tip_rot, tip_trans, lower, upper)`` of a ChainGeometry."""
+    """``(rot, trans, axes, revolute, tip_rot, tip_trans, lower, upper)`` of a ChainGeometry.
+
+    Writable C-contiguous float64 copies: every chain then has the same Numba argument
+    types (read-only flags are part of them), so kernels compile once and load from the
+    cache for any chain.
+    """
     return tuple(
-        getattr(geom, name)
+        np.array(getattr(geom, name), dtype=np.float64, order="C", copy=True)
         for name in ("rot", "trans", "axes", "revolute", "tip_rot", "tip_trans", "lower", "upper")
     )
 

@@ -12,17 +12,18 @@ attempt that stops making progress (error not reduced by ``progress_ratio`` with
 The attempt runs in compiled code (Numba: :mod:`hydrolek_ik.solvers.lm_kernels` on the
 shared kernel of :mod:`hydrolek_ik.solvers.kinematics`) on the chain's joint geometry;
 answers are re-checked with Pinocchio like every solver's. As a
-:class:`~hydrolek_ik.solvers.compiled.CompiledSolver`, its batches run in parallel threads.
+:class:`~hydrolek_ik.solvers.compiled.CompiledSolver`, its batches run in parallel threads,
+and the same attempt as a numpy loop is its reference (``solve_reference``).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
-from hydrolek_ik.exceptions import InvalidOption, UsageError
+from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
 from hydrolek_ik.solvers import kinematics, lm_kernels
@@ -88,43 +89,38 @@ class LMSolver(CompiledSolver):
         return int(self.params.attempt_iterations)
 
     def setup(self) -> None:
-        self._geom = kinematics.ChainGeometry(self.chain)
-        self._geometry = geometry_arrays(self._geom)
+        self._geometry = geometry_arrays(kinematics.ChainGeometry(self.chain))
         self._no_rotation = np.eye(3)
         self._no_trace = np.empty((0, 2))
-        self._args = {pose: self._build_kernel_args(pose) for pose in (False, True)}
-        # Load (or compile, the first time) the kernel now, so that the first solve's
+        self._tuning = {pose: self._kernel_tuning(pose) for pose in (False, True)}
+        # Load (or compile, the first time) the kernels now, so that the first solve's
         # time_s measures the solve and not Numba.
-        geometry, tuning = self._kernel_args(False)
         lm_kernels.lm_attempt(
             self.chain.mid_configuration.copy(), np.zeros(3), self._no_rotation, False,
-            *geometry, 1e-3, 1e-3, 1, *tuning, self._no_trace,
+            self._geometry, 1e-3, 1e-3, 1, self._tuning[False], self._no_trace, np.inf, 0,
         )  # fmt: skip
         self._warm_up_batch()
 
-    def _kernel_args(self, pose: bool) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
-        """Geometry and tuning arguments of the kernels (built once in :meth:`setup`)."""
-        return self._args[pose]
-
-    def _build_kernel_args(self, pose: bool) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
-        g, p = self._geom, self.params
+    def _kernel_tuning(self, pose: bool) -> tuple[float, float, float, float, int, float]:
+        """``(w_ori, w_err, bias, max_step, patience, progress_ratio)`` of the kernels."""
+        p = self.params
         w_err = p.pose_error_damping if pose else p.error_damping
         return (
-            (g.rot, g.trans, g.axes, g.revolute, g.tip_rot, g.tip_trans, g.lower, g.upper),
-            (p.orientation_weight, w_err, p.bias_damping, p.max_step, p.patience, p.progress_ratio),
-        )
+            float(p.orientation_weight), float(w_err), float(p.bias_damping),
+            float(p.max_step), int(p.patience), float(p.progress_ratio),
+        )  # fmt: skip
 
     def _kernel_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
         pose = problem.rotation is not None
-        geometry, tuning = self._kernel_args(pose)
         target_rot = problem.rotation if pose else self._no_rotation
-        done = 0
+        done, checkpoint, since = 0, math.inf, 0
         while True:
             chunk = min(_CHUNK, problem.max_iterations - done)
             trace = np.empty((chunk, 2)) if problem.trace is not None else self._no_trace
-            code, iterations = lm_kernels.lm_attempt(
-                q, problem.position, target_rot, pose, *geometry,
-                problem.position_tolerance, problem.orientation_tolerance, chunk, *tuning, trace,
+            code, iterations, checkpoint, since = lm_kernels.lm_attempt(
+                q, problem.position, target_rot, pose, self._geometry,
+                problem.position_tolerance, problem.orientation_tolerance, chunk,
+                self._tuning[pose], trace, checkpoint, since,
             )  # fmt: skip
             if problem.trace is not None:
                 rows = min(iterations + 1, chunk)
@@ -137,15 +133,67 @@ class LMSolver(CompiledSolver):
                 return Attempt(Status.TIMEOUT, done)
 
     def _reference_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
-        raise UsageError(
-            "lm has no Python reference implementation: its attempt exists only as the "
-            "compiled kernel (hydrolek_ik.solvers.lm_kernels.lm_attempt); use solve()"
-        )
+        """The compiled attempt as a numpy loop (for tests and speed comparisons)."""
+        p = self.params
+        lower, upper = self.chain.lower, self.chain.upper
+        w_err = p.error_damping if problem.rotation is None else p.pose_error_damping
+        weights = np.ones(problem.dim)
+        weights[3:] = p.orientation_weight
+        checkpoint, since = math.inf, 0
+        for k in range(problem.max_iterations):
+            e, pos_err, ori_err = problem.error(q)
+            if not (math.isfinite(pos_err) and math.isfinite(ori_err)):
+                return Attempt(Status.NUMERICAL_ERROR, k)
+            if problem.converged(pos_err, ori_err):
+                return Attempt(Status.CONVERGED, k)
+            if problem.timed_out():
+                return Attempt(Status.TIMEOUT, k)
+            err = pos_err + ori_err * p.orientation_weight
+            if err < checkpoint * p.progress_ratio:
+                checkpoint, since = err, 0
+            else:
+                since += 1
+                if since >= p.patience:
+                    return Attempt(Status.STALLED, k)
+            jac = problem.kinematics.jacobian(q)[: problem.dim] * weights[:, None]
+            ew = e * weights
+            damping = w_err * 0.5 * float(ew @ ew) + p.bias_damping
+            try:
+                dq = _damped_step(jac, ew, damping)
+                q_new, clipped = _cap_and_clip(q, dq, lower, upper, p.max_step)
+                blocked = ((q <= lower) & (dq < 0.0)) | ((q >= upper) & (dq > 0.0))
+                if clipped and blocked.any():
+                    jac[:, blocked] = 0.0
+                    dq = _damped_step(jac, ew, damping)
+                    q_new, _ = _cap_and_clip(q, dq, lower, upper, p.max_step)
+            except np.linalg.LinAlgError:
+                return Attempt(Status.NUMERICAL_ERROR, k)
+            q[:] = q_new
+        return Attempt(Status.ITERATION_LIMIT, problem.max_iterations)
 
     def _batch_round(self, r: BatchRound) -> None:
-        _, tuning = self._kernel_args(r.pose)
         lm_kernels.lm_batch_round(
             r.block, r.attempt, r.starts, r.restarts, r.positions, r.rotations, r.pose,
             self._geometry, r.position_tolerance, r.orientation_tolerance, r.max_iterations,
-            *tuning, r.q, r.best, r.codes, r.iterations, r.attempts, r.done, r.ticks,
+            self._tuning[r.pose], r.q, r.best, r.codes, r.iterations, r.attempts, r.done,
+            r.ticks,
         )  # fmt: skip
+
+
+def _damped_step(jac: FloatArray, e: FloatArray, damping: float) -> FloatArray:
+    """``J^T (J J^T + damping I)^-1 e`` (numpy)."""
+    lhs = jac @ jac.T
+    lhs[np.diag_indices_from(lhs)] += damping
+    return np.asarray(jac.T @ np.linalg.solve(lhs, e), dtype=np.float64)
+
+
+def _cap_and_clip(
+    q: FloatArray, dq: FloatArray, lower: FloatArray, upper: FloatArray, max_step: float
+) -> tuple[FloatArray, bool]:
+    """Scale ``dq`` (in place) to ``max_step``; ``(clip(q + dq), whether a limit clipped)``."""
+    largest = float(np.abs(dq).max())
+    if largest > max_step:
+        dq *= max_step / largest
+    moved = q + dq
+    clipped = bool(np.any(moved < lower) or np.any(moved > upper))
+    return np.minimum(np.maximum(moved, lower), upper), clipped

@@ -12,16 +12,16 @@ import math
 import numba as nb
 import numpy as np
 
-from hydrolek_ik.solvers.compiled_kernels import load_start, record_attempt
+from hydrolek_ik.solvers.compiled_kernels import load_start, record_attempt, tip_error
 from hydrolek_ik.solvers.kinematics import (
     CONVERGED,
     ITERATION_LIMIT,
     NUMERICAL_ERROR,
     STALLED,
-    fk_jacobian,
+    fk_jacobian_work,
+    fk_work,
     jit_kernel,
     jit_parallel_kernel,
-    log3,
     ticks,
 )
 
@@ -71,22 +71,30 @@ def _damped_step(jac, e, m, damping, dq, lhs, y):  # type: ignore[no-untyped-def
 
 @jit_kernel
 def lm_attempt(  # type: ignore[no-untyped-def]
-    q, target_pos, target_rot, pose, rot, trans, axes, revolute, tip_rot, tip_trans,
-    lower, upper, tol_p, tol_r, max_iter, w_ori, w_err, bias, max_step, patience,
-    progress_ratio, trace,
+    q, target_pos, target_rot, pose, geometry, tol_p, tol_r, max_iter, tuning, trace,
+    checkpoint, since,
 ):  # fmt: skip
-    """One LM attempt from ``q`` (updated in place); returns ``(status, iterations)``.
+    """Up to ``max_iter`` LM iterations from ``q`` (updated in place).
 
-    Same algorithm as :meth:`hydrolek_ik.solvers.lm.LMSolver._solve_once`: damping
+    The algorithm of :mod:`hydrolek_ik.solvers.lm` (and of its Python reference
+    :meth:`~hydrolek_ik.solvers.lm.LMSolver._reference_attempt`): damping
     ``w_err * |e|^2 / 2 + bias``, the step capped at ``max_step``, saturation at the
     limits, joints blocked by a limit dropped and the step re-solved, and a stall when
     the error has not shrunk by ``progress_ratio`` within ``patience`` iterations.
-    ``trace`` is ``(k, 2)`` (position, orientation error per iteration) or ``(0, 2)``.
+    ``geometry`` is the tuple of :func:`~hydrolek_ik.solvers.compiled_kernels.geometry_arrays`,
+    ``tuning`` is ``(w_ori, w_err, bias, max_step, patience, progress_ratio)``, ``trace``
+    is ``(k, 2)`` (position, orientation error per iteration) or ``(0, 2)``. The stall
+    state ``(checkpoint, since)`` (start: ``(inf, 0)``) carries over between calls.
+
+    Returns:
+        ``(status, iterations, checkpoint, since)``.
     """
+    rot, trans, axes, revolute, tip_rot, tip_trans, lower, upper = geometry
+    w_ori, w_err, bias, max_step, patience, progress_ratio = tuning
     n = q.shape[0]
     m = 6 if pose else 3
     pos = np.empty(3)
-    cur = np.empty(3)
+    vec = np.empty(3)
     r = np.empty((3, 3))
     rel = np.empty((3, 3))
     jac = np.empty((6, n))
@@ -95,37 +103,22 @@ def lm_attempt(  # type: ignore[no-untyped-def]
     q_new = np.empty(n)
     lhs = np.empty((6, 6))
     y = np.empty(6)
+    work = fk_work(n)
     record = trace.shape[0] > 0
-    checkpoint = np.inf
-    since = 0
     for k in range(max_iter):
-        fk_jacobian(q, rot, trans, axes, revolute, tip_rot, tip_trans, pos, r, jac)
-        e[0] = target_pos[0] - pos[0]
-        e[1] = target_pos[1] - pos[1]
-        e[2] = target_pos[2] - pos[2]
-        pos_err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
-        ori_err = 0.0
-        if pose:
-            for a in range(3):
-                for b in range(3):
-                    rel[a, b] = (
-                        target_rot[a, 0] * r[b, 0]
-                        + target_rot[a, 1] * r[b, 1]
-                        + target_rot[a, 2] * r[b, 2]
-                    )
-            log3(rel, cur)
-            ori_err = math.sqrt(cur[0] * cur[0] + cur[1] * cur[1] + cur[2] * cur[2])
-            for a in range(3):
-                e[3 + a] = cur[a] * w_ori
-                for j in range(n):
-                    jac[3 + a, j] *= w_ori
+        fk_jacobian_work(q, rot, trans, axes, revolute, tip_rot, tip_trans, pos, r, jac, work)
+        pos_err, ori_err = tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec)
+        for a in range(3, m):
+            e[a] *= w_ori
+            for j in range(n):
+                jac[a, j] *= w_ori
         if record and k < trace.shape[0]:
             trace[k, 0] = pos_err
             trace[k, 1] = ori_err if pose else np.nan
         if not (math.isfinite(pos_err) and math.isfinite(ori_err)):
-            return NUMERICAL_ERROR, k
+            return NUMERICAL_ERROR, k, checkpoint, since
         if pos_err <= tol_p and (not pose or ori_err <= tol_r):
-            return CONVERGED, k
+            return CONVERGED, k, checkpoint, since
         err = pos_err + ori_err * w_ori
         if err < checkpoint * progress_ratio:
             checkpoint = err
@@ -133,15 +126,14 @@ def lm_attempt(  # type: ignore[no-untyped-def]
         else:
             since += 1
             if since >= patience:
-                return STALLED, k
+                return STALLED, k, checkpoint, since
         sq = 0.0
         for a in range(m):
             sq += e[a] * e[a]
         damping = w_err * 0.5 * sq + bias
         if not _damped_step(jac, e, m, damping, dq, lhs, y):
-            return NUMERICAL_ERROR, k
-        clipped = _cap_and_clip(q, dq, lower, upper, max_step, q_new)
-        if clipped:
+            return NUMERICAL_ERROR, k, checkpoint, since
+        if _cap_and_clip(q, dq, lower, upper, max_step, q_new):
             blocked = False
             for j in range(n):
                 if (q[j] <= lower[j] and dq[j] < 0.0) or (q[j] >= upper[j] and dq[j] > 0.0):
@@ -150,11 +142,11 @@ def lm_attempt(  # type: ignore[no-untyped-def]
                         jac[a, j] = 0.0
             if blocked:
                 if not _damped_step(jac, e, m, damping, dq, lhs, y):
-                    return NUMERICAL_ERROR, k
+                    return NUMERICAL_ERROR, k, checkpoint, since
                 _cap_and_clip(q, dq, lower, upper, max_step, q_new)
         for j in range(n):
             q[j] = q_new[j]
-    return ITERATION_LIMIT, max_iter
+    return ITERATION_LIMIT, max_iter, checkpoint, since
 
 
 @jit_kernel
@@ -184,8 +176,7 @@ def _cap_and_clip(q, dq, lower, upper, max_step, q_new):  # type: ignore[no-unty
 @jit_parallel_kernel
 def lm_batch_round(  # type: ignore[no-untyped-def]
     active, attempt, starts, restarts, target_pos, target_rot, pose, geometry, tol_p, tol_r,
-    max_iter, w_ori, w_err, bias, max_step, patience, progress_ratio, out_q, out_best,
-    out_status, out_iter, out_attempts, out_done, out_ticks,
+    max_iter, tuning, out_q, out_best, out_status, out_iter, out_attempts, out_done, out_ticks,
 ):  # fmt: skip
     """Attempt number ``attempt`` for the targets ``active`` in parallel threads (``prange``).
 
@@ -195,7 +186,6 @@ def lm_batch_round(  # type: ignore[no-untyped-def]
     :func:`~hydrolek_ik.solvers.compiled_kernels.record_attempt` (``geometry`` is the tuple
     of :func:`~hydrolek_ik.solvers.compiled_kernels.geometry_arrays`).
     """
-    rot, trans, axes, revolute, tip_rot, tip_trans, lower, upper = geometry
     n = starts.shape[1]
     empty_trace = np.empty((0, 2))
     for k in nb.prange(active.shape[0]):
@@ -203,10 +193,9 @@ def lm_batch_round(  # type: ignore[no-untyped-def]
         i = active[k]
         q = np.empty(n)
         load_start(i, attempt, starts, restarts, q)
-        st, its = lm_attempt(
-            q, target_pos[i], target_rot[i], pose, rot, trans, axes, revolute, tip_rot,
-            tip_trans, lower, upper, tol_p, tol_r, max_iter, w_ori, w_err, bias, max_step,
-            patience, progress_ratio, empty_trace,
+        st, its, _, _ = lm_attempt(
+            q, target_pos[i], target_rot[i], pose, geometry, tol_p, tol_r, max_iter, tuning,
+            empty_trace, np.inf, 0,
         )  # fmt: skip
         record_attempt(
             i, attempt, st, its, t0, q, starts, restarts, target_pos[i], target_rot[i], pose,
