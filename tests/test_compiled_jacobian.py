@@ -300,3 +300,28 @@ def test_straight_planar_arm_stalls_like_the_reference(name: str, planar: Chain)
     if name == "transpose":
         assert compiled.status is Status.STALLED
         np.testing.assert_array_equal(compiled.q, q0)
+
+
+def test_subclass_with_only_a_python_step(right_arm: Chain) -> None:
+    """A JacobianStepSolver that names no compiled rule runs its Python step everywhere."""
+    from hydrolek_ik.solvers.dls import DLSParams
+
+    class PlainDLS(JacobianStepSolver):
+        name = "plain-dls"
+        Params = DLSParams
+
+        def step(self, jac: np.ndarray, error: np.ndarray) -> np.ndarray:
+            lhs = jac @ jac.T + self.params.damping**2 * np.eye(jac.shape[0])
+            return np.asarray(jac.T @ np.linalg.solve(lhs, error))
+
+    solver = PlainDLS(right_arm)
+    assert not solver.compiled
+    targets = sample_targets(right_arm, 5, seed=2)
+    batch = solver.solve_batch(targets)
+    dls = create_solver("dls", right_arm)
+    for i in range(len(targets)):
+        single = solver.solve(targets[i])
+        np.testing.assert_array_equal(single.q, solver.solve_reference(targets[i]).q)
+        np.testing.assert_array_equal(batch.q[i], single.q)
+        assert batch[i].iterations == single.iterations
+        assert single.iterations == dls.solve_reference(targets[i]).iterations

@@ -14,16 +14,26 @@ methods' :meth:`JacobianStepSolver.step` stays as the reference
 from __future__ import annotations
 
 from abc import abstractmethod
+from collections.abc import Callable
 from typing import Any, ClassVar
 
 import numpy as np
+import numpy.typing as npt
 
 from hydrolek_ik.model import FloatArray
-from hydrolek_ik.results import Status
+from hydrolek_ik.results import BatchResult, Status
 from hydrolek_ik.solvers import jacobian_kernels, kinematics
-from hydrolek_ik.solvers.base import Attempt, Problem, check_integer, check_positive
+from hydrolek_ik.solvers.base import (
+    Attempt,
+    Problem,
+    SolveOptions,
+    Solver,
+    check_integer,
+    check_positive,
+)
 from hydrolek_ik.solvers.compiled import BatchRound, CompiledSolver, kernel_status
 from hydrolek_ik.solvers.compiled_kernels import geometry_arrays
+from hydrolek_ik.targets import TargetSet
 
 #: A joint move below this size [rad or m] counts as "no movement" for stall detection.
 STILL_THRESHOLD = jacobian_kernels.STILL_THRESHOLD
@@ -60,7 +70,8 @@ class JacobianStepSolver(CompiledSolver):
     compiled step rule (:attr:`kernel_method`) and that rule's :meth:`kernel_parameter`.
     """
 
-    #: Step rule of the compiled attempt (a constant of :mod:`jacobian_kernels`).
+    #: Step rule of the compiled attempt (a constant of :mod:`jacobian_kernels`); a
+    #: subclass without one runs its Python :meth:`step` (single solves and batches).
     kernel_method: ClassVar[int] = -1
 
     def validate_params(self, params: Any) -> Any:
@@ -85,7 +96,14 @@ class JacobianStepSolver(CompiledSolver):
         """Scale of the compiled step (the ``gain`` parameter where the method has one)."""
         return float(getattr(self.params, "gain", 1.0))
 
+    @property
+    def compiled(self) -> bool:
+        """True when the attempt runs compiled (the subclass names a kernel step rule)."""
+        return self.kernel_method in jacobian_kernels.STEP_RULES
+
     def setup(self) -> None:
+        if not self.compiled:
+            return
         p = self.params
         self._geometry = geometry_arrays(kinematics.ChainGeometry(self.chain))
         self._tuning = (
@@ -101,6 +119,8 @@ class JacobianStepSolver(CompiledSolver):
         self._warm_up_batch()
 
     def _kernel_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
+        if not self.compiled:
+            return self._reference_attempt(problem, q)
         pose = problem.rotation is not None
         target_rot = problem.rotation if pose else _NO_ROTATION
         done = still = 0
@@ -121,6 +141,17 @@ class JacobianStepSolver(CompiledSolver):
                 return Attempt(status, done)
             if problem.timed_out():
                 return Attempt(Status.TIMEOUT, done)
+
+    def solve_batch(
+        self,
+        targets: TargetSet | npt.ArrayLike,
+        q0: npt.ArrayLike | None = None,
+        options: SolveOptions | None = None,
+        progress: Callable[[int], None] | None = None,
+    ) -> BatchResult:
+        if not self.compiled:  # a Python step: one solve() after the other
+            return Solver.solve_batch(self, targets, q0, options, progress)
+        return super().solve_batch(targets, q0, options, progress)
 
     def _batch_round(self, r: BatchRound) -> None:
         jacobian_kernels.jacobian_batch_round(

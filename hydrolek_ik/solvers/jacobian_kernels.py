@@ -34,6 +34,7 @@ from hydrolek_ik.solvers.kinematics import (
 PINV = 0
 TRANSPOSE = 1
 DLS = 2
+STEP_RULES = (PINV, TRANSPOSE, DLS)
 #: A joint move below this size [rad or m] counts as "no movement" for stall detection.
 STILL_THRESHOLD = 1e-12
 #: ``|J J^T e|^2`` below this is treated as the 0/0 case of eq. (12) [m^2].
@@ -212,7 +213,7 @@ def dls_step(jac, e, m, damping_sq, dq, lhs, y):  # type: ignore[no-untyped-def]
 
 @jit_kernel
 def _step(method, jac, e, m, param, gain, dq, mat, v, vec):  # type: ignore[no-untyped-def]
-    """The method's step into ``dq``; False on a numerical failure."""
+    """The method's step into ``dq``; False on a numerical failure or an unknown method."""
     if method == PINV:
         pinv_step(jac, e, m, param, dq, mat, v)
         if gain != 1.0:
@@ -220,8 +221,10 @@ def _step(method, jac, e, m, param, gain, dq, mat, v, vec):  # type: ignore[no-u
                 dq[k] *= gain
     elif method == TRANSPOSE:
         transpose_step(jac, e, m, gain, dq, vec)
-    else:
+    elif method == DLS:
         return dls_step(jac, e, m, param, dq, v, vec)
+    else:
+        return False
     return True
 
 
