@@ -99,7 +99,8 @@ class BatchResult:
         attempts: ``(N,)`` int.
         position_error: ``(N,)`` [m].
         orientation_error: ``(N,)`` [rad], NaN for position-only targets.
-        time_s: ``(N,)`` wall time per target [s] (batch solvers share the time equally).
+        time_s: ``(N,)`` time per target [s]: compiled batches measure each target's own
+            compute time (threads overlap, so these sum to more than the wall time).
         solver: Registered name of the solver.
     """
 
