@@ -128,3 +128,54 @@ class ParameterFileError(UsageError):
 
 class OutputError(UsageError):
     """An output location cannot be created or written (checked before work starts)."""
+
+
+class JointNotFound(UsageError):
+    """A joint name is not valid here; the message lists the valid joints."""
+
+    def __init__(self, name: str, available: Iterable[str], what: str = "joint") -> None:
+        self.name = name
+        self.available = sorted(set(available))
+        close = difflib.get_close_matches(str(name), self.available, n=3)
+        hint = f" (did you mean {', '.join(map(repr, close))}?)" if close else ""
+        super().__init__(f"unknown {what} {name!r}{hint}; valid: {_listing(self.available, 80)}")
+
+
+class SceneError(UsageError):
+    """A scene (obstacles for collision checking) is invalid.
+
+    The message is one line naming the file, the obstacle and the field, and what would
+    be valid. The parts are kept as attributes for programs.
+
+    Attributes:
+        reason: What is wrong and what would be valid.
+        source: The scene file (or ``"<scene>"`` for a scene built in Python).
+        obstacle: Name (or ``#index``) of the offending obstacle, if any.
+        field: The offending field (``"margin"``, ``"size"``...), if any.
+    """
+
+    def __init__(
+        self,
+        reason: str,
+        source: str = "<scene>",
+        obstacle: str | None = None,
+        field: str | None = None,
+    ) -> None:
+        self.reason = reason
+        self.source = source
+        self.obstacle = obstacle
+        self.field = field
+        where = [source]
+        if obstacle is not None:
+            where.append(f"obstacle {obstacle}")
+        if field is not None:
+            where.append(f"field {field!r}")
+        super().__init__(": ".join([*where, reason]))
+
+    def with_source(self, source: str) -> SceneError:
+        """The same error, naming ``source`` as the file."""
+        return SceneError(self.reason, source, self.obstacle, self.field)
+
+
+class SRDFError(ModelError):
+    """An SRDF (semantic robot description) is malformed or does not match the robot."""
