@@ -22,12 +22,12 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
+from hydrolek_ik.collision.atomic import AtomicFile
 from hydrolek_ik.description import urdf_dir
 from hydrolek_ik.exceptions import ModelFileNotFound, SRDFError, UsageError
 
@@ -263,43 +263,5 @@ def write_srdf(srdf: SRDF, path: str | os.PathLike[str]) -> None:
     Raises:
         UsageError: The folder does not exist or is not writable.
     """
-    atomic_write_text(Path(path), srdf.to_xml())
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary sibling file and ``os.replace``.
-
-    Raises:
-        UsageError: The file cannot be created in its folder.
-    """
-    handle = open_atomic(path)
-    try:
-        with handle:
-            handle.write(text)
-        # NamedTemporaryFile creates the file 0600; a description file is world-readable.
-        os.chmod(handle.name, 0o644)
-        os.replace(handle.name, path)
-    except OSError as exc:
-        Path(handle.name).unlink(missing_ok=True)
-        raise UsageError(f"cannot write {path}: {exc.strerror or exc}") from exc
-
-
-def open_atomic(path: Path) -> tempfile._TemporaryFileWrapper:
-    """Open a temporary file next to ``path`` (caller writes, closes, then renames it).
-
-    Used to check that a destination is writable *before* expensive work.
-
-    Raises:
-        UsageError: The folder does not exist, is not a folder, or is not writable.
-    """
-    folder = path.parent if str(path.parent) else Path(".")
-    if path.is_dir():
-        raise UsageError(f"cannot write {path}: it is a directory")
-    if not folder.is_dir():
-        raise UsageError(f"cannot write {path}: folder {folder} does not exist")
-    try:
-        return tempfile.NamedTemporaryFile(
-            "w", encoding="utf-8", dir=folder, prefix=f".{path.name}.", suffix=".tmp", delete=False
-        )
-    except OSError as exc:
-        raise UsageError(f"cannot write {path}: {exc.strerror or exc}") from exc
+    target = AtomicFile(Path(path))
+    target.commit(srdf.to_xml())
