@@ -107,7 +107,7 @@ def test_round_trip(tmp_path: Path, small: SRDF) -> None:
     assert back == small
     assert back.comment == small.comment
     assert back.to_xml() == text  # reading what we write loses nothing
-    assert stat.S_IMODE(os.stat(path).st_mode) == 0o644
+    assert stat.S_IMODE(os.stat(path).st_mode) & 0o444 == 0o444  # readable by all
     assert not list(tmp_path.glob(".*.tmp"))
 
 
@@ -185,7 +185,7 @@ def test_agrees_with_pinocchio_remove_collision_pairs(robot: RobotModel) -> None
 def recorded_command(text: str) -> list[str]:
     match = re.search(r"Regenerate with:\s*\n\s*(hydrolek-ik [^\n]+)\n", text)
     assert match, "the SRDF comment must record the command"
-    return shlex.split(match.group(1))[1:]
+    return shlex.split(match.group(1).replace("- -", "--"))[1:]
 
 
 def test_shipped_srdf_records_its_settings_and_matches_the_urdf(robot: RobotModel) -> None:
@@ -193,7 +193,7 @@ def test_shipped_srdf_records_its_settings_and_matches_the_urdf(robot: RobotMode
     args = recorded_command(text)
     assert args[:3] == ["srdf", "-o", "urdf/brokk_hydrolek.srdf"]
     samples = int(args[args.index("-n") + 1])
-    seed = int(args[args.index("-s") + 1])
+    seed = int(args[args.index("--seed") + 1]) if "--seed" in args else 0
     assert f"from {samples} configurations" in text and f"seed {seed})" in text
     assert robot.model_hash in text, "URDF changed since the SRDF was generated: regenerate it"
     assert bundled_srdf() == SHIPPED or bundled_srdf().read_bytes() == SHIPPED.read_bytes()
@@ -233,7 +233,7 @@ def run_srdf_command(cwd: Path, args: list[str]) -> tuple[int, str]:
 def test_srdf_command_is_deterministic(tmp_path: Path) -> None:
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
-    args = ["srdf", "-o", "out.srdf", "-n", "200", "-s", "3"]
+    args = ["srdf", "-o", "out.srdf", "-n", "200", "--seed", "3"]
     for folder in ("a", "b"):
         code, output = run_srdf_command(tmp_path / folder, args)
         assert code == 0, output
@@ -242,17 +242,24 @@ def test_srdf_command_is_deterministic(tmp_path: Path) -> None:
     assert first == (tmp_path / "b" / "out.srdf").read_bytes()
     assert recorded_command(first.decode()) == args
     assert read_srdf(tmp_path / "a" / "out.srdf").reasons()["Adjacent"] == 20
+    assert "- -seed 3" in first.decode()  # escaped: two dashes cannot be in an XML comment
 
 
 def test_srdf_command_refuses_an_unwritable_destination_before_sampling(tmp_path: Path) -> None:
-    code, output = run_srdf_command(
-        tmp_path, ["srdf", "-o", "no/such/dir/x.srdf", "-n", "10000000"]
-    )
-    assert code == 2
-    assert "folder no/such/dir does not exist" in output
+    (tmp_path / "afile").write_text("")
+    code, output = run_srdf_command(tmp_path, ["srdf", "-o", "afile/x.srdf", "-n", "10000000"])
+    assert code == 2  # at once: 10 million samples would take half an hour
+    assert "cannot write afile/x.srdf" in output and "is a file, not a directory" in output
     code, output = run_srdf_command(tmp_path, ["srdf", "-o", ".", "-n", "5"])
     assert code == 2
     assert "is a directory" in output
+
+
+def test_srdf_command_creates_folders_and_leaves_no_temporary_file(tmp_path: Path) -> None:
+    code, output = run_srdf_command(tmp_path, ["srdf", "-o", "new/dir/x.srdf", "-n", "5"])
+    assert code == 0, output
+    assert read_srdf(tmp_path / "new" / "dir" / "x.srdf").robot == "brokk_hydrolek"
+    assert not list((tmp_path / "new" / "dir").glob(".*"))
 
 
 def test_srdf_command_leaves_the_old_file_when_it_fails(
@@ -268,7 +275,7 @@ def test_srdf_command_leaves_the_old_file_when_it_fails(
     code, _ = run_srdf_command(tmp_path, ["srdf", "-o", "x.srdf", "-n", "5"])
     assert code != 0
     assert target.read_text() == "old"
-    assert not list(tmp_path.glob(".*.tmp"))
+    assert not list(tmp_path.glob(".*"))
 
 
 @pytest.mark.slow

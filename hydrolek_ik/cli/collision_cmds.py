@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import shlex
-from pathlib import Path
 
 import click
 
+from hydrolek_ik import files
+from hydrolek_ik.cli import options
 from hydrolek_ik.cli.common import CLIContext, handle_errors, pass_context
-from hydrolek_ik.collision.atomic import AtomicFile
 from hydrolek_ik.collision.generate import generate_srdf
 
 #: Default number of random configurations (MoveIt Setup Assistant's default).
@@ -16,11 +16,17 @@ DEFAULT_SAMPLES = 10_000
 
 
 def _recorded_command(ctx: CLIContext, out: str, samples: int, seed: int) -> str:
-    """The command line written into the SRDF's comment (short options: no '--' in XML)."""
+    """The command line written into the SRDF's comment.
+
+    Short options where there are some: an XML comment cannot hold two dashes in a row
+    (``--seed`` is left out at its default, 0; other long options are written ``- -``).
+    """
     words = ["hydrolek-ik"]
     if ctx.urdf is not None:
         words += ["--urdf", ctx.urdf]
-    words += ["srdf", "-o", out, "-n", str(samples), "-s", str(seed)]
+    words += ["srdf", "-o", out, "-n", str(samples)]
+    if seed != 0:
+        words += ["--seed", str(seed)]
     return shlex.join(words)
 
 
@@ -30,7 +36,7 @@ def _recorded_command(ctx: CLIContext, out: str, samples: int, seed: int) -> str
     "--out",
     required=True,
     type=click.Path(dir_okay=False),
-    help="SRDF file to write (its folder must exist; replaced atomically).",
+    help="SRDF file to write (missing folders are created; replaced atomically).",
 )
 @click.option(
     "-n",
@@ -40,13 +46,8 @@ def _recorded_command(ctx: CLIContext, out: str, samples: int, seed: int) -> str
     show_default=True,
     help="Random configurations of the whole robot sampled within the joint limits.",
 )
-@click.option(
-    "-s",
-    "--seed",
-    type=click.IntRange(min=0),
-    default=0,
-    show_default=True,
-    help="Seed of the sampling (numpy default_rng): same seed, same file.",
+@options.target_seed(
+    "Seed of the configuration sampling (numpy default_rng): same seed, same file."
 )
 @pass_context
 @handle_errors
@@ -61,15 +62,11 @@ def srdf(ctx: CLIContext, out: str, samples: int, seed: int) -> None:
     the output is deterministic. Takes about 0.2 ms per sample.
     """
     robot = ctx.robot()
-    target = AtomicFile(Path(out))  # refuse an unwritable destination before sampling
-    try:
-        document, stats = generate_srdf(
-            robot, samples, seed, command=_recorded_command(ctx, out, samples, seed)
-        )
-    except BaseException:
-        target.discard()
-        raise
-    target.commit(document.to_xml())
+    files.check_output_file(out)  # refuse an unwritable destination before sampling
+    document, stats = generate_srdf(
+        robot, samples, seed, command=_recorded_command(ctx, out, samples, seed)
+    )
+    files.atomic_write_text(out, document.to_xml())
     reasons = document.reasons()
     enabled = len(stats.counts) + len(stats.adjacent) - len(document.disabled)
     click.echo(

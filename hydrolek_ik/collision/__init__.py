@@ -29,8 +29,7 @@ Modules, one job each:
 * :mod:`~hydrolek_ik.collision.model`: :class:`CollisionModel` (which pairs, home pose);
 * :mod:`~hydrolek_ik.collision.broadphase`: capsule lower bounds (compiled);
 * :mod:`~hydrolek_ik.collision.checker`: :class:`CollisionChecker` (clearance, constraint
-  rows with gradients);
-* :mod:`~hydrolek_ik.collision.atomic`: atomic file replacement.
+  rows with gradients).
 """
 
 from hydrolek_ik.collision.checker import (

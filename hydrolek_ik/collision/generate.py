@@ -231,5 +231,9 @@ def _comment(robot: RobotModel, srdf: SRDF, samples: int, seed: int, command: st
     if srdf.group_states:
         groups = ", ".join(state.group for state in srdf.group_states)
         text += f"     Group states 'home' ({groups}): see hydrolek_ik.collision.HYDROLEK_HOME.\n"
-    # "--" cannot appear inside an XML comment.
-    return text.replace("--", "- -")
+    if "--" in text:  # "--" cannot appear inside an XML comment
+        text = (
+            text.replace("--", "- -")
+            + "     ('- -' stands for two dashes: XML comments cannot hold them.)\n"
+        )
+    return text

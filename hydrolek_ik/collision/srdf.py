@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
-from hydrolek_ik.collision.atomic import AtomicFile
+from hydrolek_ik import files
 from hydrolek_ik.description import urdf_dir
 from hydrolek_ik.exceptions import ModelFileNotFound, SRDFError, UsageError
 
@@ -258,10 +258,9 @@ def read_srdf(path: str | os.PathLike[str]) -> SRDF:
 
 
 def write_srdf(srdf: SRDF, path: str | os.PathLike[str]) -> None:
-    """Write ``srdf`` atomically (a temporary file in the same folder, then a rename).
+    """Write ``srdf`` atomically (:func:`hydrolek_ik.files.atomic_write_text`).
 
     Raises:
-        UsageError: The folder does not exist or is not writable.
+        OutputError: The file cannot be written.
     """
-    target = AtomicFile(Path(path))
-    target.commit(srdf.to_xml())
+    files.atomic_write_text(path, srdf.to_xml())
