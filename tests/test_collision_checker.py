@@ -560,3 +560,33 @@ def test_eight_threads_give_the_sequential_results(
             assert clearance == expected[i][0]
             np.testing.assert_array_equal(constraints.distances, expected[i][1].distances)
             np.testing.assert_array_equal(constraints.gradients, expected[i][1].gradients)
+
+
+def test_a_chain_through_the_gripper_moves_the_mimic_finger(robot: RobotModel) -> None:
+    # right_base -> right_finger_1 includes right_gripper_joint; finger 2 follows it (mimic).
+    chain = robot.chain("right_base", "right_finger_1")
+    assert chain.joint_names[-1] == "right_gripper_joint"
+    rng = np.random.default_rng(8)
+    spheres = [
+        Obstacle(
+            f"s{k}",
+            "sphere",
+            radius=0.04,
+            xyz=tuple(rng.uniform([1.0, -0.6, 0.3], [1.6, 0.1, 1.0])),
+        )
+        for k in range(8)
+    ]
+    model = CollisionModel(robot, Scene(tuple(spheres)), bundled_srdf())
+    checker = CollisionChecker(model, chain)
+    for q in chain.random_configurations(40, rng):
+        clearance = checker.check(q)
+        assert clearance.min_clearance_m == model.all_distances(checker.full_configuration(q)).min()
+    finger = [p for p, names in enumerate(model.pair_names) if names[0] == "right_finger_2"]
+    q = chain.mid_configuration
+    rows = checker.constraints(q, 10.0)
+    for pair in finger:
+        row = rows.pair_indices.index(pair)
+        assert rows.gradients[row, -1] != 0.0  # the gripper coordinate moves finger 2
+        np.testing.assert_allclose(
+            rows.gradients[row], finite_difference(checker, q, pair, 1e-6), atol=1e-6
+        )

@@ -28,7 +28,7 @@ import numpy.typing as npt
 FloatArray = npt.NDArray[np.float64]
 IndexArray = npt.NDArray[np.intp]
 
-__all__ = ["ROUND_OFF", "pair_lower_bounds", "place_capsules", "segment_distance"]
+__all__ = ["ROUND_OFF", "candidates", "pair_lower_bounds", "place_capsules", "segment_distance"]
 
 #: Subtracted from every bound: a safety allowance for round-off [m].
 ROUND_OFF = 1e-9
@@ -87,18 +87,47 @@ def _pair_bounds(caps, slot1, slot2, out):  # type: ignore[no-untyped-def]
 
 
 @_jit
-def _place(local, poses, out):  # type: ignore[no-untyped-def]
+def _place(local, poses, index, out):  # type: ignore[no-untyped-def]
     for g in range(local.shape[0]):
+        pose = poses[index[g]]
         for end in range(2):
             o = 3 * end
             for i in range(3):
                 out[g, o + i] = (
-                    poses[g, i, 0] * local[g, o]
-                    + poses[g, i, 1] * local[g, o + 1]
-                    + poses[g, i, 2] * local[g, o + 2]
-                    + poses[g, i, 3]
+                    pose[i, 0] * local[g, o]
+                    + pose[i, 1] * local[g, o + 1]
+                    + pose[i, 2] * local[g, o + 2]
+                    + pose[i, 3]
                 )
         out[g, 6] = local[g, 6]
+
+
+@_jit
+def _candidates(caps, slot1, slot2, limit, bounds, order):  # type: ignore[no-untyped-def]
+    """Pairs whose bound is below ``limit``, sorted by bound: writes ``order``, returns count."""
+    count = 0
+    for k in range(slot1.shape[0]):
+        p = caps[slot1[k]]
+        q = caps[slot2[k]]
+        bound = (
+            _segment_distance(
+                p[0], p[1], p[2], p[3], p[4], p[5], q[0], q[1], q[2], q[3], q[4], q[5]
+            )
+            - p[6]
+            - q[6]
+            - ROUND_OFF
+        )
+        if bound < limit:
+            # insertion into the sorted prefix (few candidates pass: usually a handful)
+            i = count
+            while i > 0 and bounds[i - 1] > bound:
+                bounds[i] = bounds[i - 1]
+                order[i] = order[i - 1]
+                i -= 1
+            bounds[i] = bound
+            order[i] = k
+            count += 1
+    return count
 
 
 def segment_distance(a: FloatArray, b: FloatArray, c: FloatArray, d: FloatArray) -> float:
@@ -107,12 +136,24 @@ def segment_distance(a: FloatArray, b: FloatArray, c: FloatArray, d: FloatArray)
 
 
 def place_capsules(
-    local: FloatArray, poses: FloatArray, out: FloatArray | None = None
+    local: FloatArray,
+    poses: FloatArray,
+    index: IndexArray | None = None,
+    out: FloatArray | None = None,
 ) -> FloatArray:
-    """Capsules ``(G, 7)`` given in their parents' frames, moved by poses ``(G, 4, 4)``."""
+    """Capsules ``(G, 7)`` given in their parents' frames, moved by their parents' poses.
+
+    Args:
+        local: Capsules in the frames they are attached to.
+        poses: Homogeneous poses ``(A, 4, 4)`` of those frames.
+        index: Row of ``poses`` for each capsule (default: one pose per capsule).
+        out: Where to write (default: a new array).
+    """
+    if index is None:
+        index = np.arange(local.shape[0], dtype=np.intp)
     if out is None:
         out = np.empty_like(local)
-    _place(local, poses, out)
+    _place(local, poses, index, out)
     return out
 
 
@@ -124,3 +165,19 @@ def pair_lower_bounds(
         out = np.empty(slot1.shape[0])
     _pair_bounds(capsules, slot1, slot2, out)
     return out
+
+
+def candidates(
+    capsules: FloatArray,
+    slot1: IndexArray,
+    slot2: IndexArray,
+    limit: float,
+    bounds: FloatArray,
+    order: IndexArray,
+) -> int:
+    """Pairs whose lower bound is below ``limit``, in increasing order of the bound.
+
+    Writes the first ``count`` entries of ``bounds`` (the bounds) and ``order`` (the pair
+    rows, indices into ``slot1``/``slot2``), both of length ``len(slot1)``; returns ``count``.
+    """
+    return int(_candidates(capsules, slot1, slot2, limit, bounds, order))

@@ -33,7 +33,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from hydrolek_ik.collision.broadphase import pair_lower_bounds, place_capsules
+from hydrolek_ik.collision.broadphase import candidates, pair_lower_bounds, place_capsules
 from hydrolek_ik.collision.model import CollisionModel, JointMapping
 from hydrolek_ik.collision.topology import driving_coordinates
 from hydrolek_ik.exceptions import InvalidOption
@@ -113,12 +113,15 @@ class _Workspace:
     def __init__(self, checker: CollisionChecker) -> None:
         self.data = checker.model.robot.pin_model.createData()
         self.gdata = checker.model.create_geometry_data()
-        moving = len(checker._moving_joints)
-        self.poses = np.zeros((moving, 4, 4))
+        moving = len(checker._moving)
+        self.poses = np.zeros((len(checker._anchor_joints), 4, 4))
         self.capsules = np.concatenate(
             (np.zeros((moving, 7)), np.asarray(checker._fixed_capsules, dtype=float))
         )
         self.moving_capsules = self.capsules[:moving]
+        most = max(len(checker._obstacle.pair_list), len(checker._self.pair_list), 1)
+        self.bounds = np.empty(most)
+        self.order = np.empty(most, dtype=np.intp)
 
 
 class CollisionChecker:
@@ -172,13 +175,37 @@ class CollisionChecker:
         self._moving = [g for g in used if drive[g]]
         self._fixed = [g for g in used if not drive[g]]
         slot = {g: k for k, g in enumerate(self._moving + self._fixed)}
-        self._moving_joints = [joints[g] for g in self._moving]
-        self._local_capsules = np.ascontiguousarray(
-            model.capsules[self._moving], dtype=float
-        ).reshape(-1, 7)
+        # Each moving shape is placed from its *anchor*: the last joint between it and the
+        # root that a chain coordinate drives. Joints after the anchor (a held gripper) do
+        # not move, so the shape is fixed in the anchor's frame: fewer poses to read.
+        anchors = [self._anchor(pin_model, joints[g], varying) for g in self._moving]
+        self._anchor_joints = sorted(set(anchors))
+        self._anchor_index = np.array(
+            [self._anchor_joints.index(a) for a in anchors], dtype=np.intp
+        )
+        self._moving_parents = [joints[g] for g in self._moving]
         self._obstacle = _Category([p for p in dynamic if model.pair_is_obstacle[p]], model, slot)
         self._self = _Category([p for p in dynamic if not model.pair_is_obstacle[p]], model, slot)
         self._dynamic_count = len(dynamic)
+
+    @staticmethod
+    def _anchor(pin_model: pin.Model, joint: int, varying: set[int]) -> int:
+        driven = [
+            int(j)
+            for j in pin_model.supports[joint]
+            if j > 0 and pin_model.joints[j].idx_q in varying
+        ]
+        return driven[-1]
+
+    def _anchored_capsules(self, data: pin.Data) -> None:
+        """Capsules of the moving shapes in their anchors' frames (at the hold values)."""
+        local = np.empty((len(self._moving), 7))
+        for k, (g, parent) in enumerate(zip(self._moving, self._moving_parents, strict=True)):
+            anchor = self._anchor_joints[self._anchor_index[k]]
+            relative = (data.oMi[anchor].inverse() * data.oMi[parent]).homogeneous
+            local[k] = place_capsules(self.model.capsules[g : g + 1], relative[None])[0]
+        self._local_capsules = local
+        self._local_capsules.setflags(write=False)
 
     def _evaluate_static(self) -> None:
         model = self.model
@@ -195,6 +222,7 @@ class CollisionChecker:
             fixed_poses,
         )
         self._fixed_capsules.setflags(write=False)
+        self._anchored_capsules(data)
         collisions = []
         for p in self._static:
             d = float(pin.computeDistance(model.geometry_model, gdata, p).min_distance)
@@ -247,9 +275,9 @@ class CollisionChecker:
         pin.updateGeometryPlacements(model, ws.data, self.model.geometry_model, ws.gdata)
         oMi = ws.data.oMi
         poses = ws.poses
-        for k, j in enumerate(self._moving_joints):
+        for k, j in enumerate(self._anchor_joints):
             poses[k] = oMi[j].homogeneous
-        place_capsules(self._local_capsules, poses, ws.moving_capsules)
+        place_capsules(self._local_capsules, poses, self._anchor_index, ws.moving_capsules)
         return ws
 
     def _minimum(self, ws: _Workspace, category: _Category) -> tuple[float, int]:
@@ -257,13 +285,11 @@ class CollisionChecker:
         best, best_pair = category.static_min, category.static_pair
         if not category.pair_list:
             return best, best_pair
-        gdata = ws.gdata
-        bounds = pair_lower_bounds(ws.capsules, category.slot1, category.slot2)
-        order = np.argsort(bounds, kind="stable")
-        sorted_bounds = bounds[order].tolist()
-        geometry_model = self.model.geometry_model
-        pairs = category.pair_list
-        for k, bound in zip(order.tolist(), sorted_bounds, strict=True):
+        # Only pairs whose bound beats the static minimum, sorted by bound (compiled).
+        count = candidates(ws.capsules, category.slot1, category.slot2, best, ws.bounds, ws.order)
+        geometry_model, gdata, pairs = self.model.geometry_model, ws.gdata, category.pair_list
+        bounds, order = ws.bounds[:count].tolist(), ws.order[:count].tolist()
+        for bound, k in zip(bounds, order, strict=True):
             if bound >= best:
                 break
             pair = pairs[k]
