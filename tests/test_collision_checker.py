@@ -590,3 +590,24 @@ def test_a_chain_through_the_gripper_moves_the_mimic_finger(robot: RobotModel) -
         np.testing.assert_allclose(
             rows.gradients[row], finite_difference(checker, q, pair, 1e-6), atol=1e-6
         )
+
+
+@pytest.mark.slow
+def test_example_scene_is_cluttered_enough_for_collision_unaware_lm(
+    example: CollisionModel, right: Chain
+) -> None:
+    # The figure stated in docs/examples/scene.yaml (benchmarks/collision_check.py).
+    from hydrolek_ik.solvers import create_solver
+    from hydrolek_ik.targets import TargetSet
+
+    checker = CollisionChecker(example, right)
+    rng = np.random.default_rng(0)
+    free: list[np.ndarray] = []
+    while len(free) < 1000:
+        q = right.random_configurations(1, rng)[0]
+        if not checker.check(q).in_collision:
+            free.append(q)
+    poses = right.fk_batch(np.array(free))
+    batch = create_solver("lm", right).solve_batch(TargetSet(poses[:, :3, 3].copy()))
+    hits = [checker.check(q).in_collision for q, ok in zip(batch.q, batch.success, strict=True) if ok]
+    assert np.mean(hits) >= 0.04

@@ -27,6 +27,7 @@ def test_wheel_contains_data_files(wheel: Path) -> None:
         assert f"hydrolek_ik/_data/urdf/{xacro}" in names
     assert "hydrolek_ik/_data/urdf/brokk_hydrolek.urdf" in names
     assert "hydrolek_ik/_data/urdf/planar_3dof.urdf" in names
+    assert "hydrolek_ik/_data/urdf/brokk_hydrolek.srdf" in names  # collision.bundled_srdf()
     assert any(n.startswith("hydrolek_ik/presets/") and n.endswith(".json") for n in names)
     assert "hydrolek_ik/py.typed" in names
 
