@@ -59,6 +59,9 @@ class CollisionModel:
             Shared: never modify it.
         bodies: Body (link or obstacle name) of each geometry object.
         is_obstacle: Whether each geometry object is an obstacle.
+        capsules: Bounding capsule of each geometry object in its parent joint's frame,
+            ``(G, 7)`` rows ``[a, b, radius]`` (see
+            :func:`~hydrolek_ik.collision.geometry.bounding_capsule`).
         robot_links: Links that carry collision geometry.
         disabled_links: Link pairs excluded from self-collision checking.
         pair_geometries: ``(i, j)`` geometry indices of each checked pair.
@@ -80,6 +83,8 @@ class CollisionModel:
         scene: Scene | None = None,
         srdf: SRDF | str | os.PathLike[str] | None = None,
     ) -> None:
+        if not isinstance(robot, RobotModel):
+            raise UsageError(f"robot must be a RobotModel, got {type(robot).__name__}")
         self.robot = robot
         self.scene = scene if scene is not None else Scene()
         if not isinstance(self.scene, Scene):
@@ -100,6 +105,12 @@ class CollisionModel:
         self._add_pairs()
         self.home = self._home()
         self._local = threading.local()
+
+    def __repr__(self) -> str:
+        return (
+            f"CollisionModel({self.robot.name!r}, {len(self.obstacle_names)} obstacles, "
+            f"{len(self.pair_names)} pairs, srdf={self.srdf.source if self.srdf else None!r})"
+        )
 
     # ------------------------------------------------------------------ construction
     def _check_srdf_links(self, srdf: SRDF) -> None:
