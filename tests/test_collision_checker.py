@@ -609,5 +609,7 @@ def test_example_scene_is_cluttered_enough_for_collision_unaware_lm(
             free.append(q)
     poses = right.fk_batch(np.array(free))
     batch = create_solver("lm", right).solve_batch(TargetSet(poses[:, :3, 3].copy()))
-    hits = [checker.check(q).in_collision for q, ok in zip(batch.q, batch.success, strict=True) if ok]
+    hits = [
+        checker.check(q).in_collision for q, ok in zip(batch.q, batch.success, strict=True) if ok
+    ]
     assert np.mean(hits) >= 0.04
