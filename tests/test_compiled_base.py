@@ -21,9 +21,11 @@ def test_compiled_solvers_have_a_reference(name: str, right_arm: Chain) -> None:
     solver = create_solver(name, right_arm)
     assert isinstance(solver, CompiledSolver)
     target = sample_targets(right_arm, 1, seed=0)[0]
+    # A budget far above the run time: the first kernel-FK reference may compile (cold cache).
+    opts = SolveOptions(timeout=120.0)
     for kinematics in ("pinocchio", "kernel"):
-        ref = solver.solve_reference(target, kinematics=kinematics)
-        compiled = solver.solve(target)
+        ref = solver.solve_reference(target, options=opts, kinematics=kinematics)
+        compiled = solver.solve(target, options=opts)
         assert ref.success and compiled.success
         assert ref.iterations == compiled.iterations
         np.testing.assert_allclose(ref.q, compiled.q, rtol=0, atol=1e-9)
