@@ -47,210 +47,29 @@ from typing import Any, ClassVar
 
 import numpy as np
 import numpy.typing as npt
-import pinocchio as pin
 
 from hydrolek_ik.exceptions import InvalidOption, PresetNotFound, UsageError
 from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.results import STATUS_CODES, BatchResult, Result, Status
-from hydrolek_ik.solvers.tip_kinematics import KernelKinematics, PinocchioKinematics
+from hydrolek_ik.solvers.options import (
+    SolveOptions,
+    check_integer,
+    check_nonnegative,
+    check_positive,
+)
+from hydrolek_ik.solvers.problem import (
+    Attempt,
+    AttemptFunction,
+    Problem,
+    TipKinematics,
+    as_attempt,
+)
 from hydrolek_ik.targets import Target, TargetSet
-
-
-@dataclass(frozen=True)
-class SolveOptions:
-    """Options common to every solver.
-
-    Attributes:
-        position_tolerance: Success threshold on the tip position error [m].
-        orientation_tolerance: Success threshold on the orientation error [rad]
-            (used only for targets with an orientation).
-        max_iterations: Iteration limit per attempt; None = the solver's default.
-        timeout: Wall-clock budget for the whole solve, all attempts [s].
-        attempts: Number of starts: the given start, then seeded uniform random
-            configurations within the limits.
-        seed: Seed of the random restarts.
-        record_trace: Record the per-iteration error of the last attempt.
-    """
-
-    position_tolerance: float = 1e-3
-    orientation_tolerance: float = 1e-3
-    max_iterations: int | None = None
-    timeout: float = 1.0
-    attempts: int = 1
-    seed: int = 0
-    record_trace: bool = False
-
-    def __post_init__(self) -> None:
-        for name in ("position_tolerance", "orientation_tolerance", "timeout"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(
-                value, (int, float, np.floating, np.integer)
-            ):
-                raise InvalidOption(f"{name} must be a number; got {value!r}")
-            if not math.isfinite(value) or value <= 0:
-                raise InvalidOption(f"{name} must be finite and > 0; got {value!r}")
-        if self.max_iterations is not None and (
-            not _is_int(self.max_iterations) or self.max_iterations < 1
-        ):
-            raise InvalidOption(
-                f"max_iterations must be an integer >= 1; got {self.max_iterations!r}"
-            )
-        if not _is_int(self.attempts) or not 1 <= self.attempts <= 100_000:
-            raise InvalidOption(f"attempts must be an integer in 1..100000; got {self.attempts!r}")
-        if not _is_int(self.seed) or self.seed < 0:
-            raise InvalidOption(f"seed must be an integer >= 0; got {self.seed!r}")
-
-
-def _is_int(value: object) -> bool:
-    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
-
-
-def check_positive(solver: str, name: str, value: Any) -> float:
-    """``value`` as a float if it is a finite number > 0, else :class:`InvalidOption`."""
-    return _check_number(solver, name, value, strict=True)
-
-
-def check_nonnegative(solver: str, name: str, value: Any) -> float:
-    """``value`` as a float if it is a finite number >= 0, else :class:`InvalidOption`."""
-    return _check_number(solver, name, value, strict=False)
-
-
-def _check_number(solver: str, name: str, value: Any, strict: bool) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise InvalidOption(f"{solver}: {name} must be a number; got {value!r}")
-    bad = value <= 0 if strict else value < 0
-    if not math.isfinite(value) or bad:
-        bound = "> 0" if strict else ">= 0"
-        raise InvalidOption(f"{solver}: {name} must be finite and {bound}; got {value!r}")
-    return float(value)
-
-
-def check_integer(solver: str, name: str, value: Any, minimum: int = 1) -> int:
-    """``value`` as an int if it is an integer >= ``minimum``, else :class:`InvalidOption`."""
-    if not _is_int(value) or value < minimum:
-        raise InvalidOption(f"{solver}: {name} must be an integer >= {minimum}; got {value!r}")
-    return int(value)
 
 
 @dataclass
 class EmptyParams:
     """Parameters of a solver that has none."""
-
-
-#: What :attr:`Problem.kinematics` may be.
-TipKinematics = PinocchioKinematics | KernelKinematics
-
-
-@dataclass(frozen=True)
-class Attempt:
-    """What one attempt of a method produced (returned by :meth:`Solver._solve_once`).
-
-    Attributes:
-        status: The method's own claim (the base class re-checks it by FK).
-        iterations: Iterations used by the attempt.
-        extras: Method diagnostics attached to the result when this attempt is the best
-            one (e.g. ``joint_moves`` of ``ik-pid``, ``state`` of ``state-space``).
-    """
-
-    status: Status
-    iterations: int
-    extras: Mapping[str, Any] = dataclasses.field(default_factory=dict)
-
-
-def as_attempt(outcome: Attempt | tuple[Status, int]) -> Attempt:
-    """Accept an :class:`Attempt` or a plugin's plain ``(status, iterations)`` pair."""
-    if isinstance(outcome, Attempt):
-        return outcome
-    status, iterations = outcome
-    return Attempt(status, int(iterations))
-
-
-class Problem:
-    """One attempt's inputs, with the error function the methods share.
-
-    Attributes:
-        chain: The chain being solved.
-        position: Target position [m], shape ``(3,)``.
-        rotation: Target rotation ``(3, 3)`` or None (position only).
-        dim: Error dimension: 3 (position) or 6 (position and orientation).
-        position_tolerance: [m].
-        orientation_tolerance: [rad].
-        max_iterations: Iteration limit of this attempt.
-        deadline: ``time.perf_counter()`` value after which the attempt must stop.
-        trace: List the attempt appends ``(position_error, orientation_error)`` to, or None.
-        kinematics: Tip pose and Jacobian the attempt evaluates (``placement(q)``,
-            ``jacobian(q)``): Pinocchio unless another backend was given.
-    """
-
-    __slots__ = (
-        "_err",
-        "chain",
-        "deadline",
-        "dim",
-        "kinematics",
-        "max_iterations",
-        "orientation_tolerance",
-        "position",
-        "position_tolerance",
-        "rotation",
-        "trace",
-    )
-
-    def __init__(
-        self,
-        chain: Chain,
-        target: Target,
-        options: SolveOptions,
-        max_iterations: int,
-        deadline: float,
-        kinematics: TipKinematics | None = None,
-    ) -> None:
-        self.chain = chain
-        self.kinematics = kinematics if kinematics is not None else PinocchioKinematics(chain)
-        self.position = target.position
-        self.rotation = target.rotation
-        self.dim = 3 if target.rotation is None else 6
-        self.position_tolerance = float(options.position_tolerance)
-        self.orientation_tolerance = float(options.orientation_tolerance)
-        self.max_iterations = max_iterations
-        self.deadline = deadline
-        self.trace: list[tuple[float, float]] | None = None
-        self._err = np.zeros(self.dim)
-
-    def error(self, q: FloatArray) -> tuple[FloatArray, float, float]:
-        """Task-space error of configuration ``q`` and its norms.
-
-        Returns:
-            ``(e, position_error, orientation_error)`` where ``e`` (shape ``(dim,)``,
-            reused between calls: copy it to keep it) is the target minus the current
-            position [m], followed for pose targets by the rotation vector ``log(R_t R^T)``
-            [rad], both in base-frame axes; ``orientation_error`` is 0.0 for position-only.
-        """
-        translation, rotation = self.kinematics.placement(q)
-        e = self._err
-        e[:3] = self.position - translation
-        pos_err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
-        ori_err = 0.0
-        if self.rotation is not None:
-            e[3:] = pin.log3(self.rotation @ rotation.T)
-            ori_err = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
-        if self.trace is not None:
-            self.trace.append((pos_err, ori_err if self.rotation is not None else math.nan))
-        return e, pos_err, ori_err
-
-    def converged(self, position_error: float, orientation_error: float) -> bool:
-        """True when both errors are within tolerance."""
-        return position_error <= self.position_tolerance and (
-            self.rotation is None or orientation_error <= self.orientation_tolerance
-        )
-
-    def timed_out(self) -> bool:
-        """True once the attempt's wall-clock budget is spent."""
-        return time.perf_counter() > self.deadline
-
-
-#: An attempt: updates ``q`` in place for a :class:`Problem`, returns its outcome.
-AttemptFunction = Callable[[Problem, FloatArray], "Attempt | tuple[Status, int]"]
 
 
 @dataclass(frozen=True)

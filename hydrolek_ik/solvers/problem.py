@@ -1,0 +1,136 @@
+"""One attempt's inputs and outputs: :class:`Problem` (target, tolerances, budget, the error
+function) and :class:`Attempt` (what a method's attempt returns).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from hydrolek_ik.model import Chain, FloatArray
+from hydrolek_ik.results import Status
+from hydrolek_ik.solvers.options import SolveOptions
+from hydrolek_ik.solvers.tip_kinematics import KernelKinematics, PinocchioKinematics
+from hydrolek_ik.targets import Target
+
+#: What :attr:`Problem.kinematics` may be.
+TipKinematics = PinocchioKinematics | KernelKinematics
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """What one attempt of a method produced (returned by :meth:`Solver._solve_once`).
+
+    Attributes:
+        status: The method's own claim (the base class re-checks it by FK).
+        iterations: Iterations used by the attempt.
+        extras: Method diagnostics attached to the result when this attempt is the best
+            one (e.g. ``joint_moves`` of ``ik-pid``, ``state`` of ``state-space``).
+    """
+
+    status: Status
+    iterations: int
+    extras: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+
+
+def as_attempt(outcome: Attempt | tuple[Status, int]) -> Attempt:
+    """Accept an :class:`Attempt` or a plugin's plain ``(status, iterations)`` pair."""
+    if isinstance(outcome, Attempt):
+        return outcome
+    status, iterations = outcome
+    return Attempt(status, int(iterations))
+
+
+class Problem:
+    """One attempt's inputs, with the error function the methods share.
+
+    Attributes:
+        chain: The chain being solved.
+        position: Target position [m], shape ``(3,)``.
+        rotation: Target rotation ``(3, 3)`` or None (position only).
+        dim: Error dimension: 3 (position) or 6 (position and orientation).
+        position_tolerance: [m].
+        orientation_tolerance: [rad].
+        max_iterations: Iteration limit of this attempt.
+        deadline: ``time.perf_counter()`` value after which the attempt must stop.
+        trace: List the attempt appends ``(position_error, orientation_error)`` to, or None.
+        kinematics: Tip pose and Jacobian the attempt evaluates (``placement(q)``,
+            ``jacobian(q)``): Pinocchio unless another backend was given.
+    """
+
+    __slots__ = (
+        "_err",
+        "chain",
+        "deadline",
+        "dim",
+        "kinematics",
+        "max_iterations",
+        "orientation_tolerance",
+        "position",
+        "position_tolerance",
+        "rotation",
+        "trace",
+    )
+
+    def __init__(
+        self,
+        chain: Chain,
+        target: Target,
+        options: SolveOptions,
+        max_iterations: int,
+        deadline: float,
+        kinematics: TipKinematics | None = None,
+    ) -> None:
+        self.chain = chain
+        self.kinematics = kinematics if kinematics is not None else PinocchioKinematics(chain)
+        self.position = target.position
+        self.rotation = target.rotation
+        self.dim = 3 if target.rotation is None else 6
+        self.position_tolerance = float(options.position_tolerance)
+        self.orientation_tolerance = float(options.orientation_tolerance)
+        self.max_iterations = max_iterations
+        self.deadline = deadline
+        self.trace: list[tuple[float, float]] | None = None
+        self._err = np.zeros(self.dim)
+
+    def error(self, q: FloatArray) -> tuple[FloatArray, float, float]:
+        """Task-space error of configuration ``q`` and its norms.
+
+        Returns:
+            ``(e, position_error, orientation_error)`` where ``e`` (shape ``(dim,)``,
+            reused between calls: copy it to keep it) is the target minus the current
+            position [m], followed for pose targets by the rotation vector ``log(R_t R^T)``
+            [rad], both in base-frame axes; ``orientation_error`` is 0.0 for position-only.
+        """
+        translation, rotation = self.kinematics.placement(q)
+        e = self._err
+        e[:3] = self.position - translation
+        pos_err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+        ori_err = 0.0
+        if self.rotation is not None:
+            e[3:] = pin.log3(self.rotation @ rotation.T)
+            ori_err = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
+        if self.trace is not None:
+            self.trace.append((pos_err, ori_err if self.rotation is not None else math.nan))
+        return e, pos_err, ori_err
+
+    def converged(self, position_error: float, orientation_error: float) -> bool:
+        """True when both errors are within tolerance."""
+        return position_error <= self.position_tolerance and (
+            self.rotation is None or orientation_error <= self.orientation_tolerance
+        )
+
+    def timed_out(self) -> bool:
+        """True once the attempt's wall-clock budget is spent."""
+        return time.perf_counter() > self.deadline
+
+
+#: An attempt: updates ``q`` in place for a :class:`Problem`, returns its outcome.
+AttemptFunction = Callable[[Problem, FloatArray], "Attempt | tuple[Status, int]"]
