@@ -24,6 +24,7 @@ class Status(str, Enum):
     TIMEOUT = "timeout"  # the wall-clock budget ran out
     NUMERICAL_ERROR = "numerical_error"  # non-finite values or a failed inner solve
     RECHECK_FAILED = "recheck_failed"  # the method claimed success, FK re-check disagreed
+    IN_COLLISION = "in_collision"  # answers reached the target, every one of them collided
 
     def __str__(self) -> str:
         return self.value
@@ -53,6 +54,9 @@ class Result:
         trace: Per-iteration errors of the last attempt, shape ``(k, 2)``: position error
             [m] and orientation error [rad] (NaN when position-only); None unless requested.
         extras: Solver-specific diagnostics (JSON-serialisable values).
+        min_clearance_m: With collision checking: the smallest distance of ``q`` to an
+            obstacle or enabled robot link pair [m] (negative = penetration); else None.
+        closest_pair: With collision checking: the two collision bodies at that distance.
     """
 
     q: FloatArray
@@ -66,6 +70,8 @@ class Result:
     solver: str
     trace: FloatArray | None = None
     extras: dict[str, Any] = field(default_factory=dict)
+    min_clearance_m: float | None = None
+    closest_pair: tuple[str, str] | None = None
 
     def to_dict(self, joint_names: list[str] | None = None) -> dict[str, Any]:
         """JSON-ready dictionary (keys used by ``hydrolek-ik solve --json``)."""
@@ -82,6 +88,9 @@ class Result:
         }
         if joint_names is not None:
             out["joint_names"] = list(joint_names)
+        if self.closest_pair is not None:
+            out["min_clearance_m"] = self.min_clearance_m
+            out["closest_pair"] = list(self.closest_pair)
         if self.extras:
             out["extras"] = self.extras
         return out
@@ -102,6 +111,8 @@ class BatchResult:
         time_s: ``(N,)`` time per target [s]: compiled batches measure each target's own
             compute time (threads overlap, so these sum to more than the wall time).
         solver: Registered name of the solver.
+        min_clearance_m: ``(N,)`` [m] with collision checking, else None.
+        closest_pair: ``N`` body-name pairs with collision checking, else None.
     """
 
     q: FloatArray
@@ -113,6 +124,8 @@ class BatchResult:
     orientation_error: FloatArray
     time_s: FloatArray
     solver: str
+    min_clearance_m: FloatArray | None = None
+    closest_pair: list[tuple[str, str]] | None = None
 
     def __len__(self) -> int:
         return int(self.q.shape[0])
@@ -134,12 +147,21 @@ class BatchResult:
             orientation_error=None if np.isnan(ori) else ori,
             time_s=float(self.time_s[index]),
             solver=self.solver,
+            min_clearance_m=(
+                None if self.min_clearance_m is None else float(self.min_clearance_m[index])
+            ),
+            closest_pair=None if self.closest_pair is None else self.closest_pair[index],
         )
 
     @classmethod
     def from_results(cls, results: list[Result], n: int, solver: str) -> BatchResult:
         """Stack single results (``n`` = number of joints, for the empty case)."""
         count = len(results)
+        collision = count > 0 and all(r.closest_pair is not None for r in results)
+
+        def checked(values: Any) -> Any:
+            return values if collision else None
+
         return cls(
             q=np.array([r.q for r in results], dtype=float).reshape(count, n),
             success=np.array([r.success for r in results], dtype=bool),
@@ -153,4 +175,6 @@ class BatchResult:
             ),
             time_s=np.array([r.time_s for r in results], dtype=float),
             solver=solver,
+            min_clearance_m=checked(np.array([r.min_clearance_m for r in results], dtype=float)),
+            closest_pair=checked([r.closest_pair for r in results]),
         )

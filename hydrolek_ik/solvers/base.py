@@ -43,7 +43,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 import numpy.typing as npt
@@ -66,6 +66,9 @@ from hydrolek_ik.solvers.problem import (
 )
 from hydrolek_ik.targets import Target, TargetSet
 
+if TYPE_CHECKING:
+    from hydrolek_ik.collision import Clearance, CollisionChecker
+
 
 @dataclass
 class EmptyParams:
@@ -85,6 +88,37 @@ class _Checked:
     score: float
     trace: FloatArray | None
     extras: Mapping[str, Any]
+    clearance: Clearance | None = None
+
+
+def _reached(checked: _Checked) -> bool:
+    """The answer reached the target within tolerance but collided."""
+    return checked.status is Status.IN_COLLISION
+
+
+def _better(new: _Checked, best: _Checked) -> bool:
+    """Failed attempts: one that reached the target (colliding) beats one that did not."""
+    if _reached(new) != _reached(best):
+        return _reached(new)
+    return new.score < best.score
+
+
+def _checked_collision(collision: Any, chain: Chain) -> CollisionChecker | None:
+    """``collision`` if it is a checker for ``chain``'s joints (None passes), else UsageError."""
+    if collision is None:
+        return None
+    names = getattr(collision, "joint_names", None)
+    if not callable(getattr(collision, "check", None)) or names is None:
+        raise UsageError(
+            f"collision must be a hydrolek_ik.collision.CollisionChecker; got "
+            f"{type(collision).__name__}"
+        )
+    if list(names) != list(chain.joint_names):
+        raise UsageError(
+            f"the collision checker was built for joints {list(names)}, not this chain's "
+            f"{list(chain.joint_names)}: build it with CollisionChecker(model, chain)"
+        )
+    return collision  # type: ignore[no-any-return]
 
 
 class Solver(ABC):
@@ -94,6 +128,10 @@ class Solver(ABC):
         chain: Chain to solve for.
         preset: Name of a preset (see :meth:`presets`) or path to a tuned-parameter file;
             None selects :attr:`default_preset`.
+        collision: A :class:`~hydrolek_ik.collision.CollisionChecker` built for this
+            chain: every answer is then also checked for collisions (an answer that
+            reaches the target but collides is not a success; restarts go on), and
+            results report ``min_clearance_m`` and ``closest_pair``.
         **params: Parameter overrides (fields of :attr:`Params`).
 
     Raises:
@@ -112,10 +150,18 @@ class Solver(ABC):
     #: Whether targets with orientation are supported.
     supports_orientation: ClassVar[bool] = True
 
-    def __init__(self, chain: Chain, preset: str | os.PathLike[str] | None = None, **params: Any):
+    def __init__(
+        self,
+        chain: Chain,
+        preset: str | os.PathLike[str] | None = None,
+        *,
+        collision: CollisionChecker | None = None,
+        **params: Any,
+    ):
         if not isinstance(chain, Chain):
             raise UsageError(f"a solver needs a hydrolek_ik Chain; got {type(chain).__name__}")
         self.chain = chain
+        self.collision = _checked_collision(collision, chain)
         self.preset = str(preset) if preset is not None else self._initial_preset()
         values = dict(self.preset_values(self.preset))
         values.update(params)
@@ -265,14 +311,17 @@ class Solver(ABC):
                 attempt_start = chain.random_configurations(1, rng)[0]
             checked = self._run_attempt(problem, attempt_start, opts.record_trace, run)
             total_iterations += checked.iterations
-            if best is None or checked.ok or checked.score < best.score:
+            if best is None or checked.ok or _better(checked, best):
                 best = checked
             if checked.ok or time.perf_counter() > deadline:
-                if not checked.ok and attempt < opts.attempts:
+                if not checked.ok and attempt < opts.attempts and not _reached(best):
                     best = dataclasses.replace(best, status=Status.TIMEOUT)
                 break
         if best is None:  # unreachable: attempts >= 1
             raise RuntimeError("no attempt ran")
+        clearance = best.clearance
+        if clearance is None and self.collision is not None:
+            clearance = self.collision.check(best.q)
         return Result(
             q=best.q,
             success=best.status is Status.CONVERGED,
@@ -285,6 +334,8 @@ class Solver(ABC):
             solver=self.name,
             trace=best.trace,
             extras=dict(best.extras),
+            min_clearance_m=None if clearance is None else clearance.min_clearance_m,
+            closest_pair=None if clearance is None else clearance.closest_pair,
         )
 
     def _run_attempt(
@@ -312,6 +363,11 @@ class Solver(ABC):
             status = Status.CONVERGED
         elif status is Status.CONVERGED:
             status = Status.RECHECK_FAILED
+        clearance = None
+        if ok and self.collision is not None:  # reached: also collision-free?
+            clearance = self.collision.check(q)
+            if clearance.in_collision:
+                ok, status = False, Status.IN_COLLISION
         return _Checked(
             q=q,
             status=status,
@@ -322,6 +378,7 @@ class Solver(ABC):
             score=pos_err + (ori_err if problem.rotation is not None else 0.0),
             trace=None if trace is None else np.array(trace, dtype=float).reshape(-1, 2),
             extras=outcome.extras,
+            clearance=clearance,
         )
 
     def orientation_unsupported_reason(self) -> str | None:

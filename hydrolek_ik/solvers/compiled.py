@@ -181,7 +181,13 @@ class CompiledSolver(Solver):
         attempts, plus its re-check), so with T threads the times sum to about T times the
         batch's wall time; if the tick counter is unusable, each block's wall time is
         shared equally. No traces.
+
+        With a collision checker attached, a converged answer must also be collision-free,
+        which the compiled rounds cannot check: targets are then solved one by one
+        (:meth:`Solver.solve_batch`), each with its restarts and its collision re-check.
         """
+        if self.collision is not None:
+            return super().solve_batch(targets, q0, options, progress)
         tset = as_target_set(targets)
         opts = options if options is not None else SolveOptions()
         if not isinstance(opts, SolveOptions):

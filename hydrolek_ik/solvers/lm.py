@@ -28,6 +28,7 @@ from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
 from hydrolek_ik.solvers import kinematics, lm_kernels
 from hydrolek_ik.solvers.base import Attempt, Problem, check_integer, check_positive
+from hydrolek_ik.solvers.clearance import clear_attempt
 from hydrolek_ik.solvers.compiled import BatchRound, CompiledSolver, kernel_status
 from hydrolek_ik.solvers.compiled_kernels import geometry_arrays
 
@@ -109,6 +110,23 @@ class LMSolver(CompiledSolver):
             float(p.orientation_weight), float(w_err), float(p.bias_damping),
             float(p.max_step), int(p.patience), float(p.progress_ratio),
         )  # fmt: skip
+
+    def _solve_once(self, problem: Problem, q: FloatArray) -> Attempt:
+        """The compiled attempt; with a collision checker, a colliding answer is steered clear.
+
+        When the compiled attempt reaches the target in a configuration that collides,
+        :func:`~hydrolek_ik.solvers.clearance.clear_attempt` continues from it with
+        clearance-constrained steps (a velocity damper on the checker's distances), so
+        that targets next to obstacles are solved without many restarts.
+        """
+        outcome = self._kernel_attempt(problem, q)
+        checker = self.collision
+        if checker is None or outcome.status is not Status.CONVERGED:
+            return outcome
+        if not checker.check(q).in_collision:
+            return outcome
+        steered = clear_attempt(problem, q, checker)
+        return Attempt(steered.status, outcome.iterations + steered.iterations, steered.extras)
 
     def _kernel_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
         pose = problem.rotation is not None

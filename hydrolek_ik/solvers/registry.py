@@ -111,13 +111,19 @@ def get_solver_class(name: str) -> type[Solver]:
     return info.cls
 
 
-def create_solver(name: str, chain: Chain, preset: str | None = None, **params: Any) -> Solver:
+def create_solver(
+    name: str,
+    chain: Chain,
+    preset: str | None = None,
+    **params: Any,
+) -> Solver:
     """Instantiate the solver registered as ``name`` on ``chain``.
 
     Args:
         name: Registered solver name, e.g. ``"dls"``.
         chain: Chain to solve for.
         preset: Preset name or tuned-parameter file; None = the solver's default.
-        **params: Parameter overrides.
+        **params: Parameter overrides, and ``collision=`` a collision checker for this chain
+            (see :class:`~hydrolek_ik.solvers.base.Solver`).
     """
     return get_solver_class(name)(chain, preset=preset, **params)
