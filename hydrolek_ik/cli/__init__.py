@@ -7,6 +7,7 @@ listed with its error instead of breaking the others.
 
 from __future__ import annotations
 
+import math
 from importlib import metadata
 
 import click
@@ -74,10 +75,46 @@ def _broken_command(name: str, value: str, exc: Exception) -> click.Command:
 )
 @click.option("--base", default=DEFAULT_BASE, show_default=True, help="Base frame of the chain.")
 @click.option("--tip", default=DEFAULT_TIP, show_default=True, help="Tip frame of the chain.")
+@click.option(
+    "--scene",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Obstacles (YAML or JSON, see the README): every answer is checked collision-free.",
+)
+@click.option(
+    "--srdf",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="SRDF whose disable_collisions pairs are exempt from self-collision [default: the "
+    "bundled robot's; for other robots only adjacent links].",
+)
+@click.option(
+    "--collision",
+    is_flag=True,
+    help="Check robot-robot collisions (the chassis, the other arm) even without --scene.",
+)
+@click.option(
+    "--hold",
+    "hold",
+    multiple=True,
+    metavar="JOINT=VALUE",
+    help="Hold a joint outside the solved chain at VALUE [rad or m] (repeatable) "
+    "[default: the SRDF home state].",
+)
 @click.version_option(package_name="hydrolek-ik")
 @click.pass_context
 @handle_errors
-def main(ctx: click.Context, urdf: str | None, robot: str | None, base: str, tip: str) -> None:
+def main(
+    ctx: click.Context,
+    urdf: str | None,
+    robot: str | None,
+    base: str,
+    tip: str,
+    scene: str | None,
+    srdf: str | None,
+    collision: bool,
+    hold: tuple[str, ...],
+) -> None:
     """Inverse kinematics for URDF arms (SI units: metres, radians).
 
     Targets are expressed in the chain's base frame; the default chain is the bundled
@@ -89,7 +126,25 @@ def main(ctx: click.Context, urdf: str | None, robot: str | None, base: str, tip
     """
     if robot is not None:
         urdf, base, tip = _example_robot(ctx, robot, urdf, base, tip)
-    ctx.obj = CLIContext(urdf=urdf, base=base, tip=tip)
+    ctx.obj = CLIContext(
+        urdf=urdf, base=base, tip=tip, scene=scene, srdf=srdf, collision=collision,
+        hold=_parse_hold(hold),
+    )  # fmt: skip
+
+
+def _parse_hold(words: tuple[str, ...]) -> dict[str, float]:
+    """``--hold JOINT=VALUE`` words as a mapping (the collision model checks the names)."""
+    out: dict[str, float] = {}
+    for word in words:
+        name, sep, text = word.partition("=")
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not sep or not name or not math.isfinite(value):
+            raise UsageError(f"--hold {word!r}: expected JOINT=VALUE with a finite number")
+        out[name] = value
+    return out
 
 
 def _example_robot(

@@ -28,13 +28,23 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 @dataclass
 class CLIContext:
-    """Global options of ``hydrolek-ik`` (``--urdf``, ``--base``, ``--tip``)."""
+    """Global options of ``hydrolek-ik``: the robot and chain, and collision checking.
+
+    ``scene``/``srdf``/``collision``/``hold`` are ``--scene``, ``--srdf``, ``--collision``
+    and ``--hold JOINT=VALUE``; collisions are checked when a scene or ``--collision``
+    is given.
+    """
 
     urdf: str | None = None
     base: str = DEFAULT_BASE
     tip: str = DEFAULT_TIP
+    scene: str | None = None
+    srdf: str | None = None
+    collision: bool = False
+    hold: dict[str, float] = field(default_factory=dict)
     _robot: RobotModel | None = field(default=None, repr=False)
     _chain: Chain | None = field(default=None, repr=False)
+    _collision_model: Any = field(default=None, repr=False)
 
     def robot(self) -> RobotModel:
         """The robot model (loaded once)."""
@@ -47,6 +57,40 @@ class CLIContext:
         if self._chain is None:
             self._chain = self.robot().chain(self.base, self.tip)
         return self._chain
+
+    @property
+    def checks_collisions(self) -> bool:
+        """True when ``--scene`` or ``--collision`` was given."""
+        return self.scene is not None or self.collision
+
+    def collision_model(self) -> Any:
+        """The robot's :class:`~hydrolek_ik.collision.CollisionModel` (built once), or None.
+
+        The SRDF is ``--srdf``, else the bundled robot's own, else none (only adjacent
+        links are then exempt from self-collision).
+        """
+        if not self.checks_collisions:
+            return None
+        if self._collision_model is None:
+            from hydrolek_ik.collision import CollisionModel, bundled_srdf, load_scene
+
+            scene = load_scene(self.scene) if self.scene is not None else None
+            srdf = self.srdf if self.srdf is not None else None
+            if srdf is None and self.urdf is None:
+                srdf = str(bundled_srdf())
+            self._collision_model = CollisionModel(self.robot(), scene, srdf)
+        return self._collision_model
+
+    def collision_checker(self, chains: Chain | list[Chain] | None = None) -> Any:
+        """A :class:`~hydrolek_ik.collision.CollisionChecker` for ``chains`` (default: the
+        chain), holding the other joints at ``--hold`` values or home; None without
+        collision checking."""
+        model = self.collision_model()
+        if model is None:
+            return None
+        from hydrolek_ik.collision import CollisionChecker
+
+        return CollisionChecker(model, chains if chains is not None else self.chain(), self.hold)
 
 
 pass_context = click.make_pass_decorator(CLIContext, ensure=True)

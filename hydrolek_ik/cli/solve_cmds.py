@@ -107,7 +107,7 @@ def solve(
         attempts=attempts,
         seed=restart_seed,
     )
-    solver = create_solver(solver_name, chain, preset=preset)
+    solver = create_solver(solver_name, chain, preset=preset, collision=obj.collision_checker())
     result = solver.solve(goal, q0=start, options=options)
     if as_json:
         out = result.to_dict(chain.joint_names)
@@ -133,6 +133,9 @@ def solve(
                 else f", orientation error {result.orientation_error:.2e} rad"
             )
         )
+        if result.closest_pair is not None:
+            pair = " - ".join(result.closest_pair) or "(no pair checked)"
+            click.echo(f"  clearance {result.min_clearance_m:.4f} m ({pair})")
         for name, value in zip(chain.joint_names, result.q, strict=True):
             click.echo(f"  {name} = {value:+.6f} rad ({np.degrees(value):+.3f} deg)")
     if not result.success:

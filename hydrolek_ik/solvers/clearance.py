@@ -2,13 +2,14 @@
 
 Used by solvers that steer away from obstacles during the iteration instead of only
 rejecting colliding answers (``lm`` when a collision checker is attached). Each step
-solves, with daqp through qpsolvers (the QP backend mink uses here too)::
+solves::
 
     min  1/2 |W (J dq - e)|^2 + 1/2 damping |dq|^2
     s.t. d_i + grad d_i . dq >= buffer - (1 - gain) (buffer - d_i)   for pairs closer than
                                                                      the activation distance
          max(lower - q, -max_step) <= dq <= min(upper - q, max_step)
 
+with daqp (the dense QP solver mink uses here too; it takes simple bounds directly).
 ``d_i`` are the signed clearances of :meth:`CollisionChecker.constraints` (minus the
 scene margin for obstacle pairs), ``W`` weights orientation rows. The constraint is a
 velocity damper: a pair may approach its buffer only by a fraction ``gain`` of the gap
@@ -21,6 +22,7 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import daqp
 import numpy as np
 
 from hydrolek_ik.model import FloatArray
@@ -65,19 +67,20 @@ def _qp_step(
     upper: FloatArray,
     s: ClearanceSettings,
 ) -> FloatArray | None:
-    """One constrained step, or None when the QP has no solution."""
-    from qpsolvers import solve_qp
+    """One constrained step, or None when the QP has no solution.
 
+    daqp takes the joint bounds as the first ``n`` entries of its bound vectors (simple
+    bounds) and the clearance rows as ``A dq <= b``:
+    ``d + g dq >= buffer - (1 - gain)(buffer - d)  <=>  -g dq <= gain (d - buffer)``.
+    """
     n = jac.shape[1]
-    hessian = jac.T @ jac + s.damping * np.eye(n)
-    linear = -jac.T @ err
-    g_ineq = h_ineq = None
-    if rows_d.size:
-        # d + g dq >= buffer - (1 - gain)(buffer - d)  <=>  -g dq <= gain (d - buffer)
-        g_ineq = -rows_g
-        h_ineq = s.gain * (rows_d - s.buffer)
-    dq = solve_qp(hessian, linear, g_ineq, h_ineq, lb=lower, ub=upper, solver="daqp")
-    if dq is None or not np.all(np.isfinite(dq)):
+    hessian = np.ascontiguousarray(jac.T @ jac + s.damping * np.eye(n))
+    linear = np.ascontiguousarray(-jac.T @ err)
+    a_rows = np.ascontiguousarray(-rows_g, dtype=float).reshape(-1, n)
+    upper_b = np.concatenate((upper, s.gain * (rows_d - s.buffer)))
+    lower_b = np.concatenate((lower, np.full(rows_d.size, -1e30)))
+    dq, _, exitflag, _ = daqp.solve(hessian, linear, a_rows, upper_b, lower_b)
+    if exitflag < 1 or not np.all(np.isfinite(dq)):
         return None
     return np.asarray(dq, dtype=float)
 
