@@ -1,0 +1,52 @@
+"""A live 3-D viewer of the robot in the browser (viser), with IK on every gizmo drag.
+
+Modules, one job each:
+
+* :mod:`~hydrolek_ik.viewer.app`: :class:`Viewer`, the server wiring everything together;
+* :mod:`~hydrolek_ik.viewer.live`: the robot's configuration and the live IK (no GUI);
+* :mod:`~hydrolek_ik.viewer.poses`: pose conversions, the gizmo-to-target rule;
+* :mod:`~hydrolek_ik.viewer.robot_view`: the URDF drawn through ``viser.extras.ViserUrdf``;
+* :mod:`~hydrolek_ik.viewer.panel` and :mod:`~hydrolek_ik.viewer.readout`: GUI and its text;
+* :mod:`~hydrolek_ik.viewer.obstacles` and :mod:`~hydrolek_ik.viewer.scene_file`: obstacles;
+* :mod:`~hydrolek_ik.viewer.playback` and :mod:`~hydrolek_ik.viewer.player`: sweep and
+  track folders, read and played.
+
+viser is an optional dependency (``pip install 'hydrolek-ik[view]'``): the modules that
+need no GUI import without it, and :class:`Viewer` is imported on first use::
+
+    from hydrolek_ik import RobotModel
+    from hydrolek_ik.viewer import Viewer
+
+    with Viewer(RobotModel.load(), port=0) as viewer:
+        print(viewer.url)  # open it in a browser; drag a gizmo
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from hydrolek_ik.exceptions import UsageError
+
+if TYPE_CHECKING:
+    from hydrolek_ik.viewer.app import Viewer
+
+__all__ = ["Viewer", "require_viser"]
+
+INSTALL_HINT = "pip install 'hydrolek-ik[view]' (or pip install viser)"
+
+
+def require_viser() -> None:
+    """Raise :class:`UsageError` saying how to install viser when it is missing."""
+    try:
+        import viser  # noqa: F401
+    except ImportError as exc:
+        raise UsageError(f"the viewer needs viser, which is not installed: {INSTALL_HINT}") from exc
+
+
+def __getattr__(name: str) -> Any:
+    if name == "Viewer":
+        require_viser()
+        from hydrolek_ik.viewer.app import Viewer
+
+        return Viewer
+    raise AttributeError(f"module 'hydrolek_ik.viewer' has no attribute {name!r}")

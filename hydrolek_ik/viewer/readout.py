@@ -1,0 +1,68 @@
+"""Text of the viewer's readouts (Markdown): solve results, joints against their limits.
+
+Pure formatting, no GUI: the panel shows these strings, tests read them back from the page.
+Every solve readout carries ``solve #N`` (the viewer's solve counter), so a client can tell
+that a new result arrived.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+from hydrolek_ik.viewer.live import SolveReport
+
+#: How close to a limit a joint counts as "at" it [rad or m].
+AT_LIMIT = 1e-6
+
+
+def solve_markdown(report: SolveReport | None, label: str) -> str:
+    """The readout of an arm's last solve (or that it has none yet)."""
+    if report is None:
+        return f"**{label}**: drag the gizmo to solve"
+    verdict = "converged" if report.success else f"NOT SOLVED ({report.status})"
+    kind = "pose target" if report.with_orientation else "position target"
+    ori = (
+        "n/a (position only)"
+        if report.orientation_error is None
+        else f"{report.orientation_error:.2e} rad"
+    )
+    return "  \n".join(
+        [
+            f"**{report.arm}**: {verdict}, solve #{report.count}",
+            f"{report.solver} ({report.preset}), {kind}",
+            f"iterations {report.iterations}, time {report.time_ms:.3f} ms",
+            f"position error {1e3 * report.position_error:.3f} mm",
+            f"orientation error {ori}",
+        ]
+    )
+
+
+def limit_notes(
+    names: Sequence[str], q: npt.ArrayLike, lower: npt.ArrayLike, upper: npt.ArrayLike
+) -> list[str]:
+    """``"name at lower limit -0.472"`` for each joint at (or beyond) one of its limits."""
+    qv, lo, hi = (np.asarray(a, dtype=float) for a in (q, lower, upper))
+    out = []
+    for name, v, a, b in zip(names, qv, lo, hi, strict=True):
+        if v <= a + AT_LIMIT:
+            out.append(f"{name} at lower limit {a:.3f}")
+        elif v >= b - AT_LIMIT:
+            out.append(f"{name} at upper limit {b:.3f}")
+    return out
+
+
+def joints_markdown(
+    names: Sequence[str], q: npt.ArrayLike, lower: npt.ArrayLike, upper: npt.ArrayLike
+) -> str:
+    """One line per joint: value and limit range, and which joints sit on a limit."""
+    qv, lo, hi = (np.asarray(a, dtype=float) for a in (q, lower, upper))
+    lines = [
+        f"{n}: {v:+.3f} in [{a:+.3f}, {b:+.3f}]"
+        for n, v, a, b in zip(names, qv, lo, hi, strict=True)
+    ]
+    notes = limit_notes(names, qv, lo, hi)
+    lines.append("at a limit: " + (", ".join(notes) if notes else "none"))
+    return "  \n".join(lines)
