@@ -3,13 +3,28 @@ scene files, readouts, and the viser server itself (started, driven from Python,
 
 from __future__ import annotations
 
+import csv
+import json
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from hydrolek_ik.exceptions import FrameNotFound, InvalidTarget, UsageError
 from hydrolek_ik.model import Chain, RobotModel
+from hydrolek_ik.sweep import run_sweep
+from hydrolek_ik.targets import sample_targets
+from hydrolek_ik.viewer import playback as pb
 from hydrolek_ik.viewer.live import LiveIK, RobotState, check_chains, default_chains
+from hydrolek_ik.viewer.obstacles import (
+    draw_obstacles,
+    frame_pose,
+    primitive,
+    primitives,
+)
 from hydrolek_ik.viewer.poses import (
     from_wxyz_position,
     pose_in_frame,
@@ -17,6 +32,7 @@ from hydrolek_ik.viewer.poses import (
     to_wxyz_position,
 )
 from hydrolek_ik.viewer.readout import joints_markdown, limit_notes, solve_markdown
+from hydrolek_ik.viewer.scene_file import read_scene_file
 
 
 def _random_pose(rng: np.random.Generator) -> np.ndarray:
@@ -136,3 +152,207 @@ def test_readout_text(hydrolek: RobotModel) -> None:
     notes = limit_notes(chain.joint_names, q, chain.lower, chain.upper)
     assert notes == [f"right_joint_3 at upper limit {chain.upper[2]:.3f}"]
     assert "in [" in joints_markdown(chain.joint_names, q, chain.lower, chain.upper)
+
+
+# ---------------------------------------------------------------------------- playback
+@pytest.fixture(scope="module")
+def sweep_dir(tmp_path_factory: pytest.TempPathFactory, hydrolek: RobotModel) -> Path:
+    out = tmp_path_factory.mktemp("sweep")
+    chain = hydrolek.chain("right_base", "right_tool0")
+    targets = sample_targets(chain, 6, seed=3)
+    run_sweep(
+        chain, ["lm", "transpose"], targets, [1e-3], out_dir=out, plots=False, max_iterations=3
+    )
+    return out
+
+
+def _rewrite_named(src: Path, dst: Path, names: list[str]) -> None:
+    """The same sweep with q_<joint name> columns (the planned format)."""
+    dst.mkdir()
+    with (src / "solutions.csv").open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    rows[0] = [f"q_{names[int(h[2:]) - 1]}" if h[2:].isdigit() else h for h in rows[0]]
+    with (dst / "solutions.csv").open("w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(rows)
+
+
+def test_read_sweep_both_column_styles(sweep_dir: Path, right_arm: Chain, tmp_path: Path) -> None:
+    numbered = pb.read_sweep(sweep_dir)
+    assert numbered.joint_names == right_arm.joint_names  # from run.json
+    assert (numbered.base, numbered.tip) == ("right_base", "right_tool0")
+    assert numbered.runs() == [("lm", 1e-3), ("transpose", 1e-3)]
+    rows = numbered.records_of(("transpose", 1e-3))
+    assert [r.index for r in rows] == list(range(6)) and not all(r.success for r in rows)
+    _rewrite_named(sweep_dir, tmp_path / "named", right_arm.joint_names)
+    named = pb.read_sweep(tmp_path / "named" / "solutions.csv")
+    assert named.joint_names == right_arm.joint_names and named.base is None
+    for a, b in zip(numbered.records, named.records, strict=True):
+        np.testing.assert_array_equal(a.q, b.q)
+        assert (a.solver, a.index, a.success, a.status) == (b.solver, b.index, b.success, b.status)
+
+
+def test_sweep_targets_rebuilt_and_checked(
+    sweep_dir: Path, right_arm: Chain, tmp_path: Path
+) -> None:
+    playback = pb.read_sweep(sweep_dir)
+    positions, note = pb.sweep_targets(playback, right_arm)
+    assert "seed 3" in note
+    np.testing.assert_array_equal(positions, sample_targets(right_arm, 6, seed=3).positions)
+    playback.targets_info["seed"] = 4  # another seed gives other targets: refused
+    positions, note = pb.sweep_targets(playback, right_arm)
+    assert positions is None and "digest" in note
+    _rewrite_named(sweep_dir, tmp_path / "bare", right_arm.joint_names)  # no run.json
+    positions, note = pb.sweep_targets(pb.read_sweep(tmp_path / "bare"), right_arm)
+    assert positions is None and "not recorded" in note
+
+
+def test_joint_columns_styles_and_errors() -> None:
+    cols = pb.joint_columns(["t", "q_2", "q_1", "x"], "f")
+    assert cols.indices == (2, 1) and cols.names is None
+    cols = pb.joint_columns(["t", "q_a_1", "q_b"], "f")
+    assert cols.names == ("a_1", "b")
+    for header, message in (
+        (["t"], "no joint columns"),
+        (["q_1", "q_joint"], "mix"),
+        (["q_1", "q_3"], r"q_1 \.\. q_2"),
+        (["q_a", "q_a"], "named twice"),
+    ):
+        with pytest.raises(UsageError, match=message):
+            pb.joint_columns(header, "f")
+
+
+def test_read_sweep_partial_and_bad_rows(sweep_dir: Path, tmp_path: Path) -> None:
+    text = (sweep_dir / "solutions.csv").read_text()
+    (tmp_path / "solutions.csv").write_text(text + "lm,0.001,9,tr")  # interrupted write
+    assert len(pb.read_sweep(tmp_path).records) == len(pb.read_sweep(sweep_dir).records)
+    lines = text.splitlines(keepends=True)
+    broken = lines[2].replace(",true,", ",maybe,").replace(",false,", ",maybe,")
+    (tmp_path / "solutions.csv").write_text("".join([*lines[:2], broken, *lines[3:]]))
+    with pytest.raises(UsageError, match=r"solutions.csv:3: not a sweep row"):
+        pb.read_sweep(tmp_path)
+    (tmp_path / "solutions.csv").write_text(lines[0])
+    with pytest.raises(UsageError, match="no complete row"):
+        pb.read_sweep(tmp_path)
+    with pytest.raises(UsageError, match="not found"):
+        pb.read_sweep(tmp_path / "nowhere")
+
+
+def _write_track(folder: Path, chain: Chain, k: int = 5, named: bool = True) -> np.ndarray:
+    folder.mkdir(parents=True, exist_ok=True)
+    qs = np.linspace(chain.mid_configuration, chain.mid_configuration + 0.2, k)
+    cols = (
+        [f"q_{n}" for n in chain.joint_names] if named else [f"q_{i + 1}" for i in range(chain.n)]
+    )
+    with (folder / "trajectory.csv").open("w", newline="") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(["t", *cols, "position_error_m", "status"])
+        for i, q in enumerate(qs):
+            status = "converged" if i != 2 else "iteration_limit"
+            w.writerow([0.1 * i, *q, 1e-4 * i, status])
+    return qs
+
+
+def test_read_track(tmp_path: Path, right_arm: Chain) -> None:
+    qs = _write_track(tmp_path / "track", right_arm)
+    track = pb.read_playback(tmp_path / "track")
+    assert isinstance(track, pb.TrackPlayback)
+    assert track.joint_names == right_arm.joint_names
+    np.testing.assert_allclose(track.q, qs)
+    assert track.status[2] == "iteration_limit" and track.position_error[4] == pytest.approx(4e-4)
+    assert [track.index_at(t) for t in (-1.0, 0.0, 0.15, 0.2, 9.0)] == [0, 0, 1, 2, 4]
+    (tmp_path / "back").mkdir()
+    (tmp_path / "back" / "trajectory.csv").write_text("t,q_a\n0.2,0\n0.1,0\n")
+    with pytest.raises(UsageError, match="must not decrease"):
+        pb.read_track(tmp_path / "back")
+
+
+def test_read_playback_detects_the_kind(sweep_dir: Path, tmp_path: Path, right_arm: Chain) -> None:
+    assert isinstance(pb.read_playback(sweep_dir), pb.SweepPlayback)
+    assert isinstance(pb.read_playback(sweep_dir / "solutions.csv"), pb.SweepPlayback)
+    with pytest.raises(UsageError, match="nothing to play"):
+        pb.read_playback(tmp_path)
+    _write_track(tmp_path, right_arm)
+    (tmp_path / "solutions.csv").write_text((sweep_dir / "solutions.csv").read_text())
+    with pytest.raises(UsageError, match="both"):
+        pb.read_playback(tmp_path)
+
+
+# ---------------------------------------------------------------------------- obstacles
+class RecordingScene:
+    """Stands in for viser's scene API: records each add_* call."""
+
+    def __init__(self) -> None:
+        self.calls: list[tuple[str, str, dict[str, Any]]] = []
+
+    def __getattr__(self, method: str) -> Any:
+        def add(name: str, **kwargs: Any) -> SimpleNamespace:
+            self.calls.append((method, name, kwargs))
+            return SimpleNamespace(name=name, **kwargs)
+
+        return add
+
+
+def test_primitives_placed_and_drawn(hydrolek: RobotModel) -> None:
+    obstacles = [
+        {"name": "drum", "type": "box", "size": [0.6, 0.4, 0.9], "xyz": [1.6, -0.4, -0.3]},
+        SimpleNamespace(  # an object, as hydrolek_ik.collision's obstacles are
+            name="pipe", type="cylinder", size=None, radius=0.08, length=2.0,
+            xyz=(1.2, 0.0, 0.5), rpy=(np.pi / 2, 0.0, 0.0),
+        ),
+        {"name": "ball", "type": "sphere", "radius": 0.15, "pose": np.eye(4)},
+    ]  # fmt: skip
+    base = frame_pose(hydrolek, "right_base")
+    shapes = primitives(obstacles, base)
+    assert [s.kind for s in shapes] == ["box", "cylinder", "sphere"]
+    np.testing.assert_allclose(
+        shapes[0].pose[:3, 3], base[:3, :3] @ [1.6, -0.4, -0.3] + base[:3, 3]
+    )
+    scene = RecordingScene()
+    handles = draw_obstacles(scene, shapes)
+    assert set(handles) == {"drum", "pipe", "ball"}
+    (box, cyl, ball) = scene.calls
+    assert box[:2] == ("add_box", "/obstacles/drum") and box[2]["dimensions"] == (0.6, 0.4, 0.9)
+    assert cyl[0] == "add_cylinder" and (cyl[2]["radius"], cyl[2]["height"]) == (0.08, 2.0)
+    assert ball[0] == "add_icosphere" and ball[2]["radius"] == 0.15
+    # The cylinder's axis (its local z) lies along the world's -y: rolled by 90 degrees.
+    axis = from_wxyz_position(cyl[2]["wxyz"], cyl[2]["position"])[:3, 2]
+    np.testing.assert_allclose(axis, base[:3, :3] @ [0.0, -1.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(ball[2]["position"], base[:3, 3])
+
+
+def test_primitive_validation(hydrolek: RobotModel) -> None:
+    for bad, message in (
+        ({"type": "box", "size": [1, 1, 1]}, "name"),
+        ({"name": "a", "type": "cone", "radius": 1}, "unknown type"),
+        ({"name": "a", "type": "sphere"}, "radius"),
+        ({"name": "a", "type": "cylinder", "radius": 1}, "length"),
+        ({"name": "a", "type": "box", "size": [1, 0, 1]}, "size"),
+        ({"name": "a", "type": "box", "size": [1, 1]}, "size"),
+        ({"name": "a", "type": "sphere", "radius": 1, "xyz": [0, 0]}, "xyz"),
+    ):
+        with pytest.raises(UsageError, match=message):
+            primitive(bad)
+    with pytest.raises(UsageError, match="unique"):
+        primitives([{"name": "a", "type": "sphere", "radius": 1}] * 2)
+    with pytest.raises(UsageError, match="moves with joint"):
+        frame_pose(hydrolek, "right_link_2")
+    np.testing.assert_array_equal(frame_pose(hydrolek, None), np.eye(4))
+
+
+def test_scene_file_yaml_and_json(tmp_path: Path) -> None:
+    yaml_file = tmp_path / "cell.yaml"
+    yaml_file.write_text(
+        "frame: base_link\nmargin: 0.02\nobstacles:\n"
+        "  - {name: drum, type: box, size: [0.6, 0.6, 0.9], xyz: [1.6, -0.4, -0.3]}\n"
+    )
+    scene = read_scene_file(yaml_file)
+    assert scene.frame == "base_link" and scene.margin == 0.02
+    assert primitive(scene.obstacles[0]).size == (0.6, 0.6, 0.9)
+    json_file = tmp_path / "cell.json"
+    json_file.write_text(json.dumps({"obstacles": [{"name": "b", "type": "sphere", "radius": 1}]}))
+    assert read_scene_file(json_file).frame is None
+    json_file.write_text('{"obstacles": 3}')
+    with pytest.raises(UsageError, match="list of mappings"):
+        read_scene_file(json_file)
+    with pytest.raises(UsageError, match="cannot read"):
+        read_scene_file(tmp_path / "missing.yaml")
