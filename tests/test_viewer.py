@@ -20,6 +20,7 @@ from hydrolek_ik.targets import sample_targets
 from hydrolek_ik.viewer import playback as pb
 from hydrolek_ik.viewer.live import LiveIK, RobotState, check_chains, default_chains
 from hydrolek_ik.viewer.obstacles import (
+    COLLISION_COLOR,
     draw_obstacles,
     frame_pose,
     primitive,
@@ -356,3 +357,83 @@ def test_scene_file_yaml_and_json(tmp_path: Path) -> None:
         read_scene_file(json_file)
     with pytest.raises(UsageError, match="cannot read"):
         read_scene_file(tmp_path / "missing.yaml")
+
+
+# ---------------------------------------------------------------------------- the server
+def test_viewer_server_drag_collisions_and_playback(
+    hydrolek: RobotModel, sweep_dir: Path, tmp_path: Path
+) -> None:
+    from hydrolek_ik.viewer import Viewer
+
+    seen: list[np.ndarray] = []
+
+    def in_collision(q_full: np.ndarray) -> set[str]:
+        seen.append(q_full)
+        return {"right_link_3", "drum"}
+
+    viewer = Viewer(
+        hydrolek,
+        port=0,
+        obstacles=[{"name": "drum", "type": "box", "size": [0.3, 0.3, 0.3], "xyz": [2, 0, 0]}],
+        in_collision=in_collision,
+        play=sweep_dir,
+    )
+    with viewer:
+        assert viewer.url == f"http://127.0.0.1:{viewer.port}/" and viewer.port > 0
+        assert viewer.collisions == {"right_link_3", "drum"}
+        assert seen[-1].shape == (hydrolek.pin_model.nq,)
+        assert "in collision: drum, right_link_3" in viewer.panel.notes.content
+        assert all(h.visible for h in viewer.robot_view._highlights["right_link_3"])
+        assert viewer._obstacle_handles["drum"].color == COLLISION_COLOR
+        pose = viewer.tip_pose("left_tool0")
+        pose[:3, 3] += [0.02, 0.0, -0.02]
+        report = viewer.drag("left_tool0", pose)
+        assert report is not None and report.success and viewer.solve_count == 1
+        assert "solve #1" in viewer.panel.readouts[1].content
+        viewer.select_solver("dls")
+        assert viewer.panel.solver.value == "dls" and viewer.live.solver_name == "dls"
+        player = viewer.player
+        assert player is not None and player.labels == ["lm @ 1 mm", "transpose @ 1 mm"]
+        player.step.value = 3  # a programmatic slider change plays like a user's
+        row = player.records[3]
+        np.testing.assert_allclose(viewer.live.arm_q(0), row.q)
+        np.testing.assert_allclose(viewer._gizmos[0].position, viewer.tip_pose(0)[:3, 3])
+    assert viewer.server is None
+
+
+def test_viewer_plays_a_track(hydrolek: RobotModel, right_arm: Chain, tmp_path: Path) -> None:
+    from hydrolek_ik.viewer import Viewer
+    from hydrolek_ik.viewer.player import TrackPlayer
+
+    qs = _write_track(tmp_path / "track", right_arm)
+    with Viewer(hydrolek, port=0, play=tmp_path / "track") as viewer:
+        player = viewer.player
+        assert isinstance(player, TrackPlayer)
+        player.time.value = 0.25
+        np.testing.assert_allclose(viewer.live.arm_q(0), qs[2])
+        assert "iteration_limit" in player.info.content
+
+
+def test_robot_view_fallbacks_and_meshes(tmp_path: Path) -> None:
+    import viser
+
+    from hydrolek_ik.example_robots import example_robot_urdf
+    from hydrolek_ik.viewer.robot_view import RobotView
+
+    bare = tmp_path / "bare.urdf"
+    bare.write_text(
+        '<robot name="bare"><link name="base"/><link name="tip">'
+        '<inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/>'
+        '</inertial></link><joint name="j" type="revolute"><parent link="base"/>'
+        '<child link="tip"/><origin xyz="0 0 0.5"/><axis xyz="0 0 1"/>'
+        '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>'
+    )
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        view = RobotView(server, RobotModel.load(bare))
+        assert any("skeleton" in n for n in view.notes)
+        panda = RobotView(server, RobotModel.load(example_robot_urdf("panda")), root="/panda")
+        assert panda.notes == []  # every package:// mesh found
+        assert len(panda.urdf.scene.geometry) > 10
+    finally:
+        server.stop()
