@@ -12,7 +12,9 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 import pytest
+from click.testing import CliRunner
 
+from hydrolek_ik.cli import main
 from hydrolek_ik.exceptions import FrameNotFound, InvalidTarget, UsageError
 from hydrolek_ik.model import Chain, RobotModel
 from hydrolek_ik.sweep import run_sweep
@@ -437,3 +439,29 @@ def test_robot_view_fallbacks_and_meshes(tmp_path: Path) -> None:
         assert len(panda.urdf.scene.geometry) > 10
     finally:
         server.stop()
+
+
+def test_view_command(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    from hydrolek_ik.viewer.app import Viewer
+
+    started: list[Viewer] = []
+
+    def once(self: Viewer) -> None:  # serve_forever without the forever
+        started.append(self)
+        self.stop()
+
+    monkeypatch.setattr(Viewer, "serve_forever", once)
+    scene = tmp_path / "cell.yaml"
+    scene.write_text("obstacles:\n  - {name: ball, type: sphere, radius: 0.2, xyz: [1, 0, 1]}\n")
+    result = CliRunner().invoke(main, ["view", "--port", "0", "--json", "--scene", str(scene)])
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.output)["url"].startswith("http://127.0.0.1:")
+    assert [o.name for o in started[0].obstacles] == ["ball"] and len(started[0].live.chains) == 2
+    result = CliRunner().invoke(
+        main, ["--base", "right_base", "--tip", "right_flange", "view", "--port", "0"]
+    )
+    assert result.exit_code == 0 and "hydrolek-ik viewer: http://" in result.output
+    assert [c.tip_frame for c in started[1].live.chains] == ["right_flange"]
+    scene.write_text("obstacles: 3\n")
+    result = CliRunner().invoke(main, ["view", "--port", "0", "--scene", str(scene)])
+    assert result.exit_code == 2 and "list of mappings" in result.output

@@ -1,0 +1,107 @@
+"""``hydrolek-ik view``: the live 3-D viewer in the browser (needs the ``view`` extra)."""
+
+from __future__ import annotations
+
+import click
+from click.core import ParameterSource
+
+from hydrolek_ik.cli import options
+from hydrolek_ik.cli.common import CLIContext, echo_json, handle_errors, pass_context
+from hydrolek_ik.model import Chain
+
+
+def _chains(ctx: click.Context, obj: CLIContext) -> list[Chain] | None:
+    """The global chain when --base or --tip was given; None = the viewer's default arms."""
+    root = ctx.find_root()
+    explicit = any(
+        root.get_parameter_source(p) not in (None, ParameterSource.DEFAULT) for p in ("base", "tip")
+    )
+    return [obj.chain()] if explicit else None
+
+
+@click.command("view")
+@click.option(
+    "--solver",
+    "solver_name",
+    default="lm",
+    show_default=True,
+    help="Solver of the live IK (see `hydrolek-ik solvers`); the page can switch it.",
+)
+@click.option("--preset", default=None, help="Solver preset name or tuned-parameter file.")
+@click.option(
+    "--port",
+    type=click.IntRange(0, 65535),
+    default=8080,
+    show_default=True,
+    help="Port to serve on (0 = any free port); a taken port moves to the next free one, "
+    "the printed URL has the port actually bound.",
+)
+@click.option(
+    "--host",
+    default="127.0.0.1",
+    show_default=True,
+    help="Interface to serve on: localhost only by default (0.0.0.0 = every interface).",
+)
+@click.option(
+    "--play",
+    type=click.Path(exists=True),
+    default=None,
+    metavar="DIR",
+    help="Play back a sweep folder (solutions.csv) or a track folder (trajectory.csv).",
+)
+@click.option(
+    "--scene",
+    type=click.Path(dir_okay=False),
+    default=None,
+    metavar="FILE",
+    help="Obstacles to draw: a YAML or JSON scene file (frame, margin, obstacles).",
+)
+@options.as_json("the URL and port, once serving,")
+@click.pass_context
+@pass_context
+@handle_errors
+def view(
+    obj: CLIContext,
+    ctx: click.Context,
+    solver_name: str,
+    preset: str | None,
+    port: int,
+    host: str,
+    play: str | None,
+    scene: str | None,
+    as_json: bool,
+) -> None:
+    """Show the robot in the browser and solve IK live while you drag a target gizmo.
+
+    One gizmo per tip: both HydroLek arms on the bundled robot, else the global
+    --base/--tip chain (which also wins when given). Runs until Ctrl-C.
+    """
+    from hydrolek_ik.viewer import require_viser
+
+    require_viser()
+    from hydrolek_ik.viewer.app import Viewer
+    from hydrolek_ik.viewer.scene_file import read_scene_file
+
+    # TEMPORARY: the scene is read by viewer.scene_file until hydrolek_ik.collision's
+    # load_scene (and its global --scene option) lands; then read it from there.
+    scene_file = read_scene_file(scene) if scene is not None else None
+    viewer = Viewer(
+        obj.robot(),
+        _chains(ctx, obj),
+        solver=solver_name,
+        preset=preset,
+        host=host,
+        port=port,
+        obstacles=scene_file.obstacles if scene_file is not None else (),
+        obstacle_frame=scene_file.frame if scene_file is not None else None,
+        play=play,
+    )
+    url = viewer.start()
+    if as_json:
+        echo_json({"url": url, "port": viewer.port, "host": host})
+    else:
+        click.echo(f"hydrolek-ik viewer: {url}  (Ctrl-C stops it)")
+    try:
+        viewer.serve_forever()
+    except KeyboardInterrupt:
+        click.echo("stopped", err=True)
