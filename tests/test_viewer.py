@@ -392,7 +392,8 @@ def test_viewer_server_drag_collisions_and_playback(
         report = viewer.drag("left_tool0", pose)
         assert report is not None and report.success and viewer.solve_count == 1
         assert "solve #1" in viewer.panel.readouts[1].content
-        viewer.select_solver("dls")
+        viewer.select_solver("dls")  # queues a solve of every arm
+        assert viewer.wait_idle() and viewer.solve_count == 3
         assert viewer.panel.solver.value == "dls" and viewer.live.solver_name == "dls"
         player = viewer.player
         assert player is not None and player.labels == ["lm @ 1 mm", "transpose @ 1 mm"]

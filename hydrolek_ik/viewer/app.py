@@ -102,6 +102,7 @@ class Viewer:
         self.player: SweepPlayer | TrackPlayer | None = None
         self._cond = threading.Condition()
         self._pending: set[int] = set()
+        self._busy = False
         self._stopping = False
         self._worker: threading.Thread | None = None
         self._obstacle_handles: dict[str, Any] = {}
@@ -251,8 +252,19 @@ class Viewer:
                     return
                 arms = sorted(self._pending)
                 self._pending.clear()
-            for arm in arms:
-                self._solve_gizmo(arm)
+                self._busy = True
+            try:
+                for arm in arms:
+                    self._solve_gizmo(arm)
+            finally:
+                with self._cond:
+                    self._busy = False
+                    self._cond.notify_all()
+
+    def wait_idle(self, timeout: float = 10.0) -> bool:
+        """Wait until every queued solve is done; False if ``timeout`` [s] ran out first."""
+        with self._cond:
+            return self._cond.wait_for(lambda: not (self._pending or self._busy), timeout)
 
     def _solve_gizmo(self, arm: int) -> SolveReport | None:
         gizmo = self._gizmos[arm]
