@@ -232,9 +232,9 @@ class Viewer:
     def _start_player(self, server: viser.ViserServer) -> None:
         pb = self.playback
         if isinstance(pb, SweepPlayback):
-            self.player = SweepPlayer(server, self.live, pb, self.apply)
+            self.player = SweepPlayer(server, self.live, pb, self.apply, self.panel.below_controls)
         elif pb is not None:
-            self.player = TrackPlayer(server, self.live, pb, self.apply)
+            self.player = TrackPlayer(server, self.live, pb, self.apply, self.panel.below_controls)
 
     # ------------------------------------------------------------------ live IK
     def request_solve(self, arm: int) -> None:

@@ -41,7 +41,10 @@ class ControlPanel:
         self._gui = gui
         self._live = live
         self._cb = callbacks
-        with gui.add_folder("Live IK"):
+        controls = gui.add_folder("Live IK")
+        #: GUI order just below the IK controls (the playback folder goes there).
+        self.below_controls = float(controls.order) + 0.5
+        with controls:
             self.solver = gui.add_dropdown(
                 "Solver", list(solvers), initial_value=live.solver_name, hint="Registered solvers"
             )

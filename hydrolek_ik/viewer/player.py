@@ -6,7 +6,7 @@
 * :class:`TrackPlayer`: the tip's path (red where a waypoint failed), play/pause and a
   time slider that poses the robot at each waypoint.
 
-Both pose the robot through ``apply(joint_names, q)``, the viewer's one way to change
+Both take an optional GUI ``order`` for their folder and pose the robot through ``apply(joint_names, q)``, the viewer's one way to change
 the configuration (it redraws the robot, the gizmos and the sliders). Files are read by
 :mod:`hydrolek_ik.viewer.playback`.
 """
@@ -63,7 +63,14 @@ def sweep_chain(live: LiveIK, playback: SweepPlayback) -> Chain:
 class SweepPlayer:
     """Step through a sweep's solutions (see the module docstring)."""
 
-    def __init__(self, server: Any, live: LiveIK, playback: SweepPlayback, apply: Apply) -> None:
+    def __init__(
+        self,
+        server: Any,
+        live: LiveIK,
+        playback: SweepPlayback,
+        apply: Apply,
+        order: float | None = None,
+    ) -> None:
         self._live, self._pb, self._apply = live, playback, apply
         self.chain = sweep_chain(live, playback)
         self.joint_names = playback.joint_names or list(self.chain.joint_names)
@@ -82,7 +89,7 @@ class SweepPlayer:
             "/playback/current", radius=0.03, color=CURRENT_COLOR
         )
         gui = server.gui
-        with gui.add_folder(f"Sweep: {playback.folder.name}"):
+        with gui.add_folder(f"Sweep: {playback.folder.name}", order=order):
             self.run = gui.add_dropdown("Run", self.labels, initial_value=self.labels[0])
             self.step = gui.add_slider("Solution", min=0, max=1, step=1, initial_value=0)
             self.prev = gui.add_button("Previous")
@@ -143,7 +150,14 @@ class SweepPlayer:
 class TrackPlayer:
     """Play a track's trajectory (see the module docstring)."""
 
-    def __init__(self, server: Any, live: LiveIK, playback: TrackPlayback, apply: Apply) -> None:
+    def __init__(
+        self,
+        server: Any,
+        live: LiveIK,
+        playback: TrackPlayback,
+        apply: Apply,
+        order: float | None = None,
+    ) -> None:
         self._live, self._pb, self._apply = live, playback, apply
         self.joint_names = track_joint_names(live, playback)
         self._playing = threading.Event()
@@ -151,7 +165,7 @@ class TrackPlayer:
         self._draw_path(server)
         t0, t1 = float(playback.t[0]), float(playback.t[-1])
         gui = server.gui
-        with gui.add_folder(f"Track: {playback.folder.name}"):
+        with gui.add_folder(f"Track: {playback.folder.name}", order=order):
             self.play = gui.add_button("Play")
             self.time = gui.add_slider(
                 "Time [s]",
@@ -178,7 +192,11 @@ class TrackPlayer:
         colors = np.where((bad[1:] | bad[:-1])[:, None], FAILED_COLOR, SOLVED_COLOR)
         segments = np.stack([tips[:-1], tips[1:]], axis=1)
         server.scene.add_line_segments(
-            "/playback/path", segments, np.repeat(colors[:, None, :], 2, axis=1), thickness=0.006
+            "/playback/path",
+            segments,
+            np.repeat(colors[:, None, :], 2, axis=1),
+            thickness=3.0,
+            thickness_units="screen",
         )
 
     def show_time(self, t: float) -> None:

@@ -121,7 +121,11 @@ class RobotView:
         if drawable == 0:
             self.notes.append("no geometry at all: drawing the joints as a skeleton")
             self._skeleton = server.scene.add_line_segments(
-                f"{root}/skeleton", np.zeros((1, 2, 3)), SKELETON_COLOR, thickness=0.01
+                f"{root}/skeleton",
+                np.zeros((1, 2, 3)),
+                SKELETON_COLOR,
+                thickness=4.0,
+                thickness_units="screen",
             )
         self._links_geometry = self._geometry_by_link(collision)
         self._highlights: dict[str, list[Any]] = {}
