@@ -466,3 +466,12 @@ def test_view_command(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     scene.write_text("obstacles: 3\n")
     result = CliRunner().invoke(main, ["view", "--port", "0", "--scene", str(scene)])
     assert result.exit_code == 2 and "list of mappings" in result.output
+
+
+def test_view_without_viser_says_how_to_install(monkeypatch: pytest.MonkeyPatch) -> None:
+    import sys
+
+    monkeypatch.setitem(sys.modules, "viser", None)  # import viser now raises ImportError
+    result = CliRunner().invoke(main, ["view", "--port", "0"])
+    assert result.exit_code == 2
+    assert "pip install 'hydrolek-ik[view]'" in result.output
