@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import time
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -34,7 +35,7 @@ from hydrolek_ik.viewer.poses import (
     target_in_base,
     to_wxyz_position,
 )
-from hydrolek_ik.viewer.readout import joints_markdown, limit_notes, solve_markdown
+from hydrolek_ik.viewer.readout import limit_notes, solve_markdown
 from hydrolek_ik.viewer.scene_file import read_scene_file
 
 
@@ -154,7 +155,6 @@ def test_readout_text(hydrolek: RobotModel) -> None:
     q[2] = chain.upper[2]
     notes = limit_notes(chain.joint_names, q, chain.lower, chain.upper)
     assert notes == [f"right_joint_3 at upper limit {chain.upper[2]:.3f}"]
-    assert "in [" in joints_markdown(chain.joint_names, q, chain.lower, chain.upper)
 
 
 # ---------------------------------------------------------------------------- playback
@@ -415,6 +415,13 @@ def test_viewer_plays_a_track(hydrolek: RobotModel, right_arm: Chain, tmp_path: 
         player.time.value = 0.25
         np.testing.assert_allclose(viewer.live.arm_q(0), qs[2])
         assert "iteration_limit" in player.info.content
+        player.toggle()  # play from 0.25 s to the end (0.4 s) in real time
+        assert player.play.label == "Pause"
+        deadline = time.monotonic() + 10.0
+        while player.play.label != "Play" and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert player.time.value == pytest.approx(0.4)
+        np.testing.assert_allclose(viewer.live.arm_q(0), qs[4])
 
 
 def test_robot_view_fallbacks_and_meshes(tmp_path: Path) -> None:

@@ -1,4 +1,4 @@
-"""Text of the viewer's readouts (Markdown): solve results, joints against their limits.
+"""Text of the viewer's readouts (Markdown): solve results, the joints at their limits.
 
 Pure formatting, no GUI: the panel shows these strings, tests read them back from the page.
 Every solve readout carries ``solve #N`` (the viewer's solve counter), so a client can tell
@@ -52,17 +52,3 @@ def limit_notes(
         elif v >= b - AT_LIMIT:
             out.append(f"{name} at upper limit {b:.3f}")
     return out
-
-
-def joints_markdown(
-    names: Sequence[str], q: npt.ArrayLike, lower: npt.ArrayLike, upper: npt.ArrayLike
-) -> str:
-    """One line per joint: value and limit range, and which joints sit on a limit."""
-    qv, lo, hi = (np.asarray(a, dtype=float) for a in (q, lower, upper))
-    lines = [
-        f"{n}: {v:+.3f} in [{a:+.3f}, {b:+.3f}]"
-        for n, v, a, b in zip(names, qv, lo, hi, strict=True)
-    ]
-    notes = limit_notes(names, qv, lo, hi)
-    lines.append("at a limit: " + (", ".join(notes) if notes else "none"))
-    return "  \n".join(lines)
