@@ -424,6 +424,18 @@ def test_viewer_plays_a_track(hydrolek: RobotModel, right_arm: Chain, tmp_path: 
         np.testing.assert_allclose(viewer.live.arm_q(0), qs[4])
 
 
+def test_viewer_start_failure_leaves_no_server(
+    hydrolek: RobotModel, right_arm: Chain, tmp_path: Path
+) -> None:
+    from hydrolek_ik.viewer import Viewer
+
+    _write_track(tmp_path, right_arm, named=False)  # q_1..q_6: both arms have 6 joints
+    viewer = Viewer(hydrolek, port=0, play=tmp_path)
+    with pytest.raises(UsageError, match="name the columns"):
+        viewer.start()
+    assert viewer.server is None
+
+
 def test_robot_view_fallbacks_and_meshes(tmp_path: Path) -> None:
     import viser
 

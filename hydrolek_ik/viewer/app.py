@@ -141,6 +141,18 @@ class Viewer:
             self.server = server = viser.ViserServer(
                 host=self.host, port=self.requested_port, label="hydrolek-ik", verbose=False
             )
+        try:
+            self._build_scene(server)
+        except BaseException:  # a bad mesh, playback folder...: no server left running
+            self.stop()
+            raise
+        self._stopping = False
+        self._worker = threading.Thread(target=self._work, name="viewer-ik", daemon=True)
+        self._worker.start()
+        return self.url
+
+    def _build_scene(self, server: viser.ViserServer) -> None:
+        """Camera, robot, panel, gizmos, obstacles and playback, then the first redraw."""
         server.gui.configure_theme(control_width="large")
         if not self.environment_map:
             server.scene.configure_environment_map(None)
@@ -157,10 +169,6 @@ class Viewer:
         if self.playback is not None:
             self._start_player(server)
         self._refresh()
-        self._stopping = False
-        self._worker = threading.Thread(target=self._work, name="viewer-ik", daemon=True)
-        self._worker.start()
-        return self.url
 
     def stop(self) -> None:
         """Stop the worker, the playback and the server."""
