@@ -36,7 +36,6 @@ from hydrolek_ik.viewer.poses import (
     to_wxyz_position,
 )
 from hydrolek_ik.viewer.readout import limit_notes, solve_markdown
-from hydrolek_ik.viewer.scene_file import read_scene_file
 
 
 def _random_pose(rng: np.random.Generator) -> np.ndarray:
@@ -342,25 +341,6 @@ def test_primitive_validation(hydrolek: RobotModel) -> None:
     np.testing.assert_array_equal(frame_pose(hydrolek, None), np.eye(4))
 
 
-def test_scene_file_yaml_and_json(tmp_path: Path) -> None:
-    yaml_file = tmp_path / "cell.yaml"
-    yaml_file.write_text(
-        "frame: base_link\nmargin: 0.02\nobstacles:\n"
-        "  - {name: drum, type: box, size: [0.6, 0.6, 0.9], xyz: [1.6, -0.4, -0.3]}\n"
-    )
-    scene = read_scene_file(yaml_file)
-    assert scene.frame == "base_link" and scene.margin == 0.02
-    assert primitive(scene.obstacles[0]).size == (0.6, 0.6, 0.9)
-    json_file = tmp_path / "cell.json"
-    json_file.write_text(json.dumps({"obstacles": [{"name": "b", "type": "sphere", "radius": 1}]}))
-    assert read_scene_file(json_file).frame is None
-    json_file.write_text('{"obstacles": 3}')
-    with pytest.raises(UsageError, match="list of mappings"):
-        read_scene_file(json_file)
-    with pytest.raises(UsageError, match="cannot read"):
-        read_scene_file(tmp_path / "missing.yaml")
-
-
 # ---------------------------------------------------------------------------- the server
 def test_viewer_server_drag_collisions_and_playback(
     hydrolek: RobotModel, sweep_dir: Path, tmp_path: Path
@@ -473,7 +453,7 @@ def test_view_command(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     monkeypatch.setattr(Viewer, "serve_forever", once)
     scene = tmp_path / "cell.yaml"
     scene.write_text("obstacles:\n  - {name: ball, type: sphere, radius: 0.2, xyz: [1, 0, 1]}\n")
-    result = CliRunner().invoke(main, ["view", "--port", "0", "--json", "--scene", str(scene)])
+    result = CliRunner().invoke(main, ["--scene", str(scene), "view", "--port", "0", "--json"])
     assert result.exit_code == 0, result.output
     assert json.loads(result.output)["url"].startswith("http://127.0.0.1:")
     assert [o.name for o in started[0].obstacles] == ["ball"] and len(started[0].live.chains) == 2
@@ -483,8 +463,8 @@ def test_view_command(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     assert result.exit_code == 0 and "hydrolek-ik viewer: http://" in result.output
     assert [c.tip_frame for c in started[1].live.chains] == ["right_flange"]
     scene.write_text("obstacles: 3\n")
-    result = CliRunner().invoke(main, ["view", "--port", "0", "--scene", str(scene)])
-    assert result.exit_code == 2 and "list of mappings" in result.output
+    result = CliRunner().invoke(main, ["--scene", str(scene), "view", "--port", "0"])
+    assert result.exit_code == 2 and "obstacles" in result.output
 
 
 def test_view_without_viser_says_how_to_install(monkeypatch: pytest.MonkeyPatch) -> None:

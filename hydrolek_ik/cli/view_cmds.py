@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import click
 from click.core import ParameterSource
 
 from hydrolek_ik.cli import options
 from hydrolek_ik.cli.common import CLIContext, echo_json, handle_errors, pass_context
-from hydrolek_ik.model import Chain
+from hydrolek_ik.model import Chain, FloatArray
 
 
 def _chains(ctx: click.Context, obj: CLIContext) -> list[Chain] | None:
@@ -17,6 +20,22 @@ def _chains(ctx: click.Context, obj: CLIContext) -> list[Chain] | None:
         root.get_parameter_source(p) not in (None, ParameterSource.DEFAULT) for p in ("base", "tip")
     )
     return [obj.chain()] if explicit else None
+
+
+def _colliding_bodies(model: Any) -> Callable[[FloatArray], set[str]]:
+    """``q_full -> names`` of the bodies in collision (obstacle pairs below the margin,
+    enabled robot pairs in contact), from the exhaustive distances of ``model``."""
+    names, is_obstacle, margin = model.pair_names, model.pair_is_obstacle, model.margin
+
+    def colliding(q_full: FloatArray) -> set[str]:
+        out: set[str] = set()
+        distances = model.all_distances(q_full)
+        for (a, b), obstacle, d in zip(names, is_obstacle, distances, strict=True):
+            if d < margin if obstacle else d <= 0.0:
+                out.update((a, b))
+        return out
+
+    return colliding
 
 
 @click.command("view")
@@ -49,13 +68,6 @@ def _chains(ctx: click.Context, obj: CLIContext) -> list[Chain] | None:
     metavar="DIR",
     help="Play back a sweep folder (solutions.csv) or a track folder (trajectory.csv).",
 )
-@click.option(
-    "--scene",
-    type=click.Path(dir_okay=False),
-    default=None,
-    metavar="FILE",
-    help="Obstacles to draw: a YAML or JSON scene file (frame, margin, obstacles).",
-)
 @options.as_json("the URL and port, once serving,")
 @click.pass_context
 @pass_context
@@ -68,23 +80,22 @@ def view(
     port: int,
     host: str,
     play: str | None,
-    scene: str | None,
     as_json: bool,
 ) -> None:
     """Show the robot in the browser and solve IK live while you drag a target gizmo.
 
     One gizmo per tip: both HydroLek arms on the bundled robot, else the global
-    --base/--tip chain (which also wins when given). Runs until Ctrl-C.
+    --base/--tip chain (which also wins when given). With the global --scene the
+    obstacles are drawn, and with --scene or --collision the links in collision are
+    highlighted. Runs until Ctrl-C.
     """
     from hydrolek_ik.viewer import require_viser
 
     require_viser()
     from hydrolek_ik.viewer.app import Viewer
-    from hydrolek_ik.viewer.scene_file import read_scene_file
 
-    # TEMPORARY: the scene is read by viewer.scene_file until hydrolek_ik.collision's
-    # load_scene (and its global --scene option) lands; then read it from there.
-    scene_file = read_scene_file(scene) if scene is not None else None
+    model = obj.collision_model()  # the global --scene / --collision
+    scene = model.scene if model is not None else None
     viewer = Viewer(
         obj.robot(),
         _chains(ctx, obj),
@@ -92,8 +103,9 @@ def view(
         preset=preset,
         host=host,
         port=port,
-        obstacles=scene_file.obstacles if scene_file is not None else (),
-        obstacle_frame=scene_file.frame if scene_file is not None else None,
+        obstacles=scene.obstacles if scene is not None else (),
+        obstacle_frame=scene.frame if scene is not None else None,
+        in_collision=_colliding_bodies(model) if model is not None else None,
         play=play,
     )
     url = viewer.start()

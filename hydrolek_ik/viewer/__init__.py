@@ -7,7 +7,7 @@ Modules, one job each:
 * :mod:`~hydrolek_ik.viewer.poses`: pose conversions, the gizmo-to-target rule;
 * :mod:`~hydrolek_ik.viewer.robot_view`: the URDF drawn through ``viser.extras.ViserUrdf``;
 * :mod:`~hydrolek_ik.viewer.panel` and :mod:`~hydrolek_ik.viewer.readout`: GUI and its text;
-* :mod:`~hydrolek_ik.viewer.obstacles` and :mod:`~hydrolek_ik.viewer.scene_file`: obstacles;
+* :mod:`~hydrolek_ik.viewer.obstacles`: obstacles;
 * :mod:`~hydrolek_ik.viewer.playback` and :mod:`~hydrolek_ik.viewer.player`: sweep and
   track folders, read and played.
 
