@@ -96,8 +96,8 @@ def check_output_file(path: str | os.PathLike[str]) -> Path:
     return p
 
 
-def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
-    """Write ``text`` to ``path`` through a temp file in the same directory and a rename.
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
+    """Write ``data`` to ``path`` through a temp file in the same directory and a rename.
 
     Readers see the old file or the new one, never a partial one.
 
@@ -111,14 +111,19 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
     except OSError as exc:
         raise OutputError(f"cannot write {p}: {_reason(exc)}") from exc
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
         os.chmod(tmp, _FILE_MODE)
         os.replace(tmp, p)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
         raise OutputError(f"cannot write {p}: {_reason(exc)}") from exc
     return p
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
+    """:func:`atomic_write_bytes` of ``text`` encoded as UTF-8 (newlines written as given)."""
+    return atomic_write_bytes(path, text.encode("utf-8"))
 
 
 def atomic_write_json(path: str | os.PathLike[str], obj: Any) -> Path:

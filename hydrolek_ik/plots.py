@@ -5,10 +5,12 @@ the caller's job: :mod:`hydrolek_ik.sweep.figures`, :mod:`hydrolek_ik.reproduce`
 build figures with matplotlib's object-oriented API on an Agg canvas, so they never touch
 pyplot's global state or the user's interactive backend. Quantities arrive in SI (m, s,
 rad) and are shown in mm and ms, as the paper does, with the unit in every axis label.
+Every PNG is written atomically (:func:`hydrolek_ik.files.atomic_write_bytes`).
 """
 
 from __future__ import annotations
 
+import io
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -17,6 +19,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
+
+from hydrolek_ik import files
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -36,10 +40,10 @@ def _figure(width: float, height: float) -> Figure:
 
 
 def _save(fig: Figure, path: str | Path) -> Path:
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, format="png")
-    return p
+    """Render ``fig`` as PNG in memory, then write it atomically (never a partial file)."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png")
+    return files.atomic_write_bytes(path, buffer.getvalue())
 
 
 def safe_name(label: str) -> str:

@@ -8,6 +8,7 @@ in radians). :class:`TargetSet` holds many targets as arrays for sweeps and batc
 from __future__ import annotations
 
 import csv
+import io
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,11 +17,16 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
+from hydrolek_ik import files
 from hydrolek_ik.exceptions import InvalidTarget
 from hydrolek_ik.model import Chain, FloatArray
 
 #: Length units accepted at the edges (CLI, files), as metres per unit.
 LENGTH_UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+
+#: Headers of a CSV target file: positions, or positions and a quaternion.
+POSITION_HEADER = ("x", "y", "z")
+POSE_HEADER = ("x", "y", "z", "qx", "qy", "qz", "qw")
 
 
 def _shown(value: object) -> str:
@@ -262,67 +268,101 @@ def read_targets(path: str | os.PathLike[str]) -> TargetSet:
             raise InvalidTarget(f"{p}: not a readable numeric .npy array: {exc}") from exc
         if data.ndim != 2 or data.shape[1] not in (3, 7):
             raise InvalidTarget(f"{p}: array must have shape (N, 3) or (N, 7); got {data.shape}")
-    else:
-        data = _read_csv(p)
+        if not np.all(np.isfinite(data)):
+            raise InvalidTarget(f"{p}: non-finite values")
+        return _target_set(data, str(p))
+    try:
+        text = p.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InvalidTarget(f"{p}: not UTF-8 text ({exc.reason})") from exc
+    except OSError as exc:
+        raise InvalidTarget(f"{p}: cannot read targets: {exc.strerror or exc}") from exc
+    return parse_targets_csv(text, str(p))
+
+
+def parse_targets_csv(text: str, source: str) -> TargetSet:
+    """Targets from the text of a CSV target file (see :func:`read_targets`).
+
+    Args:
+        text: The file's content.
+        source: Where it came from (messages, ``metadata["source"]``).
+    """
+    return _target_set(_csv_array(text, source), source)
+
+
+def _target_set(data: FloatArray, source: str) -> TargetSet:
+    """A target set from ``(N, 3)`` positions or ``(N, 7)`` positions and quaternions."""
     if len(data) == 0:
-        raise InvalidTarget(f"{p}: no targets")
+        raise InvalidTarget(f"{source}: no targets")
     if data.shape[1] == 3:
-        return TargetSet(data, metadata={"source": str(p)})
+        return TargetSet(data, metadata={"source": source})
     rotations = []
     for row_index, row in enumerate(data[:, 3:]):
         try:
             rotations.append(quaternion_to_matrix(row))
         except InvalidTarget as exc:
             raise InvalidTarget(
-                f"{p}: target {row_index} (data row {row_index + 1}): {exc}"
+                f"{source}: target {row_index} (data row {row_index + 1}): {exc}"
             ) from exc
     rot = np.stack(rotations)
-    return TargetSet(data[:, :3].copy(), rot, metadata={"source": str(p)})
+    return TargetSet(data[:, :3].copy(), rot, metadata={"source": source})
 
 
-def _read_csv(path: Path) -> FloatArray:
+def _csv_array(text: str, source: str) -> FloatArray:
     try:
-        with path.open(newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(fh))
-    except UnicodeDecodeError as exc:
-        raise InvalidTarget(f"{path}: not UTF-8 text ({exc.reason})") from exc
+        rows = list(csv.reader(io.StringIO(text, newline="")))
     except csv.Error as exc:
-        raise InvalidTarget(f"{path}: not valid CSV: {exc}") from exc
+        raise InvalidTarget(f"{source}: not valid CSV: {exc}") from exc
     if not rows:
-        raise InvalidTarget(f"{path}: empty file")
+        raise InvalidTarget(f"{source}: empty file")
     header = [h.strip() for h in rows[0]]
-    valid = (["x", "y", "z"], ["x", "y", "z", "qx", "qy", "qz", "qw"])
+    valid = (list(POSITION_HEADER), list(POSE_HEADER))
     if header not in valid:
         raise InvalidTarget(
-            f"{path}: header must be 'x,y,z' or 'x,y,z,qx,qy,qz,qw'; got {','.join(header)!r}"
+            f"{source}: header must be 'x,y,z' or 'x,y,z,qx,qy,qz,qw'; got {','.join(header)!r}"
         )
     out = []
     for lineno, row in enumerate(rows[1:], start=2):
         if not row or all(not c.strip() for c in row):
             continue
         if len(row) != len(header):
-            raise InvalidTarget(f"{path}:{lineno}: expected {len(header)} values, got {len(row)}")
+            raise InvalidTarget(f"{source}:{lineno}: expected {len(header)} values, got {len(row)}")
         try:
             out.append([float(c) for c in row])
         except ValueError as exc:
-            raise InvalidTarget(f"{path}:{lineno}: {exc}") from exc
+            raise InvalidTarget(f"{source}:{lineno}: {exc}") from exc
     arr = np.array(out, dtype=float).reshape(-1, len(header))
     if not np.all(np.isfinite(arr)):
-        raise InvalidTarget(f"{path}: non-finite values")
+        bad = int(np.argwhere(~np.isfinite(arr))[0][0])
+        raise InvalidTarget(
+            f"{source}: non-finite values (first in data row {bad + 1}); coordinates must be "
+            f"finite numbers in metres"
+        )
     return arr
 
 
+def targets_csv_text(targets: TargetSet) -> str:
+    """The CSV text :func:`read_targets` reads back: header ``x,y,z`` (or with
+    ``qx,qy,qz,qw``), metres, floats in shortest round-trip form (positions read back
+    bit-identical; orientations as unit quaternions with ``qw >= 0``)."""
+    buffer = io.StringIO()
+    w = csv.writer(buffer, lineterminator="\n")
+    if targets.rotations is None:
+        w.writerow(POSITION_HEADER)
+        for row in targets.positions:
+            w.writerow([repr(float(v)) for v in row])
+    else:
+        w.writerow(POSE_HEADER)
+        for pos, rot in zip(targets.positions, targets.rotations, strict=True):
+            vals = list(pos) + list(matrix_to_quaternion(rot))
+            w.writerow([repr(float(v)) for v in vals])
+    return buffer.getvalue()
+
+
 def write_targets(path: str | os.PathLike[str], targets: TargetSet) -> None:
-    """Write targets as CSV in the format :func:`read_targets` reads."""
-    p = Path(path)
-    with p.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        if targets.rotations is None:
-            w.writerow(["x", "y", "z"])
-            for row in targets.positions:
-                w.writerow([repr(float(v)) for v in row])
-        else:
-            w.writerow(["x", "y", "z", "qx", "qy", "qz", "qw"])
-            for pos, rot in zip(targets.positions, targets.rotations, strict=True):
-                vals = list(pos) + list(matrix_to_quaternion(rot))
-                w.writerow([repr(float(v)) for v in vals])
+    """Write targets as CSV in the format :func:`read_targets` reads (atomically).
+
+    Raises:
+        OutputError: The file cannot be written.
+    """
+    files.atomic_write_text(path, targets_csv_text(targets))
