@@ -1,13 +1,16 @@
 """Per-(solver, tolerance) statistics of sweep rows: :class:`SolverStats`, :class:`StatsTable`.
 
 Derived from the rows alone (so from ``solutions.csv`` alone). ``StatsTable.to_dict()`` is
-the ``results`` list of ``summary.json`` and ``sweep --json``.
+the ``results`` list of ``summary.json`` and ``sweep --json``. A statistic without a value
+(no sample, or not finite, e.g. the median error of targets at 1e300 m) is ``None`` and
+its entry's ``null_reasons`` says why, so the JSON stays strict.
 """
 
 from __future__ import annotations
 
+import math
 from collections import Counter
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any
 
@@ -24,7 +27,8 @@ class SolverStats:
     Times are per solve [s]: median, 95th percentile (``numpy.percentile``, linear) and
     mean over all targets; ``*_common`` over the targets that every solver of
     ``common_over`` solved at that tolerance, as the paper's Table II does. ``None``
-    where a statistic has no sample (no success, empty common set).
+    where a statistic has no sample (no success, empty common set) or is not finite;
+    ``null_reasons`` maps each such field to the reason.
 
     The field names are the keys of the ``results`` entries of ``summary.json``;
     ``stats["n"]`` reads a field as that document holds it.
@@ -41,7 +45,7 @@ class SolverStats:
     mean_time_s: float
     median_iterations: float
     median_iterations_success: float | None
-    median_position_error_m: float
+    median_position_error_m: float | None
     max_position_error_success_m: float | None
     statuses: Mapping[str, int]
     failed_indices: tuple[int, ...]
@@ -49,6 +53,7 @@ class SolverStats:
     common_over: tuple[str, ...]
     mean_time_s_common: float | None
     median_time_s_common: float | None
+    null_reasons: Mapping[str, str] = field(default_factory=dict)
 
     @property
     def failures(self) -> int:
@@ -67,7 +72,8 @@ class SolverStats:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> SolverStats:
         """From a JSON entry written by :meth:`to_dict`."""
-        values = {name: d[name] for name in _FIELDS}
+        values = {name: d[name] for name in _FIELDS if name != "null_reasons"}
+        values["null_reasons"] = dict(d.get("null_reasons", {}))
         values["statuses"] = dict(values["statuses"])
         values["failed_indices"] = tuple(values["failed_indices"])
         values["common_over"] = tuple(values["common_over"])
@@ -184,32 +190,56 @@ def _group_stats(
     ok = np.array([r.success for r in group])
     errs = np.array([r.position_error_m for r in group])
     in_common = np.array([r.index in common for r in group])
-    return SolverStats(
-        solver=label,
-        preset=group[0].preset,
-        tolerance_m=tol,
-        n=len(group),
-        successes=int(ok.sum()),
-        success_rate=float(ok.mean()),
-        median_time_s=float(np.median(times)),
-        p95_time_s=float(np.percentile(times, 95)),
-        mean_time_s=float(times.mean()),
-        median_iterations=float(np.median(iters)),
-        median_iterations_success=_median_or_none(iters[ok]),
-        median_position_error_m=float(np.median(errs)),
-        max_position_error_success_m=(float(errs[ok].max()) if ok.any() else None),
-        statuses=dict(sorted(Counter(r.status for r in group).items())),
-        failed_indices=tuple(r.index for r in group if not r.success),
-        common_n=int(in_common.sum()),
-        common_over=tuple(common_labels),
-        mean_time_s_common=_mean_or_none(times[in_common]),
-        median_time_s_common=_median_or_none(times[in_common]),
-    )
+    reasons: dict[str, str] = {}
+    none_solved, none_common = "no successes", "no target solved by every solver of common_over"
+    with np.errstate(all="ignore"):  # huge errors overflow: the value becomes None, with why
+        return SolverStats(
+            solver=label,
+            preset=group[0].preset,
+            tolerance_m=tol,
+            n=len(group),
+            successes=int(ok.sum()),
+            success_rate=float(ok.mean()),
+            median_time_s=float(np.median(times)),
+            p95_time_s=float(np.percentile(times, 95)),
+            mean_time_s=float(times.mean()),
+            median_iterations=float(np.median(iters)),
+            median_iterations_success=_stat(
+                np.median, iters[ok], "median_iterations_success", none_solved, reasons
+            ),
+            median_position_error_m=_stat(
+                np.median, errs, "median_position_error_m", "no rows", reasons
+            ),
+            max_position_error_success_m=_stat(
+                np.max, errs[ok], "max_position_error_success_m", none_solved, reasons
+            ),
+            statuses=dict(sorted(Counter(r.status for r in group).items())),
+            failed_indices=tuple(r.index for r in group if not r.success),
+            common_n=int(in_common.sum()),
+            common_over=tuple(common_labels),
+            mean_time_s_common=_stat(
+                np.mean, times[in_common], "mean_time_s_common", none_common, reasons
+            ),
+            median_time_s_common=_stat(
+                np.median, times[in_common], "median_time_s_common", none_common, reasons
+            ),
+            null_reasons=reasons,
+        )
 
 
-def _median_or_none(values: npt.NDArray[Any]) -> float | None:
-    return float(np.median(values)) if len(values) else None
-
-
-def _mean_or_none(values: npt.NDArray[Any]) -> float | None:
-    return float(np.mean(values)) if len(values) else None
+def _stat(
+    func: Callable[[npt.NDArray[Any]], Any],
+    values: npt.NDArray[Any],
+    name: str,
+    empty_reason: str,
+    reasons: dict[str, str],
+) -> float | None:
+    """``func(values)`` as a float; None (``reasons[name]`` says why) if empty or not finite."""
+    if not len(values):
+        reasons[name] = empty_reason
+        return None
+    value = float(func(values))
+    if not math.isfinite(value):
+        reasons[name] = f"not finite ({value}): the values overflow"
+        return None
+    return value
