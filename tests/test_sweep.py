@@ -92,6 +92,7 @@ def test_sweep_cli_writes_files_and_json(tmp_path: Path, right_arm: Chain) -> No
         "summary.json",
         "solutions.csv",
         "run.json",
+        "targets.csv",
         "success.png",
         "time.png",
         "traces.png",
@@ -102,10 +103,9 @@ def test_sweep_cli_writes_files_and_json(tmp_path: Path, right_arm: Chain) -> No
 
     header, rows = _read_csv(out / "solutions.csv")
     n = right_arm.n
-    assert header[: len(LEADING_COLUMNS) + n] == [
-        *LEADING_COLUMNS,
-        *(f"q_{i}" for i in range(1, n + 1)),
-    ]
+    q_columns = [f"q_{name}" for name in right_arm.joint_names]
+    assert q_columns[0] == "q_right_joint_1"
+    assert header[: len(LEADING_COLUMNS) + n] == [*LEADING_COLUMNS, *q_columns]
     assert len(rows) == len(_solvers()) * len(TOLS) * N
     assert {r["success"] for r in rows} <= {"true", "false"}
     assert sorted({int(r["index"]) for r in rows}) == list(range(N))
@@ -126,7 +126,7 @@ def test_sweep_cli_writes_files_and_json(tmp_path: Path, right_arm: Chain) -> No
         assert r["mean_time_s"] == pytest.approx(float(times.mean()), rel=1e-12)
         assert r["median_iterations"] == pytest.approx(float(np.median(iters)))
         for x in group:  # success is the tolerance test, and q is within the limits
-            q = np.array([float(x[f"q_{i}"]) for i in range(1, n + 1)])
+            q = np.array([float(x[c]) for c in q_columns])
             assert right_arm.within_limits(q)
             if x["success"] == "true":
                 assert float(x["position_error_m"]) <= r["tolerance_m"]

@@ -7,13 +7,17 @@ uses the chart helpers for its own figures.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+import warnings
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
 
 from hydrolek_ik import plots
+from hydrolek_ik.exceptions import OutputError
 from hydrolek_ik.model import Chain
 from hydrolek_ik.solvers.base import SolveOptions, Solver
 from hydrolek_ik.sweep.config import SweepConfig
@@ -90,6 +94,44 @@ def time_chart(table: StatsTable, path: Path, title: str) -> Path:
 
 
 # ---------------------------------------------------------------------------- a sweep's PNGs
+#: Exceptions that mean "these data cannot be drawn or written": matplotlib raises
+#: ValueError (LinAlgError included) and OverflowError for absurd ranges.
+_DRAW_ERRORS = (ValueError, OverflowError, ArithmeticError, RuntimeError, OutputError)
+
+
+@dataclass
+class _Guard:
+    """Draws plots one by one; a plot that fails becomes a note instead of an error."""
+
+    written: dict[str, Path] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+    hint: str = ""
+
+    def draw(self, key: str, name: str, make: Callable[[], Path]) -> bool:
+        """Draw one plot (``name`` in notes); False, with a note, if it cannot be drawn."""
+        with warnings.catch_warnings(record=True) as caught, np.errstate(all="ignore"):
+            warnings.simplefilter("always")
+            try:
+                self.written[key] = make()
+            except _DRAW_ERRORS as exc:
+                detail = str(exc).split("\n")[0] or type(exc).__name__
+                self.skip(name, f"cannot draw these data ({detail}){self.hint}")
+                return False
+        if caught:
+            first = str(caught[0].message).split("\n")[0]
+            self.notes.append(f"{name}: drawn with warnings ({first}){self.hint}")
+        return True
+
+    def skip(self, name: str, reason: str) -> None:
+        self.notes.append(f"skipped {name}: {reason}")
+
+
+def _extent_hint(targets: TargetSet) -> str:
+    """A note's tail naming absurdly distant targets (beyond 1 km), else empty."""
+    extent = float(np.max(np.abs(targets.positions))) if len(targets) else 0.0
+    return f"; targets up to {extent:.3g} m from the base" if extent > 1e3 else ""
+
+
 def write_sweep_plots(
     out: Path,
     chain: Chain,
@@ -98,37 +140,86 @@ def write_sweep_plots(
     plan: SolverPlan,
     q_start: npt.ArrayLike,
     config: SweepConfig,
-) -> dict[str, Path]:
-    """The plots of a sweep directory: success, time, workspace per solver, traces."""
-    written: dict[str, Path] = {}
+) -> tuple[dict[str, Path], list[str]]:
+    """The plots of a sweep directory: success, time, workspace per solver, traces.
+
+    Returns:
+        The PNGs written (key -> path) and one note per plot skipped or drawn with warnings.
+    """
+    guard = _Guard(hint=_extent_hint(targets))
     n = len(targets)
-    written["success_plot"] = success_chart(
-        summary.results, out / "success.png", f"Targets solved per solver and tolerance (n = {n})"
-    )
-    written["time_plot"] = time_chart(
-        summary.results, out / "time.png", f"Time per solve (n = {n}, all targets)"
-    )
+    title = f"Targets solved per solver and tolerance (n = {n})"
+    path = out / "success.png"
+    guard.draw("success_plot", path.name, lambda: success_chart(summary.results, path, title))
+    time_path = out / "time.png"
+    time_title = f"Time per solve (n = {n}, all targets)"
+    draw_time = partial(time_chart, summary.results, time_path, time_title)
+    guard.draw("time_plot", time_path.name, draw_time)
+    _workspace_plots(guard, out, chain, targets, summary, plan, q_start)
+    if config.trace_indices:
+        tightest = summary.tightest_tolerance
+        _traces_plot(guard, out / "traces.png", targets, plan, q_start, config, tightest)
+    return guard.written, guard.notes
+
+
+def _workspace_plots(
+    guard: _Guard,
+    out: Path,
+    chain: Chain,
+    targets: TargetSet,
+    summary: SweepSummary,
+    plan: SolverPlan,
+    q_start: npt.ArrayLike,
+) -> None:
+    """One workspace PNG per solver: the targets, its failures at the tightest tolerance."""
     tightest = summary.tightest_tolerance
     cloud = reachable_cloud(chain)
     start_tip = chain.fk_position(np.asarray(q_start, dtype=float)).copy()
+    every = f"workspace_<solver>.png ({len(plan.specs)} solvers)"
+    with np.errstate(all="ignore"):
+        if not np.all(np.isfinite(targets.positions * 1e3)):
+            guard.skip(every, f"target coordinates overflow when converted to mm{guard.hint}")
+            return
     for spec in plan.specs:
         key = f"workspace_{plots.safe_name(spec.label)}"
-        written[key] = plots.plot_workspace(
+        draw = partial(
+            plots.plot_workspace,
             targets.positions,
-            failed_mask(summary.rows_for(spec.label, tightest), n),
+            failed_mask(summary.rows_for(spec.label, tightest), len(targets)),
             out / f"{key}.png",
             f"{spec.label}: targets at {tightest * 1e3:g} mm tolerance",
             cloud=cloud,
             start=start_tip,
             failed_label=f"failed ({spec.label})",
         )
-    if config.trace_indices:
-        options = config.single_start_options(tightest, record_trace=True)
+        # The same targets in every plot: when one cannot be drawn, neither can the others.
+        if not guard.draw(key, every, draw):
+            return
+
+
+def _traces_plot(
+    guard: _Guard,
+    path: Path,
+    targets: TargetSet,
+    plan: SolverPlan,
+    q_start: npt.ArrayLike,
+    config: SweepConfig,
+    tolerance: float,
+) -> None:
+    """Error against iteration for the traced targets, re-solved from the sweep's start."""
+    options = config.single_start_options(tolerance, record_trace=True)
+    with np.errstate(all="ignore"):
         panels = _trace_panels(targets, plan, q_start, config.trace_indices, options)
-        written["traces_plot"] = plots.plot_traces(
-            panels, out / "traces.png", "Error against iteration from the sweep's start"
-        )
-    return written
+        samples = [s.trace for p in panels for s in p.series]
+        finite = all(np.all(np.isfinite(t[:, 0] * 1e3)) for t in samples if t.size)
+    if not any(t.size for t in samples):
+        guard.skip(path.name, "no solver recorded a trace sample")
+        return
+    if not finite:
+        guard.skip(path.name, f"the traced errors are not finite in mm{guard.hint}")
+        return
+    title = "Error against iteration from the sweep's start"
+    guard.draw("traces_plot", path.name, partial(plots.plot_traces, panels, path, title))
 
 
 def _trace_panels(

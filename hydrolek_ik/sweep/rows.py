@@ -1,8 +1,10 @@
 """One row per solve: :class:`SweepRow` and the ``solutions.csv`` format (header, read, write).
 
 Columns: ``solver, tolerance_m, index, success, status, iterations, position_error_m,
-time_s, q_1 .. q_n, preset, attempts, orientation_error_rad``; floats in shortest
-round-trip form, booleans ``true``/``false``, an absent orientation error empty.
+time_s, q_<joint name> ... (one per joint, chain order), preset, attempts,
+orientation_error_rad``; floats in shortest round-trip form, booleans ``true``/``false``,
+an absent orientation error empty. Files of format 1 named the joint columns
+``q_1 .. q_n``; :func:`read_solutions` reads both.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from pathlib import Path
 from hydrolek_ik.exceptions import UsageError
 from hydrolek_ik.results import Result
 
-#: The leading columns of ``solutions.csv`` (the contract), before ``q_1 .. q_n``.
+#: The leading columns of ``solutions.csv`` (the contract), before the joint columns.
 LEADING_COLUMNS = (
     "solver",
     "tolerance_m",
@@ -28,7 +30,7 @@ LEADING_COLUMNS = (
     "position_error_m",
     "time_s",
 )
-#: Columns after ``q_1 .. q_n``.
+#: Columns after the joint columns.
 TRAILING_COLUMNS = ("preset", "attempts", "orientation_error_rad")
 
 #: What identifies a row: ``(solver label, tolerance_m, target index)``.
@@ -127,9 +129,16 @@ def _fmt(value: float) -> str:
     return repr(float(value))
 
 
-def csv_header(n: int) -> list[str]:
-    """Header of ``solutions.csv`` for a chain of ``n`` joints."""
-    return [*LEADING_COLUMNS, *(f"q_{i}" for i in range(1, n + 1)), *TRAILING_COLUMNS]
+def joint_columns(joints: Sequence[str] | int) -> list[str]:
+    """The joint columns: ``q_<joint name>`` for names, ``q_1 .. q_n`` (format 1) for a count."""
+    if isinstance(joints, int):
+        return [f"q_{i}" for i in range(1, joints + 1)]
+    return [f"q_{name}" for name in joints]
+
+
+def csv_header(joints: Sequence[str] | int) -> list[str]:
+    """Header of ``solutions.csv`` for a chain with these joint names (or, format 1, count)."""
+    return [*LEADING_COLUMNS, *joint_columns(joints), *TRAILING_COLUMNS]
 
 
 def csv_line(fields: Sequence[str]) -> str:
@@ -139,23 +148,60 @@ def csv_line(fields: Sequence[str]) -> str:
     return buf.getvalue()
 
 
-def read_solutions(path: str | os.PathLike[str], n: int | None = None) -> list[SweepRow]:
+def read_solutions(
+    path: str | os.PathLike[str], joints: Sequence[str] | None = None
+) -> list[SweepRow]:
     """Rows of a ``solutions.csv`` (a partly written last line is ignored).
 
     Args:
         path: The file.
-        n: Number of joints; None = infer from the ``q_*`` columns of the header.
+        joints: The chain's joint names (the header must have their ``q_<name>``
+            columns); None = take the joint columns from the header (either format).
 
     Raises:
-        UsageError: The file is not a sweep's ``solutions.csv``.
+        UsageError: The file is not a sweep's ``solutions.csv`` (for ``joints``).
     """
-    rows, _ = read_solution_lines(Path(path), n)
+    rows, _ = read_solution_lines(Path(path), joints)
     return [r for r, _ in rows]
 
 
-def read_solution_lines(path: Path, n: int | None) -> tuple[list[tuple[SweepRow, str]], int]:
+def _joint_count(header: Sequence[str], path: Path) -> int:
+    """Joint columns of a header of either format (between the leading and trailing ones)."""
+    k, t = len(LEADING_COLUMNS), len(TRAILING_COLUMNS)
+    middle = list(header[k : len(header) - t])
+    if (
+        tuple(header[:k]) != LEADING_COLUMNS
+        or tuple(header[len(header) - t :]) != TRAILING_COLUMNS
+        or not all(h.startswith("q_") for h in middle)
+    ):
+        raise UsageError(f"{path}: not a sweep's solutions.csv (header {','.join(header)[:120]!r})")
+    return len(middle)
+
+
+def _check_header(header: list[str], joints: Sequence[str] | None, path: Path) -> int:
+    """The number of joint columns; refuses a header that does not fit ``joints``."""
+    n = _joint_count(header, path)
+    if joints is None or header == csv_header(joints):
+        return n
+    if header == csv_header(len(joints)):
+        raise UsageError(
+            f"{path}: written by an older hydrolek-ik (joint columns q_1..q_{n}, not "
+            f"q_<joint name>)"
+        )
+    raise UsageError(
+        f"{path}: header does not match a sweep of this chain (expected "
+        f"{','.join(csv_header(joints))})"
+    )
+
+
+def read_solution_lines(
+    path: Path, joints: Sequence[str] | None
+) -> tuple[list[tuple[SweepRow, str]], int]:
     """Parsed complete rows with their raw lines, and the byte length of the valid prefix."""
-    data = path.read_bytes()
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise UsageError(f"{path}: cannot read: {exc.strerror or exc}") from exc
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -163,14 +209,7 @@ def read_solution_lines(path: Path, n: int | None) -> tuple[list[tuple[SweepRow,
     lines = text.splitlines(keepends=True)
     if not lines or not lines[0].endswith("\n"):
         return [], 0
-    header = next(csv.reader([lines[0]]))
-    if n is None:
-        n = sum(1 for h in header if h.startswith("q_"))
-    if header != csv_header(n):
-        raise UsageError(
-            f"{path}: header does not match a sweep of a {n}-joint chain "
-            f"(expected {','.join(csv_header(n))})"
-        )
+    n = _check_header(next(csv.reader([lines[0]])), joints, path)
     out: list[tuple[SweepRow, str]] = []
     valid = len(lines[0].encode())
     for lineno, line in enumerate(lines[1:], start=2):
@@ -178,7 +217,7 @@ def read_solution_lines(path: Path, n: int | None) -> tuple[list[tuple[SweepRow,
             break
         try:
             row = SweepRow.from_fields(next(csv.reader([line])), n)
-        except (ValueError, StopIteration) as exc:
+        except (ValueError, StopIteration, csv.Error) as exc:
             if lineno == len(lines):  # a damaged last line: treat as not written
                 break
             raise UsageError(f"{path}:{lineno}: not a sweep row: {exc}") from exc

@@ -12,11 +12,12 @@ from typing import Any
 import numpy as np
 
 from hydrolek_ik.environment import environment_info
-from hydrolek_ik.exceptions import InvalidOption
+from hydrolek_ik.exceptions import InvalidOption, OutputError
 from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.solvers.base import SolveOptions, Solver
 from hydrolek_ik.sweep.config import ProgressCallback, SweepConfig
 from hydrolek_ik.sweep.figures import write_sweep_plots
+from hydrolek_ik.sweep.quiet import FloatingPointLog
 from hydrolek_ik.sweep.rows import RowKey, SweepRow, csv_line
 from hydrolek_ik.sweep.specs import (
     SolverPlan,
@@ -27,15 +28,17 @@ from hydrolek_ik.sweep.specs import (
 )
 from hydrolek_ik.sweep.stats import summarize
 from hydrolek_ik.sweep.store import (
+    TARGETS_FILE,
     DoneRows,
     SweepDirectory,
     SweepMismatch,
     fingerprint,
+    planning,
     run_document,
     targets_info,
 )
 from hydrolek_ik.sweep.summary import SweepSummary
-from hydrolek_ik.targets import TargetSet
+from hydrolek_ik.targets import TargetSet, parse_targets_csv, targets_csv_text
 
 #: One block of a sweep: a solver at one tolerance, over every target.
 Block = tuple[SolverSpec, Solver, float]
@@ -56,6 +59,9 @@ def run_sweep(
 ) -> SweepSummary:
     """Solve every target with every solver at every tolerance.
 
+    With an output directory, the targets solved are those written to ``targets.csv``
+    (positions bit-identical; an orientation as its quaternion there, read back).
+
     Args:
         chain: The chain (targets are in its base frame).
         solvers: Solver names, ``"name:preset"`` strings or :class:`SolverSpec`; ``"all"``
@@ -71,14 +77,19 @@ def run_sweep(
         UsageError: Bad arguments, unknown solver or preset, a named solver that cannot
             solve these targets, or a directory holding another sweep; always before any
             solve and before any file is written.
+        OutputError: The output directory cannot be written (before any solve), or a
+            final write failed (the message says where the finished rows are).
     """
     cfg = SweepConfig.build(config, options)
     tols, start = _check_arguments(chain, targets, tolerances, cfg)
     # Every solver is built and checked against the targets before any solve or file.
     plan = plan_solvers(chain, solvers, targets, cfg.presets)
-    if cfg.notice is not None:
-        for line in plan.notices:
-            cfg.notice(line)
+    _tell(cfg, plan.notices)
+    store = None if cfg.out_dir is None else SweepDirectory(Path(cfg.out_dir), chain.joint_names)
+    targets_text = ""
+    if store is not None:
+        targets_text = targets_csv_text(targets)
+        targets = _as_written(targets, targets_text)
     run = fingerprint(chain, targets, plan, tols, start, cfg)
     env = environment_info()
     tinfo = targets_info(targets, run)
@@ -88,23 +99,19 @@ def run_sweep(
         for tol in tols
     ]
     order = _canonical_order(blocks, len(targets))
-    store = None if cfg.out_dir is None else SweepDirectory(Path(cfg.out_dir), chain.n)
     done: DoneRows = {}
-    files: dict[str, str] = {}
+    recorded: dict[str, Any] | None = None
     if store is not None:
-        done = store.prepare(
-            run, run_document(run, tinfo, plan.solvers, env), cfg.resume, cfg.overwrite
-        )
+        document = run_document(run, tinfo, plan, env, chain.robot.source)
+        done, recorded = store.prepare(run, document, targets_text, cfg.resume, cfg.overwrite)
         _check_no_stray_rows(store, done, order)
-        files["run"] = str(store.run_path)
-        files["solutions"] = str(store.solutions_path)
-    with nullcontext(None) if store is None else store.appending() as write:
+    fp_log = FloatingPointLog()
+    with nullcontext(None) if store is None else store.appending() as write, fp_log.watching():
         sink = _RowSink(len(order) - len(done), cfg.progress, write)
         _solve_blocks(blocks, targets, start[1], done, sink, cfg)
     ordered = sorted({**done, **sink.rows}.items(), key=lambda kv: order[kv[0]])
     rows = [row for _, (row, _) in ordered]
-    if store is not None:
-        store.ensure_canonical_order([line for _, (_, line) in ordered])
+    planned = planning(plan, recorded)
     summary = SweepSummary(
         results=summarize(rows, [s.label for s in plan.specs], tols, cfg.common_over),
         rows=rows,
@@ -112,14 +119,32 @@ def run_sweep(
         run=run,
         targets=tinfo,
         out_dir=None if store is None else store.root,
-        files=files,
         rows_skipped=len(done),
-        skipped=plan.skipped,
-        notices=plan.notices,
+        skipped=planned["skipped"],
+        notices=planned["notices"],
     )
+    _tell(cfg, [note] if (note := fp_log.note("while solving")) else [])
+    summary.notices += [note] if note else []
     if store is not None:
-        _write_outputs(store, chain, targets, summary, plan, start[1], cfg)
+        lines = [line for _, (_, line) in ordered]
+        _write_outputs(store, lines, chain, targets, summary, plan, start[1], cfg)
     return summary
+
+
+def _tell(cfg: SweepConfig, notes: Sequence[str]) -> None:
+    """Pass each note to the caller's ``notice`` callback, if any."""
+    if cfg.notice is not None:
+        for line in notes:
+            cfg.notice(line)
+
+
+def _as_written(targets: TargetSet, text: str) -> TargetSet:
+    """``targets`` as ``targets.csv`` holds them (seed and source kept)."""
+    written = parse_targets_csv(text, str(targets.metadata.get("source", TARGETS_FILE)))
+    written.metadata = dict(targets.metadata)
+    written.seed = targets.seed
+    written.configurations = targets.configurations
+    return written
 
 
 def _check_arguments(
@@ -198,6 +223,7 @@ def _warm_up(solver: Solver, targets: TargetSet, start: FloatArray, opts: SolveO
 
 def _write_outputs(
     store: SweepDirectory,
+    lines: list[str],
     chain: Chain,
     targets: TargetSet,
     summary: SweepSummary,
@@ -205,9 +231,25 @@ def _write_outputs(
     q_start: FloatArray,
     cfg: SweepConfig,
 ) -> None:
-    """The plots (if asked) and ``summary.json``, recorded in ``summary.files``."""
-    if cfg.plots:
-        written = write_sweep_plots(store.root, chain, targets, summary, plan, q_start, cfg)
+    """``solutions.csv`` in canonical order, ``summary.json``, then the plots (if asked) and
+    ``summary.json`` again with them; a failed write says where the finished rows are."""
+    summary.files.update(
+        {
+            "run": str(store.run_path),
+            "targets": str(store.targets_path),
+            "solutions": str(store.solutions_path),
+            "summary": str(store.summary_path),
+        }
+    )
+    try:
+        store.ensure_canonical_order(lines)
+        store.write_summary(summary.to_dict())
+        if not cfg.plots:
+            return
+        written, notes = write_sweep_plots(store.root, chain, targets, summary, plan, q_start, cfg)
         summary.files.update({k: str(v) for k, v in written.items()})
-    summary.files["summary"] = str(store.summary_path)
-    store.write_summary(summary.to_dict())
+        summary.notices += notes
+        _tell(cfg, notes)
+        store.write_summary(summary.to_dict())
+    except OutputError as exc:
+        raise OutputError(f"{exc}; {store.rescue_rows(lines)}") from exc

@@ -1,9 +1,13 @@
-"""A sweep on disk: the run's fingerprint (``run.json``), resume checks and atomic writes.
+"""A sweep on disk: the run's fingerprint (``run.json``), its targets (``targets.csv``),
+resume checks and atomic writes.
 
 ``run.json`` records the fingerprint of a run (chain, target hash, solvers and their
-parameter hashes, tolerances, start, restarts, limits) before the first solve; resuming
-requires the same fingerprint, so that the rows already in ``solutions.csv`` belong to the
-sweep being completed.
+parameter hashes, tolerances, start, restarts, limits) and ``targets.csv`` the targets,
+both before the first solve; resuming requires the same fingerprint, so that the rows
+already in ``solutions.csv`` belong to the sweep being completed. A folder of an older
+format (``hydrolek-ik/sweep-run@1``: joint columns ``q_1 .. q_n``, no ``targets.csv``) is
+refused with a line saying so; its rows stay readable with
+:func:`~hydrolek_ik.sweep.read_solutions`.
 """
 
 from __future__ import annotations
@@ -12,6 +16,7 @@ import hashlib
 import json
 import os
 import sys
+import tempfile
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -19,19 +24,26 @@ from typing import Any
 
 import numpy as np
 
-from hydrolek_ik.exceptions import UsageError
+from hydrolek_ik import files
+from hydrolek_ik.exceptions import OutputError, UsageError
 from hydrolek_ik.model import Chain, FloatArray
-from hydrolek_ik.solvers.base import Solver
 from hydrolek_ik.sweep.config import SweepConfig
 from hydrolek_ik.sweep.rows import RowKey, SweepRow, csv_header, csv_line, read_solution_lines
 from hydrolek_ik.sweep.specs import SolverPlan
 from hydrolek_ik.targets import TargetSet
 
-RUN_FORMAT = "hydrolek-ik/sweep-run@1"
+#: Format of the sweep folder, recorded in ``run.json`` (2: ``q_<joint name>`` columns
+#: and ``targets.csv``).
+RUN_FORMAT = "hydrolek-ik/sweep-run@2"
+#: Formats written by older versions: recognised, refused for resume with a clear line.
+OLD_RUN_FORMATS = ("hydrolek-ik/sweep-run@1",)
 
 RUN_FILE = "run.json"
+TARGETS_FILE = "targets.csv"
 SOLUTIONS_FILE = "solutions.csv"
 SUMMARY_FILE = "summary.json"
+#: The fixed PNG names of a sweep folder (plus ``workspace_<solver>.png``).
+PLOT_FILES = ("success.png", "time.png", "traces.png")
 
 #: Rows found on disk: key -> (row, its line as written).
 DoneRows = dict[RowKey, tuple[SweepRow, str]]
@@ -52,21 +64,22 @@ def targets_digest(targets: TargetSet) -> str:
     return h.hexdigest()
 
 
-def json_ready(value: Any) -> Any:
-    """``value`` with numpy arrays and scalars as lists and Python numbers, tuples as lists."""
+def _hashable(value: Any) -> Any:
+    """``value`` with numpy arrays and scalars as lists and Python numbers (non-finite kept:
+    only hashed, never written)."""
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, np.generic):
         return value.item()
     if isinstance(value, dict):
-        return {str(k): json_ready(v) for k, v in value.items()}
+        return {str(k): _hashable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [json_ready(v) for v in value]
+        return [_hashable(v) for v in value]
     return value
 
 
 def _params_digest(params: dict[str, Any]) -> str:
-    text = json.dumps(json_ready(params), sort_keys=True, default=repr)
+    text = json.dumps(_hashable(params), sort_keys=True, default=repr)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -135,91 +148,150 @@ def targets_info(targets: TargetSet, run: dict[str, Any]) -> dict[str, Any]:
 def run_document(
     run: dict[str, Any],
     targets: dict[str, Any],
-    solvers: Sequence[Solver],
+    plan: SolverPlan,
     environment: dict[str, Any],
+    chain_source: str,
 ) -> dict[str, Any]:
-    """The content of ``run.json``: fingerprint, targets, full solver parameters, environment."""
+    """The content of ``run.json``: fingerprint, targets, full solver parameters, the
+    planning's decisions, where the robot description came from, environment, command."""
     return {
         "format": RUN_FORMAT,
         "fingerprint": run,
         "targets": targets,
         "solver_parameters": {
-            entry["label"]: json_ready(s.parameters_dict())
-            for entry, s in zip(run["solvers"], solvers, strict=True)
+            entry["label"]: files.json_ready(s.parameters_dict())
+            for entry, s in zip(run["solvers"], plan.solvers, strict=True)
         },
+        "planning": {"skipped": list(plan.skipped), "notices": list(plan.notices)},
+        "chain_source": chain_source,
         "environment": environment,
         "command": sys.argv,
     }
 
 
+def load_run_document(root: Path) -> dict[str, Any]:
+    """``run.json`` of a sweep folder, checked to be a run document of this format.
+
+    Raises:
+        SweepMismatch: No ``run.json``, not a run document, or one of another format
+            (an older one named as such).
+    """
+    path = root / RUN_FILE
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except FileNotFoundError as exc:
+        raise SweepMismatch(
+            f"no sweep to resume in {root}: it has no {RUN_FILE}; start the sweep without --resume"
+        ) from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SweepMismatch(f"{path} is not a sweep's run file: {exc}") from exc
+    try:
+        doc = json.loads(text)
+    except ValueError as exc:
+        raise SweepMismatch(f"{path} is not a sweep's run file (not JSON: {exc})") from exc
+    if not isinstance(doc, dict) or not isinstance(doc.get("fingerprint"), dict):
+        raise SweepMismatch(f"{path} is not a sweep's run file (no fingerprint)")
+    fmt = doc.get("format")
+    if fmt in OLD_RUN_FORMATS:
+        raise SweepMismatch(
+            f"{root} was written by an older hydrolek-ik ({fmt}: joint columns q_1..q_n, no "
+            f"{TARGETS_FILE}) and cannot be resumed by this version; its rows stay readable "
+            f"in {SOLUTIONS_FILE}; rerun the sweep into a new --out directory, or add "
+            f"--overwrite (without --resume) to replace it"
+        )
+    if fmt != RUN_FORMAT:
+        raise SweepMismatch(
+            f"{path} has format {fmt!r}, which this version cannot resume (it writes "
+            f"{RUN_FORMAT}); use another --out directory"
+        )
+    return doc
+
+
 # ---------------------------------------------------------------------------- the directory
 class SweepDirectory:
-    """The files of one sweep: ``run.json``, ``solutions.csv``, ``summary.json`` in ``root``.
+    """The files of one sweep in ``root``: ``run.json``, ``targets.csv``, ``solutions.csv``,
+    ``summary.json`` (and the PNGs).
 
     Args:
         root: The directory.
-        n_joints: Joints of the chain (the ``q_*`` columns).
+        joint_names: Joints of the chain (the ``q_<name>`` columns).
     """
 
-    def __init__(self, root: Path, n_joints: int) -> None:
+    def __init__(self, root: Path, joint_names: Sequence[str]) -> None:
         self.root = root
-        self.n_joints = n_joints
+        self.joint_names = list(joint_names)
         self.run_path = root / RUN_FILE
+        self.targets_path = root / TARGETS_FILE
         self.solutions_path = root / SOLUTIONS_FILE
         self.summary_path = root / SUMMARY_FILE
 
     def prepare(
-        self, run: dict[str, Any], document: dict[str, Any], resume: bool, overwrite: bool
-    ) -> DoneRows:
-        """Create or check the directory; the rows already done (resume).
+        self,
+        run: dict[str, Any],
+        document: dict[str, Any],
+        targets_text: str,
+        resume: bool,
+        overwrite: bool,
+    ) -> tuple[DoneRows, dict[str, Any] | None]:
+        """Create or check the directory; the rows already done and the recorded ``run.json``
+        (resume; None for a new sweep).
 
         A new sweep (or ``overwrite``) removes the files of an earlier one and writes
-        ``document`` as ``run.json``; ``resume`` checks that ``run.json`` holds ``run``
-        and drops a half-written last line of ``solutions.csv``.
+        ``targets_text`` as ``targets.csv`` and ``document`` as ``run.json``; ``resume``
+        checks that ``run.json`` holds ``run``, drops a half-written last line of
+        ``solutions.csv`` and restores a missing ``targets.csv``.
 
         Raises:
-            SweepMismatch: ``resume`` of a directory holding another sweep.
-            UsageError: The path is a file, or holds a sweep and neither ``resume`` nor
-                ``overwrite`` is given.
+            OutputError: The directory cannot be created or written.
+            SweepMismatch: ``resume`` of a directory holding another sweep, or of an older
+                format.
+            UsageError: The directory holds a sweep and neither ``resume`` nor ``overwrite``
+                is given.
         """
-        out = self.root
-        if out.exists() and not out.is_dir():
-            raise UsageError(f"output path {out} exists and is not a directory")
-        out.mkdir(parents=True, exist_ok=True)
+        out = files.check_output_dir(self.root)
         existing = self.run_path.exists() or self.solutions_path.exists()
         if existing and resume:
-            self._check_same_run(run)
-            return self._done_rows()
+            recorded = self._check_same_run(run)
+            done = self._done_rows()
+            if not self.targets_path.exists():
+                files.atomic_write_text(self.targets_path, targets_text)
+            return done, recorded
         if existing and not overwrite:
             raise UsageError(
                 f"{out} already holds a sweep; pass --resume to complete it or --overwrite to "
                 f"replace it"
             )
-        for path in (self.run_path, self.solutions_path, self.summary_path):
-            path.unlink(missing_ok=True)
-        atomic_write_json(self.run_path, document)
-        return {}
+        self._remove_previous()
+        files.atomic_write_text(self.targets_path, targets_text)
+        files.atomic_write_json(self.run_path, document)
+        return {}, None
 
-    def _check_same_run(self, run: dict[str, Any]) -> None:
-        """Refuse to resume unless ``run.json`` records the fingerprint ``run``."""
-        out, run_path = self.root, self.run_path
-        if not run_path.exists():
+    def _remove_previous(self) -> None:
+        """Remove the files of an earlier sweep in the directory (overwrite)."""
+        fixed = [self.run_path, self.targets_path, self.solutions_path, self.summary_path]
+        plots = [self.root / name for name in PLOT_FILES]
+        for path in [*fixed, *plots, *sorted(self.root.glob("workspace_*.png"))]:
+            try:
+                path.unlink(missing_ok=True)
+            except OSError as exc:
+                raise OutputError(
+                    f"cannot replace the sweep in {self.root}: cannot remove {path}: "
+                    f"{exc.strerror or exc}"
+                ) from exc
+
+    def _check_same_run(self, run: dict[str, Any]) -> dict[str, Any]:
+        """``run.json``, refusing to resume unless it records the fingerprint ``run``."""
+        out = self.root
+        if not self.run_path.exists():
             raise SweepMismatch(
                 f"{out} has {SOLUTIONS_FILE} but no {RUN_FILE}: cannot check it is the same "
                 f"sweep; use another --out directory"
             )
-        try:
-            previous = json.loads(run_path.read_text(encoding="utf-8"))
-            old = previous["fingerprint"]
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            raise SweepMismatch(f"{run_path} is not a sweep's run file: {exc}") from exc
-        if previous.get("format") == RUN_FORMAT and old == json_ready(run):
-            return
-        keys = (
-            sorted(k for k in set(old) | set(run) if old.get(k) != json_ready(run.get(k)))
-            if isinstance(old, dict)
-            else ["format"]
-        )
+        previous = load_run_document(out)
+        old, new = previous["fingerprint"], files.json_ready(run)
+        if old == new:
+            return previous
+        keys = sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))
         raise SweepMismatch(
             f"cannot resume {out}: the existing run used different "
             f"{', '.join(keys) or 'settings'}; rerun with the same targets and settings, "
@@ -232,12 +304,15 @@ class SweepDirectory:
         done: DoneRows = {}
         if not csv_path.exists():
             return done
-        lines, valid = read_solution_lines(csv_path, self.n_joints)
-        if valid == 0:
-            csv_path.unlink()
-        elif valid < csv_path.stat().st_size:  # drop the half-written last line
-            with csv_path.open("r+b") as fh:
-                fh.truncate(valid)
+        lines, valid = read_solution_lines(csv_path, self.joint_names)
+        try:
+            if valid == 0:
+                csv_path.unlink()
+            elif valid < csv_path.stat().st_size:  # drop the half-written last line
+                with csv_path.open("r+b") as fh:
+                    fh.truncate(valid)
+        except OSError as exc:
+            raise OutputError(f"cannot write {csv_path}: {exc.strerror or exc}") from exc
         for row, line in lines:
             if row.key in done:
                 raise UsageError(f"{csv_path}: row {row.key} appears twice")
@@ -246,37 +321,75 @@ class SweepDirectory:
 
     @contextmanager
     def appending(self) -> Iterator[Callable[[str], None]]:
-        """``write(line)``: append one line to ``solutions.csv`` and flush it (header first)."""
-        with self.solutions_path.open("a", encoding="utf-8", newline="") as fh:
-            if fh.tell() == 0:
-                fh.write(csv_line(csv_header(self.n_joints)))
-                fh.flush()
+        """``write(line)``: append one line to ``solutions.csv`` and flush it (header first).
+
+        Raises:
+            OutputError: A write fails (the rows written before it stay in the file).
+        """
+        path = self.solutions_path
+        try:
+            fh = path.open("a", encoding="utf-8", newline="")
+        except OSError as exc:
+            raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from exc
+        with fh:
 
             def write(line: str) -> None:
-                fh.write(line)
-                fh.flush()
+                try:
+                    fh.write(line)
+                    fh.flush()
+                except OSError as exc:
+                    raise OutputError(
+                        f"cannot write {path}: {exc.strerror or exc}; the rows before it are "
+                        f"in the file: fix the cause and rerun with --out {self.root} --resume"
+                    ) from exc
 
+            if fh.tell() == 0:
+                write(csv_line(csv_header(self.joint_names)))
             yield write
 
     def ensure_canonical_order(self, lines: list[str]) -> None:
         """Rewrite ``solutions.csv`` (atomically) if its rows are not already ``lines``."""
-        path, n = self.solutions_path, self.n_joints
-        current, _ = read_solution_lines(path, n)
+        path = self.solutions_path
+        current, _ = read_solution_lines(path, self.joint_names)
         if [line for _, line in current] == lines:
             return
-        tmp = path.with_name(path.name + ".tmp")
-        with tmp.open("w", encoding="utf-8", newline="") as fh:
-            fh.write(csv_line(csv_header(n)))
-            fh.writelines(lines)
-        os.replace(tmp, path)
+        header = csv_line(csv_header(self.joint_names))
+        files.atomic_write_text(path, header + "".join(lines))
 
     def write_summary(self, document: dict[str, Any]) -> None:
-        """Write ``summary.json`` atomically."""
-        atomic_write_json(self.summary_path, document)
+        """Write ``summary.json`` atomically (strict JSON)."""
+        files.atomic_write_json(self.summary_path, document)
+
+    def rescue_rows(self, lines: Sequence[str]) -> str:
+        """Where the finished rows are after a final write failed (one clause for the message).
+
+        ``solutions.csv`` if it holds them all (it is flushed row by row), else a copy
+        written to the system's temporary directory.
+        """
+        try:
+            on_disk = {
+                line for _, line in read_solution_lines(self.solutions_path, self.joint_names)[0]
+            }
+        except UsageError:
+            on_disk = set()
+        if set(lines) <= on_disk:
+            return (
+                f"the {len(lines)} finished rows are in {self.solutions_path}; once the cause "
+                f"is fixed, `hydrolek-ik sweep --out {self.root} --resume` writes the rest"
+            )
+        try:
+            fd, rescue = tempfile.mkstemp(prefix="hydrolek-ik-sweep-rows-", suffix=".csv")
+            with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+                fh.write(csv_line(csv_header(self.joint_names)) + "".join(lines))
+        except OSError as exc:
+            return f"the finished rows could not be saved elsewhere either ({exc.strerror or exc})"
+        return f"the {len(lines)} finished rows are saved in {rescue}"
 
 
-def atomic_write_json(path: Path, obj: Any) -> None:
-    """Write ``obj`` as indented JSON through a temporary file and a rename."""
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(json_ready(obj), indent=2) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
+def planning(plan: SolverPlan, recorded: dict[str, Any] | None) -> dict[str, list[Any]]:
+    """The planning's ``skipped`` and ``notices``: as recorded when resuming (the decisions
+    of the run being completed, however it is resumed), else ``plan``'s."""
+    if recorded is not None and isinstance(recorded.get("planning"), dict):
+        old = recorded["planning"]
+        return {"skipped": list(old.get("skipped", [])), "notices": list(old.get("notices", []))}
+    return {"skipped": list(plan.skipped), "notices": list(plan.notices)}
