@@ -62,6 +62,16 @@ def _reason(exc: OSError) -> str:
     return exc.strerror or type(exc).__name__
 
 
+def blocking_file(path: str | os.PathLike[str]) -> Path | None:
+    """The file that stops ``path`` from being a directory: ``path`` itself or its nearest
+    existing ancestor when that is not a directory; None when nothing blocks it."""
+    p = Path(path)
+    for candidate in (p, *p.parents):
+        if candidate.exists():
+            return None if candidate.is_dir() else candidate
+    return None
+
+
 def check_output_dir(path: str | os.PathLike[str]) -> Path:
     """Create ``path`` (and parents) if needed and prove a file can be written in it.
 

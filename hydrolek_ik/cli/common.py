@@ -80,6 +80,35 @@ def handle_errors(func: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
+class _OneLineUsageError(click.ClickException):
+    """A click usage error shown as one ``error:`` line (exit 2), as library errors are."""
+
+    exit_code = EXIT_USAGE
+
+    def show(self, file: Any = None) -> None:
+        click.echo(f"error: {self.format_message()}".replace("\n", " "), err=True)
+
+
+class OneLineErrors(click.Command):
+    """A command whose usage errors (bad values, conflicting options) print as one line.
+
+    click shows its usage errors with the usage text and a hint around them; commands of
+    this class print ``error: <reason>`` alone and exit 2, like the library's errors.
+    """
+
+    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+        try:
+            return super().parse_args(ctx, args)
+        except click.UsageError as exc:
+            raise _OneLineUsageError(exc.format_message()) from exc
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except click.UsageError as exc:
+            raise _OneLineUsageError(exc.format_message()) from exc
+
+
 def progress_enabled(flag: bool | None) -> bool:
     """A ``--progress/--no-progress`` flag, or (unset) whether stderr is a terminal."""
     return sys.stderr.isatty() if flag is None else flag

@@ -7,7 +7,6 @@ messages go to stderr.
 
 from __future__ import annotations
 
-import csv
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -17,21 +16,21 @@ import click
 from hydrolek_ik.cli import options
 from hydrolek_ik.cli.common import (
     CLIContext,
+    OneLineErrors,
     echo_json,
     handle_errors,
-    parse_floats,
     progress_enabled,
 )
-from hydrolek_ik.exceptions import InvalidTarget, UsageError
-from hydrolek_ik.targets import TargetSet, read_targets, sample_targets
+from hydrolek_ik.cli.sweep_args import (
+    chain_options,
+    check_exclusive,
+    fresh_arguments,
+    resume_arguments,
+)
 
 if TYPE_CHECKING:
-    from hydrolek_ik.sweep import StatsTable
-
-
-def _explicit(ctx: click.Context, name: str) -> bool:
-    source = ctx.get_parameter_source(name)
-    return source is not None and source.name not in ("DEFAULT", "DEFAULT_MAP")
+    from hydrolek_ik.model import Chain
+    from hydrolek_ik.sweep import StatsTable, SweepSummary
 
 
 class _Progress:
@@ -59,30 +58,6 @@ class _Progress:
             self._shown = 0
 
 
-def load_target_file(path: str) -> TargetSet:
-    """:func:`read_targets` with every unreadable-file case mapped to :class:`InvalidTarget`."""
-    try:
-        return read_targets(path)
-    except UsageError:
-        raise
-    except (UnicodeDecodeError, csv.Error, OSError, ValueError, TypeError) as exc:
-        raise InvalidTarget(f"{path}: cannot read targets: {exc}") from exc
-
-
-def _parse_presets(values: tuple[str, ...]) -> str | dict[str, str] | None:
-    if not values:
-        return None
-    glob = [v for v in values if "=" not in v]
-    per = dict(v.split("=", 1) for v in values if "=" in v)
-    if len(glob) > 1:
-        raise click.BadParameter("give one preset for all solvers, or SOLVER=PRESET pairs")
-    if glob and per:
-        raise click.BadParameter("mix of a preset for all solvers and SOLVER=PRESET pairs")
-    if any(not k or not v for k, v in per.items()):
-        raise click.BadParameter("SOLVER=PRESET expected")
-    return glob[0] if glob else per
-
-
 def _table(results: StatsTable) -> str:
     head = f"{'solver':<24} {'tol mm':>7} {'solved':>11} {'median ms':>10} {'p95 ms':>9} {'mean ms':>9} {'med it':>7}"
     lines = [head, "-" * len(head)]
@@ -95,7 +70,7 @@ def _table(results: StatsTable) -> str:
     return "\n".join(lines)
 
 
-@click.command("sweep")
+@click.command("sweep", cls=OneLineErrors)
 @click.option(
     "--solver",
     "solvers",
@@ -152,9 +127,14 @@ def _table(results: StatsTable) -> str:
     "out_dir",
     type=click.Path(file_okay=False),
     default=None,
-    help="Directory for run.json, solutions.csv, summary.json and the plots.",
+    help="Directory for run.json, targets.csv, solutions.csv, summary.json and the plots.",
 )
-@click.option("--resume", is_flag=True, help="Complete the interrupted sweep in --out.")
+@click.option(
+    "--resume",
+    is_flag=True,
+    help="Complete the interrupted sweep in --out with its recorded settings and targets "
+    "(options given must agree with them).",
+)
 @click.option("--overwrite", is_flag=True, help="Replace a sweep already in --out.")
 @click.option("--plots/--no-plots", default=True, show_default=True, help="Write PNG plots.")
 @options.progress()
@@ -187,60 +167,14 @@ def sweep(
     """Solve many targets with several solvers at several tolerances, timed per solve.
 
     Example: hydrolek-ik sweep --solver dls --solver pinv --n 1000 --tol 0.001 --out runs/a
-    """
-    from hydrolek_ik.sweep import run_sweep
 
+    Resume an interrupted sweep from its folder alone: hydrolek-ik sweep --out runs/a --resume
+    """
     obj = ctx.ensure_object(CLIContext)
-    if targets_file is not None and (_explicit(ctx, "n") or _explicit(ctx, "seed")):
-        raise click.UsageError("give either --targets FILE or --n/--seed, not both")
-    if q0 is not None and start is not None:
-        raise click.UsageError("give either --q0 or --start, not both")
-    if resume and overwrite:
-        raise click.UsageError("--resume and --overwrite exclude each other")
-    if (resume or overwrite) and out_dir is None:
-        raise click.UsageError("--resume and --overwrite need --out DIR")
-    preset_arg = _parse_presets(presets)
+    check_exclusive(ctx)
     chain = obj.chain()
-    # "all" is expanded by run_sweep, which skips (with a notice) the solvers it implies
-    # that cannot take the targets or the shared --preset, and refuses named ones.
-    names = list(solvers) or ["all"]
-    start_arg: Any = start or "mid"
-    if q0 is not None:
-        start_arg = parse_floats(q0, "--q0", chain.n)
-    targets = load_target_file(targets_file) if targets_file else sample_targets(chain, n, seed)
-    bar = _Progress("sweep", progress_enabled(progress))
-    try:
-        summary = run_sweep(
-            chain,
-            names,
-            targets,
-            tolerances or (1e-3,),
-            start=start_arg,
-            attempts=attempts,
-            restart_seed=restart_seed,
-            presets=preset_arg,
-            out_dir=out_dir,
-            resume=resume,
-            progress=bar,
-            orientation_tolerance=orientation_tol,
-            max_iterations=max_iterations,
-            timeout=timeout,
-            overwrite=overwrite,
-            plots=plots,
-            trace_indices=trace_indices or (0,),
-            notice=lambda msg: click.echo(f"note: {msg}", err=True),
-        )
-    except KeyboardInterrupt:
-        bar.close()
-        if out_dir is not None:
-            click.echo(
-                f"interrupted: the finished rows are in {Path(out_dir) / 'solutions.csv'}; "
-                f"rerun the same command with --resume to complete the sweep",
-                err=True,
-            )
-        sys.exit(130)
-    finally:
-        bar.close()
+    arguments = resume_arguments(ctx, chain) if resume else fresh_arguments(ctx, chain)
+    summary = _run(ctx, chain, arguments)
     if as_json:
         echo_json(summary.to_dict())
         return
@@ -249,3 +183,35 @@ def sweep(
         click.echo(f"(resumed: {summary.rows_skipped} rows were already done)")
     if out_dir is not None:
         click.echo(f"wrote {Path(out_dir) / 'summary.json'} and solutions.csv")
+
+
+def _run(ctx: click.Context, chain: Chain, arguments: dict[str, Any]) -> SweepSummary:
+    """:func:`run_sweep` with a progress bar; an interrupt says how to resume (exit 130)."""
+    from hydrolek_ik.sweep import run_sweep
+
+    p = ctx.params
+    bar = _Progress("sweep", progress_enabled(p["progress"]))
+    try:
+        return run_sweep(
+            chain,
+            out_dir=p["out_dir"],
+            resume=p["resume"],
+            overwrite=p["overwrite"],
+            plots=p["plots"],
+            trace_indices=p["trace_indices"] or (0,),
+            progress=bar,
+            notice=lambda msg: click.echo(f"note: {msg}", err=True),
+            **arguments,
+        )
+    except KeyboardInterrupt:
+        bar.close()
+        if p["out_dir"] is not None:
+            again = f"hydrolek-ik {chain_options(ctx.ensure_object(CLIContext))}sweep"
+            click.echo(
+                f"interrupted: the finished rows are in {Path(p['out_dir']) / 'solutions.csv'}; "
+                f"`{again} --out {p['out_dir']} --resume` completes the sweep",
+                err=True,
+            )
+        sys.exit(130)
+    finally:
+        bar.close()

@@ -47,6 +47,7 @@ explicitly must take the targets and the preset, else the sweep is refused.
 
 from hydrolek_ik.environment import environment_info
 from hydrolek_ik.sweep.config import DEFAULT_SWEEP_TIMEOUT, ProgressCallback, SweepConfig
+from hydrolek_ik.sweep.recorded import RecordedSweep
 from hydrolek_ik.sweep.rows import (
     LEADING_COLUMNS,
     TRAILING_COLUMNS,
@@ -67,10 +68,12 @@ from hydrolek_ik.sweep.specs import (
 )
 from hydrolek_ik.sweep.stats import SolverStats, StatsTable, summarize
 from hydrolek_ik.sweep.store import (
+    OLD_RUN_FORMATS,
     RUN_FILE,
     RUN_FORMAT,
     SOLUTIONS_FILE,
     SUMMARY_FILE,
+    TARGETS_FILE,
     SweepMismatch,
     targets_digest,
 )
@@ -80,13 +83,16 @@ __all__ = [
     "ALL_SOLVERS",
     "DEFAULT_SWEEP_TIMEOUT",
     "LEADING_COLUMNS",
+    "OLD_RUN_FORMATS",
     "RUN_FILE",
     "RUN_FORMAT",
     "SOLUTIONS_FILE",
     "SUMMARY_FILE",
     "SUMMARY_FORMAT",
+    "TARGETS_FILE",
     "TRAILING_COLUMNS",
     "ProgressCallback",
+    "RecordedSweep",
     "SolverPlan",
     "SolverSpec",
     "SolverStats",

@@ -28,7 +28,6 @@ from hydrolek_ik.sweep.specs import (
 )
 from hydrolek_ik.sweep.stats import summarize
 from hydrolek_ik.sweep.store import (
-    TARGETS_FILE,
     DoneRows,
     SweepDirectory,
     SweepMismatch,
@@ -36,9 +35,10 @@ from hydrolek_ik.sweep.store import (
     planning,
     run_document,
     targets_info,
+    written_targets,
 )
 from hydrolek_ik.sweep.summary import SweepSummary
-from hydrolek_ik.targets import TargetSet, parse_targets_csv, targets_csv_text
+from hydrolek_ik.targets import TargetSet
 
 #: One block of a sweep: a solver at one tolerance, over every target.
 Block = tuple[SolverSpec, Solver, float]
@@ -88,8 +88,7 @@ def run_sweep(
     store = None if cfg.out_dir is None else SweepDirectory(Path(cfg.out_dir), chain.joint_names)
     targets_text = ""
     if store is not None:
-        targets_text = targets_csv_text(targets)
-        targets = _as_written(targets, targets_text)
+        targets, targets_text = written_targets(targets)
     run = fingerprint(chain, targets, plan, tols, start, cfg)
     env = environment_info()
     tinfo = targets_info(targets, run)
@@ -136,15 +135,6 @@ def _tell(cfg: SweepConfig, notes: Sequence[str]) -> None:
     if cfg.notice is not None:
         for line in notes:
             cfg.notice(line)
-
-
-def _as_written(targets: TargetSet, text: str) -> TargetSet:
-    """``targets`` as ``targets.csv`` holds them (seed and source kept)."""
-    written = parse_targets_csv(text, str(targets.metadata.get("source", TARGETS_FILE)))
-    written.metadata = dict(targets.metadata)
-    written.seed = targets.seed
-    written.configurations = targets.configurations
-    return written
 
 
 def _check_arguments(

@@ -30,7 +30,7 @@ from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.sweep.config import SweepConfig
 from hydrolek_ik.sweep.rows import RowKey, SweepRow, csv_header, csv_line, read_solution_lines
 from hydrolek_ik.sweep.specs import SolverPlan
-from hydrolek_ik.targets import TargetSet
+from hydrolek_ik.targets import TargetSet, parse_targets_csv, targets_csv_text
 
 #: Format of the sweep folder, recorded in ``run.json`` (2: ``q_<joint name>`` columns
 #: and ``targets.csv``).
@@ -132,6 +132,21 @@ def fingerprint(
         "max_iterations": config.max_iterations,
         "timeout_s": float(config.timeout),
     }
+
+
+def written_targets(targets: TargetSet) -> tuple[TargetSet, str]:
+    """``targets`` as ``targets.csv`` holds them, and that file's text.
+
+    Positions read back bit-identical; an orientation comes back from its quaternion (it
+    may differ from the given matrix in the last bits), so a sweep with a folder solves
+    the targets as written. Seed, source and configurations are kept.
+    """
+    text = targets_csv_text(targets)
+    written = parse_targets_csv(text, str(targets.metadata.get("source", TARGETS_FILE)))
+    written.metadata = dict(targets.metadata)
+    written.seed = targets.seed
+    written.configurations = targets.configurations
+    return written, text
 
 
 def targets_info(targets: TargetSet, run: dict[str, Any]) -> dict[str, Any]:
