@@ -12,10 +12,16 @@ from collections.abc import Callable
 import click
 
 from hydrolek_ik.cli import options
-from hydrolek_ik.cli.common import CLIContext, echo_json, handle_errors, progress_enabled
+from hydrolek_ik.cli.common import (
+    CLIContext,
+    OneLineErrors,
+    echo_json,
+    handle_errors,
+    progress_enabled,
+)
 
 
-@click.command("reproduce")
+@click.command("reproduce", cls=OneLineErrors)
 @click.option(
     "--out",
     "out_dir",

@@ -3,8 +3,8 @@
 
 from __future__ import annotations
 
-import json
 import os
+import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -13,8 +13,9 @@ from typing import Any
 
 import numpy as np
 
+from hydrolek_ik import files
 from hydrolek_ik.environment import environment_info
-from hydrolek_ik.exceptions import UsageError
+from hydrolek_ik.exceptions import OutputError, UsageError
 from hydrolek_ik.model import Chain, RobotModel
 from hydrolek_ik.reproduce.availability import plan_specs
 from hydrolek_ik.reproduce.data import GoalSearch, ReproduceData, SubstituteGoal
@@ -145,11 +146,8 @@ def reproduce(
 
 
 def _output_directory(out_dir: str | os.PathLike[str]) -> Path:
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"output path {out} exists and is not a directory")
-    out.mkdir(parents=True, exist_ok=True)
-    return out
+    """``out_dir`` created and proved writable before any work (:class:`OutputError` if not)."""
+    return files.check_output_dir(out_dir)
 
 
 def _sweep(
@@ -231,17 +229,35 @@ def _single_goal(
 def _write(out: Path, data: ReproduceData, chain: Chain, specs: Sequence[SolverSpec]) -> Path:
     """``report.md`` and ``data.json``; the report's path."""
     solvers_by_label = {s.label: create_solver(s.name, chain, s.preset) for s in specs}
-    report = out / "report.md"
-    report.write_text(render_report(data, solvers_by_label), encoding="utf-8")
-    (out / "data.json").write_text(
-        json.dumps(data.to_dict(), indent=2, default=_json_default) + "\n", encoding="utf-8"
+    return save_results(out, render_report(data, solvers_by_label), data.to_dict())
+
+
+def save_results(out: Path, report: str, document: dict[str, Any]) -> Path:
+    """Write ``data.json`` (strict JSON) and ``report.md`` atomically; the report's path.
+
+    Raises:
+        OutputError: A write failed; both were then saved in a new folder of the system's
+            temporary directory, which the message names (with where the sweep's rows are).
+    """
+    try:
+        files.atomic_write_json(out / "data.json", document)
+        return files.atomic_write_text(out / "report.md", report)
+    except OutputError as exc:
+        raise OutputError(f"{exc}; {_rescue(out, report, document)}") from exc
+
+
+def _rescue(out: Path, report: str, document: dict[str, Any]) -> str:
+    """Save the report and its numbers elsewhere after a failed write; where they are."""
+    rows = out / "sweep" / "solutions.csv"
+    try:
+        folder = Path(tempfile.mkdtemp(prefix="hydrolek-ik-reproduce-"))
+        files.atomic_write_json(folder / "data.json", document)
+        files.atomic_write_text(folder / "report.md", report)
+    except (OSError, OutputError) as exc:
+        return (
+            f"could not save the results elsewhere either ({exc}); the sweep's rows are in {rows}"
+        )
+    return (
+        f"the report and its numbers are saved in {folder} (data.json, report.md; the "
+        f"figures it links are in {out}); the sweep's rows are in {rows}"
     )
-    return report
-
-
-def _json_default(obj: Any) -> Any:
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, np.generic):
-        return obj.item()
-    raise TypeError(type(obj).__name__)
