@@ -24,6 +24,10 @@ from hydrolek_ik.model import Chain, FloatArray
 #: Length units accepted at the edges (CLI, files), as metres per unit.
 LENGTH_UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 
+#: ``TargetSet.metadata`` key of the quaternions a target file gave (as written there), so
+#: that writing the set again reproduces the file (see :func:`targets_csv_text`).
+QUATERNIONS_KEY = "quaternions_xyzw"
+
 #: Headers of a CSV target file: positions, or positions and a quaternion.
 POSITION_HEADER = ("x", "y", "z")
 POSE_HEADER = ("x", "y", "z", "qx", "qy", "qz", "qw")
@@ -305,7 +309,10 @@ def _target_set(data: FloatArray, source: str) -> TargetSet:
                 f"{source}: target {row_index} (data row {row_index + 1}): {exc}"
             ) from exc
     rot = np.stack(rotations)
-    return TargetSet(data[:, :3].copy(), rot, metadata={"source": source})
+    quaternions = data[:, 3:].copy()
+    return TargetSet(
+        data[:, :3].copy(), rot, metadata={"source": source, QUATERNIONS_KEY: quaternions}
+    )
 
 
 def _csv_array(text: str, source: str) -> FloatArray:
@@ -343,8 +350,14 @@ def _csv_array(text: str, source: str) -> FloatArray:
 
 def targets_csv_text(targets: TargetSet) -> str:
     """The CSV text :func:`read_targets` reads back: header ``x,y,z`` (or with
-    ``qx,qy,qz,qw``), metres, floats in shortest round-trip form (positions read back
-    bit-identical; orientations as unit quaternions with ``qw >= 0``)."""
+    ``qx,qy,qz,qw``), metres, floats in shortest round-trip form.
+
+    Positions read back bit-identical. Orientations are written as the quaternions the
+    set was read from when they still give its rotations exactly (so a set read from a
+    file is written back as it was, and reads back bit-identical), else as unit
+    quaternions with ``qw >= 0`` (reading those back may change a rotation matrix in its
+    last bits).
+    """
     buffer = io.StringIO()
     w = csv.writer(buffer, lineterminator="\n")
     if targets.rotations is None:
@@ -353,10 +366,28 @@ def targets_csv_text(targets: TargetSet) -> str:
             w.writerow([repr(float(v)) for v in row])
     else:
         w.writerow(POSE_HEADER)
-        for pos, rot in zip(targets.positions, targets.rotations, strict=True):
-            vals = list(pos) + list(matrix_to_quaternion(rot))
-            w.writerow([repr(float(v)) for v in vals])
+        for pos, quat in zip(targets.positions, _quaternions(targets), strict=True):
+            w.writerow([repr(float(v)) for v in (*pos, *quat)])
     return buffer.getvalue()
+
+
+def _quaternions(targets: TargetSet) -> FloatArray:
+    """``(N, 4)`` quaternions of the rotations: those the set was read from if they still
+    give exactly its rotations, else computed from the matrices."""
+    rotations = targets.rotations
+    if rotations is None:
+        raise InvalidTarget("position-only targets have no quaternions")
+    given = targets.metadata.get(QUATERNIONS_KEY)
+    if (
+        isinstance(given, np.ndarray)
+        and given.shape == (len(targets), 4)
+        and all(
+            np.array_equal(quaternion_to_matrix(q), r)
+            for q, r in zip(given, rotations, strict=True)
+        )
+    ):
+        return np.asarray(given, dtype=float)
+    return np.array([matrix_to_quaternion(r) for r in rotations]).reshape(-1, 4)
 
 
 def write_targets(path: str | os.PathLike[str], targets: TargetSet) -> None:

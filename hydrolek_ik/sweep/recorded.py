@@ -237,5 +237,5 @@ def _read_targets(root: Path, doc: dict[str, Any]) -> TargetSet:
     info = info if isinstance(info, dict) else {}
     seed = info.get("seed")
     targets.seed = seed if isinstance(seed, int) and not isinstance(seed, bool) else None
-    targets.metadata = {"source": info.get("source", str(path))}
+    targets.metadata["source"] = info.get("source", str(path))
     return targets

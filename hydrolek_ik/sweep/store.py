@@ -138,12 +138,14 @@ def written_targets(targets: TargetSet) -> tuple[TargetSet, str]:
     """``targets`` as ``targets.csv`` holds them, and that file's text.
 
     Positions read back bit-identical; an orientation comes back from its quaternion (it
-    may differ from the given matrix in the last bits), so a sweep with a folder solves
-    the targets as written. Seed, source and configurations are kept.
+    may differ from the given matrix in the last bits unless the set was read from a
+    file), so a sweep with a folder solves the targets as written. Seed, source and
+    configurations are kept. Applied to its own result it changes nothing.
     """
     text = targets_csv_text(targets)
     written = parse_targets_csv(text, str(targets.metadata.get("source", TARGETS_FILE)))
-    written.metadata = dict(targets.metadata)
+    written.metadata = {**targets.metadata, **written.metadata}
+    written.metadata["source"] = targets.metadata.get("source")
     written.seed = targets.seed
     written.configurations = targets.configurations
     return written, text
