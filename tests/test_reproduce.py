@@ -95,3 +95,59 @@ def test_singularity_case(tmp_path: Path) -> None:
     assert ss["success"]
     assert np.allclose(ss["q_deg"], data["exact_branch_deg"], atol=1.0)
     assert np.allclose(data["jacobian_at_start"], [[0, 0, 0], [6, 4, 2]])
+
+
+def _strict(text: str) -> object:
+    """``json.loads`` that refuses NaN, Infinity and -Infinity."""
+
+    def refuse(name: str) -> None:
+        raise AssertionError(f"non-standard JSON constant {name}")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_every_json_the_cli_writes_is_strict(
+    quick_run: tuple[Path, dict, float], tmp_path: Path
+) -> None:
+    """sweep, reproduce --quick, solve, tune, solvers, robots: stdout and files."""
+    out, _, _ = quick_run
+    for name in ("data.json", "sweep/summary.json", "sweep/run.json"):
+        _strict((out / name).read_text())
+    runner = _runner()
+    sweep_dir = tmp_path / "sweep"
+    far = tmp_path / "far.csv"
+    far.write_text("x,y,z\n1e200,0,0\n0.9,0,-0.3\n")  # non-finite statistics -> null
+    commands = [
+        ["sweep", "--solver", "dls", "--targets", str(far), "--out", str(sweep_dir), "--json"],
+        ["solve", "--target", "0.9", "0.1", "-0.3", "--json"],
+        ["solve", "--target", "5", "5", "5", "--json"],  # not solved: exit 1, still JSON
+        ["tune", "--solver", "ik-pid", "--budget", "2", "--train", "4", "--holdout", "4",
+         "--optimizer", "pso", "--time-limit", "30", "--out", str(tmp_path / "t.json"), "--json"],
+        ["solvers", "--json"],
+        ["robots", "--json"],
+    ]  # fmt: skip
+    for args in commands:
+        res = runner.invoke(main, args)
+        assert res.exit_code in (0, 1), (args, res.output)
+        _strict(res.stdout)
+    for path in [*sweep_dir.glob("*.json"), tmp_path / "t.json"]:
+        _strict(path.read_text())
+    summary = _strict((sweep_dir / "summary.json").read_text())
+    assert isinstance(summary, dict)
+    assert summary["results"][0]["median_position_error_m"] is None
+    assert "median_position_error_m" in summary["results"][0]["null_reasons"]
+
+
+def test_failed_report_write_saves_the_results_elsewhere(tmp_path: Path) -> None:
+    from hydrolek_ik.exceptions import OutputError
+    from hydrolek_ik.reproduce.run import save_results
+
+    (tmp_path / "report.md").mkdir()  # the report cannot replace a directory
+    with pytest.raises(OutputError) as info:
+        save_results(tmp_path, "# report\n", {"n": 3, "bad": float("nan")})
+    message = str(info.value)
+    assert "report.md" in message and "saved in" in message
+    folder = Path(message.split("saved in ")[1].split(" ")[0])
+    assert (folder / "report.md").read_text() == "# report\n"
+    assert _strict((folder / "data.json").read_text()) == {"n": 3, "bad": None}
+    assert str(tmp_path / "sweep" / "solutions.csv") in message

@@ -452,3 +452,124 @@ def test_stats_table_round_trips_through_its_json(
     first = again.results.get("dls", 1e-3)
     assert first is not None and first.common_over == ("dls", "pinv")
     assert cfg.common_over == ["dls"]
+
+
+# ---------------------------------------------------------------------------- the folder alone
+def test_resume_with_only_out_completes_a_pose_sweep(tmp_path: Path, right_arm: Chain) -> None:
+    """Pose targets, a shared preset, restarts: `sweep --out DIR --resume` needs nothing else."""
+    poses = tmp_path / "poses.csv"
+    write_targets(poses, sample_targets(right_arm, 6, 8, orientation=True))
+    args = ["sweep", "--targets", str(poses), "--solver", "dls", "--solver", "ik-pid",
+            "--preset", "paper", "--tol", "0.002", "--attempts", "2", "--restart-seed", "3",
+            "--max-iterations", "400", "--orientation-tol", "0.01", "--no-plots"]  # fmt: skip
+    ref = tmp_path / "ref"
+    res = _runner().invoke(main, [*args, "--out", str(ref)])
+    assert res.exit_code == 2 and "--preset SOLVER=NAME" in res.stderr  # dls has no 'paper'
+    args[args.index("paper")] = "ik-pid=paper"
+    assert _run([*args, "--out", str(ref)]).exit_code == 0
+    cut = tmp_path / "cut"
+    assert _run([*args, "--out", str(cut)]).exit_code == 0
+    path = cut / "solutions.csv"
+    lines = path.read_text().splitlines(keepends=True)
+    path.write_text("".join(lines[:8]))  # 7 of the 12 rows
+    (cut / "summary.json").unlink()
+    res = _run(["sweep", "--out", str(cut), "--resume", "--json", "--no-plots"])
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.stdout)
+    assert doc["rows_skipped"] == 7
+    assert _without_time(path) == _without_time(ref / "solutions.csv")
+    again = json.loads((ref / "summary.json").read_text())
+    assert doc["run"] == again["run"] and doc["targets"] == again["targets"]
+    assert [r["successes"] for r in doc["results"]] == [r["successes"] for r in again["results"]]
+    # The recorded settings, and explicit options that repeat them, are accepted.
+    res = _run(["sweep", "--out", str(cut), "--resume", "--attempts", "2", "--tol", "0.002",
+                "--solver", "dls", "--solver", "ik-pid:paper", "--no-plots"])  # fmt: skip
+    assert res.exit_code == 0, res.output
+
+
+def test_targets_csv_reads_back_bit_identical(tmp_path: Path, right_arm: Chain) -> None:
+    from hydrolek_ik.targets import read_targets
+
+    targets = sample_targets(right_arm, 25, 4)
+    out = tmp_path / "run"
+    run_sweep(right_arm, ["dls"], targets, (1e-3,), out_dir=out, plots=False)
+    text = (out / "targets.csv").read_text()
+    assert text.splitlines()[0] == "x,y,z"
+    back = read_targets(out / "targets.csv")
+    assert back.positions.tobytes() == targets.positions.tobytes()
+    doc = json.loads((out / "run.json").read_text())
+    assert doc["format"] == "hydrolek-ik/sweep-run@2"
+    assert doc["chain_source"] and doc["planning"] == {"skipped": [], "notices": []}
+    # Pose targets: written once, they read back and write again bit-identical.
+    from hydrolek_ik.targets import targets_csv_text
+
+    poses = sample_targets(right_arm, 25, 4, orientation=True)
+    write_targets(tmp_path / "p.csv", poses)
+    first = read_targets(tmp_path / "p.csv")
+    assert targets_csv_text(first) == (tmp_path / "p.csv").read_text()
+    again = read_targets(tmp_path / "p.csv")
+    assert first.rotations is not None and again.rotations is not None
+    assert first.rotations.tobytes() == again.rotations.tobytes()
+    assert first.positions.tobytes() == poses.positions.tobytes()
+
+
+def _strict(text: str) -> object:
+    def refuse(name: str) -> None:
+        raise AssertionError(f"non-standard JSON constant {name}")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+@pytest.mark.parametrize(
+    ("content", "skipped"),
+    [
+        (b"x,y,z\n1e200,0,0\n0.9,0,-0.3\n-1e200,1e200,3e200\n", "workspace_<solver>.png"),
+        (b"x,y,z\n1.7e308,-1.7e308,0\n0.9,0,-0.3\n", "workspace_<solver>.png"),
+        (b"x,y,z\n0.9,0.1,-0.3\n", None),
+    ],
+    ids=["1e200", "1.7e308", "single"],
+)
+def test_odd_targets_keep_rows_and_summary(
+    tmp_path: Path, content: bytes, skipped: str | None
+) -> None:
+    """Enormous or single targets: every row and a strict summary; undrawable plots skipped."""
+    f = tmp_path / "t.csv"
+    f.write_bytes(content)
+    out = tmp_path / "run"
+    n = content.count(b"\n") - 1
+    res = _runner().invoke(main, ["sweep", "--solver", "dls", "--solver", "lm", "--targets", str(f),
+                                   "--tol", "0.002", "--tol", "0.001", "--out", str(out)])  # fmt: skip
+    assert res.exit_code == 0, res.output
+    assert "Traceback" not in res.stderr and "Warning" not in res.stderr
+    lines = res.stderr.splitlines()
+    assert all(line.startswith("note: ") for line in lines), res.stderr
+    assert len(read_solutions(out / "solutions.csv")) == 2 * 2 * n
+    summary = _strict((out / "summary.json").read_text())
+    _strict((out / "run.json").read_text())
+    assert isinstance(summary, dict) and len(summary["results"]) == 4
+    for r in summary["results"]:
+        for key, value in r.items():
+            if value is None:
+                assert key in r["null_reasons"], key
+    if skipped is None:
+        assert (
+            lines == [] and (out / "traces.png").is_file() and (out / "workspace_lm.png").is_file()
+        )
+        assert summary["results"][0]["null_reasons"] == {}
+    else:
+        assert any(skipped in line for line in lines)
+        assert sum("skipped workspace" in line for line in lines) == 1
+        assert not list(out.glob("workspace_*.png"))
+        assert any("median_position_error_m" in r["null_reasons"] for r in summary["results"])
+        assert summary["notices"] and all(n in res.stderr for n in summary["notices"])
+    assert (out / "success.png").is_file() and (out / "time.png").is_file()
+
+
+def test_statistics_of_no_successes_are_null_with_a_reason(right_arm: Chain) -> None:
+    far = TargetSet(np.array([[50.0, 0, 0], [0, 60.0, 0]]))
+    summary = run_sweep(right_arm, ["dls"], far, (1e-3,), max_iterations=5)
+    entry = summary.results.to_dict()[0]
+    assert entry["successes"] == 0
+    assert entry["max_position_error_success_m"] is None
+    assert entry["null_reasons"]["max_position_error_success_m"] == "no successes"
+    assert "common_over" in entry["null_reasons"]["mean_time_s_common"]
