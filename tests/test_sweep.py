@@ -573,3 +573,18 @@ def test_statistics_of_no_successes_are_null_with_a_reason(right_arm: Chain) -> 
     assert entry["max_position_error_success_m"] is None
     assert entry["null_reasons"]["max_position_error_success_m"] == "no successes"
     assert "common_over" in entry["null_reasons"]["mean_time_s_common"]
+
+
+def test_interrupt_says_how_to_resume(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import hydrolek_ik.sweep as sweep_module
+
+    def interrupted(*args: object, **kwargs: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sweep_module, "run_sweep", interrupted)
+    out = tmp_path / "run"
+    res = _runner().invoke(main, ["--tip", "right_flange", "sweep", "--solver", "dls", "--n", "2", "--out", str(out)])  # fmt: skip
+    assert res.exit_code == 130
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(out / "solutions.csv") in lines[0]
+    assert f"hydrolek-ik --tip right_flange sweep --out {out} --resume" in lines[0]

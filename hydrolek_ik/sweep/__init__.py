@@ -6,22 +6,30 @@ position tolerance, each solve started from the same configuration. Each solve i
 by the solver itself (:attr:`Result.time_s`, wall clock around the whole solve, model
 loading and one warm-up solve per solver excluded).
 
-With an output directory the sweep writes, in ``DIR``:
+With an output directory (checked to be writable before the first solve) the sweep
+writes, in ``DIR``, every file atomically but the row log:
 
-* ``run.json``: the run's *fingerprint* (chain, target hash, solvers and their parameter
-  hashes, tolerances, start, restarts, limits), written before the first solve;
+* ``run.json``: format (:data:`RUN_FORMAT`), the run's *fingerprint* (chain, target hash,
+  solvers and their parameter hashes, tolerances, start, restarts, limits), the
+  planning's decisions and the robot description's path, written before the first solve;
+* ``targets.csv``: the targets solved (``x,y,z[,qx,qy,qz,qw]``, metres, shortest
+  round-trip floats), written with ``run.json``;
 * ``solutions.csv``: one row per (solver, tolerance, target), appended and flushed as
   each solve finishes, columns ``solver, tolerance_m, index, success, status,
-  iterations, position_error_m, time_s, q_1 .. q_n`` then ``preset, attempts,
+  iterations, position_error_m, time_s, q_<joint name> ...`` then ``preset, attempts,
   orientation_error_rad``;
 * ``summary.json``: the per-(solver, tolerance) statistics, derived from ``solutions.csv``
-  alone, plus the environment (versions, CPU);
-* PNG plots (see :mod:`hydrolek_ik.plots`).
+  alone, plus the environment (versions, CPU); strict JSON, a statistic without a value
+  ``null`` with its reason;
+* PNG plots (see :mod:`hydrolek_ik.plots`); one that cannot be drawn is skipped with a
+  notice.
 
 An interrupted sweep keeps every finished row; ``resume=True`` skips the rows already
 present and refuses (:class:`SweepMismatch`) when ``run.json`` records other settings.
-Rows are always in the canonical order (solver, tolerance, index) at the end, so a
-resumed run produces the same file as an uninterrupted one (up to the measured times).
+:class:`RecordedSweep` reads a folder's settings and targets, so that a sweep can be
+resumed from its folder alone (``hydrolek-ik sweep --out DIR --resume``). Rows are always
+in the canonical order (solver, tolerance, index) at the end, so a resumed run produces
+the same file as an uninterrupted one (up to the measured times).
 
 Failure to converge is a row with ``success = false``; misuse (unknown solver, preset,
 a solver that cannot handle the targets) raises a :class:`UsageError` before any solve
@@ -39,7 +47,9 @@ explicitly must take the targets and the preset, else the sweep is refused.
 :mod:`~hydrolek_ik.sweep.config` (:class:`SweepConfig`, the other settings),
 :mod:`~hydrolek_ik.sweep.rows` (rows and ``solutions.csv``),
 :mod:`~hydrolek_ik.sweep.stats` (per-(solver, tolerance) statistics),
-:mod:`~hydrolek_ik.sweep.store` (``run.json``, resume checks, atomic writes),
+:mod:`~hydrolek_ik.sweep.store` (``run.json``, ``targets.csv``, resume checks, writes),
+:mod:`~hydrolek_ik.sweep.recorded` (a folder's recorded run, for resuming it),
+:mod:`~hydrolek_ik.sweep.quiet` (numpy floating-point errors counted into one notice),
 :mod:`~hydrolek_ik.sweep.summary` (:class:`SweepSummary`),
 :mod:`~hydrolek_ik.sweep.run` (:func:`run_sweep`) and
 :mod:`~hydrolek_ik.sweep.figures` (the arrays behind the plots).

@@ -38,9 +38,10 @@ class SweepConfig:
         orientation_tolerance: [rad], for targets with an orientation.
         max_iterations: Iteration limit per attempt; None = each solver's default.
         timeout: Wall-clock budget per solve [s].
-        out_dir: Directory for ``run.json``, ``solutions.csv``, ``summary.json`` and the
-            plots; None = keep everything in memory.
-        resume: Complete the sweep already in ``out_dir`` (same fingerprint required).
+        out_dir: Directory for ``run.json``, ``targets.csv``, ``solutions.csv``,
+            ``summary.json`` and the plots; None = keep everything in memory.
+        resume: Complete the sweep already in ``out_dir`` (same fingerprint required; an
+            empty or new directory starts the sweep).
         overwrite: Replace a sweep already in ``out_dir`` instead of refusing.
         plots: Write the PNG plots into ``out_dir``.
         trace_indices: Targets whose error-against-iteration traces are plotted.
@@ -48,8 +49,9 @@ class SweepConfig:
             (default: all solvers of the sweep).
         progress: ``progress(completed, total)`` after each row (may raise to stop;
             finished rows stay on disk).
-        notice: Called with each one-line notice of the solver planning (a solver
-            skipped, a preset not applied), before any solve.
+        notice: Called with each one-line notice: of the solver planning (a solver
+            skipped, a preset not applied) before any solve, then of floating-point
+            errors while solving and of plots skipped.
     """
 
     start: str | npt.ArrayLike = "mid"
