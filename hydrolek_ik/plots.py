@@ -28,6 +28,10 @@ if TYPE_CHECKING:
 
 DPI = 110
 _FLOOR_MM = 1e-6  # errors are drawn on a log axis: exact zeros are shown at this floor
+#: Largest coordinate [mm] the 3-D workspace plot draws: matplotlib's 3-D projection
+#: multiplies axis ranges, so they must stay well below the square root of the largest
+#: float (at 1e200 m it meets a singular matrix; 1e100 m still draws).
+_MAX_DRAWABLE_MM = 1e150
 
 
 def _figure(width: float, height: float) -> Figure:
@@ -150,8 +154,19 @@ def plot_workspace(
         cloud: Optional extra reachable points ``(M, 3)`` [m] (FK of random configurations).
         start: Optional tip position of the start configuration ``(3,)`` [m].
         failed_label: Legend entry of the failed targets.
+
+    Raises:
+        ValueError: A coordinate beyond 1e150 mm (or not finite), or an extent that
+            overflows: targets too far to draw; nothing is written.
     """
-    p = np.asarray(positions, dtype=float) * 1e3
+    with np.errstate(over="ignore", invalid="ignore"):  # refused below if not finite in mm
+        p = np.asarray(positions, dtype=float) * 1e3
+        pts = p if cloud is None else np.vstack([p, np.asarray(cloud, dtype=float) * 1e3])
+        extent = np.ptp(pts, axis=0)
+    if not np.all(np.abs(pts) <= _MAX_DRAWABLE_MM) or not np.all(np.isfinite(extent)):
+        raise ValueError(
+            f"target coordinates beyond {_MAX_DRAWABLE_MM:g} mm cannot be drawn in 3-D"
+        )
     bad = np.asarray(failed, dtype=bool)
     fig = _figure(8.5, 7.0)
     ax: Any = fig.add_subplot(projection="3d")
@@ -189,8 +204,7 @@ def plot_workspace(
     ax.set_zlabel("z (mm)")
     ax.set_title(title)
     ax.legend(loc="upper left", fontsize="small")
-    pts = p if cloud is None else np.vstack([p, np.asarray(cloud, dtype=float) * 1e3])
-    ax.set_box_aspect(tuple(np.maximum(np.ptp(pts, axis=0), 1e-9)))  # equal scale on x, y, z
+    ax.set_box_aspect(tuple(np.maximum(extent, 1e-9)))  # equal scale on x, y, z
     ax.view_init(elev=22, azim=-60)
     return _save(fig, path)
 

@@ -175,11 +175,8 @@ def _workspace_plots(
     tightest = summary.tightest_tolerance
     cloud = reachable_cloud(chain)
     start_tip = chain.fk_position(np.asarray(q_start, dtype=float)).copy()
-    every = f"workspace_<solver>.png ({len(plan.specs)} solvers)"
-    with np.errstate(all="ignore"):
-        if not np.all(np.isfinite(targets.positions * 1e3)):
-            guard.skip(every, f"target coordinates overflow when converted to mm{guard.hint}")
-            return
+    k = len(plan.specs)
+    every = f"workspace_<solver>.png ({k} solver{'s' if k != 1 else ''})"
     for spec in plan.specs:
         key = f"workspace_{plots.safe_name(spec.label)}"
         draw = partial(
