@@ -92,11 +92,7 @@ def run_sweep(
     run = fingerprint(chain, targets, plan, tols, start, cfg)
     env = environment_info()
     tinfo = targets_info(targets, run)
-    blocks = [
-        (spec, solver, tol)
-        for spec, solver in zip(plan.specs, plan.solvers, strict=True)
-        for tol in tols
-    ]
+    blocks = _blocks(plan, tols)
     order = _canonical_order(blocks, len(targets))
     done: DoneRows = {}
     recorded: dict[str, Any] | None = None
@@ -151,6 +147,12 @@ def _check_arguments(
     if bad_traces:
         raise InvalidOption(f"trace indices out of range 0..{len(targets) - 1}: {bad_traces}")
     return tols, start
+
+
+def _blocks(plan: SolverPlan, tolerances: Sequence[float]) -> list[Block]:
+    """Every (solver, tolerance) block, solver by solver."""
+    pairs = zip(plan.specs, plan.solvers, strict=True)
+    return [(spec, solver, tol) for spec, solver in pairs for tol in tolerances]
 
 
 def _canonical_order(blocks: Sequence[Block], n_targets: int) -> dict[RowKey, int]:
