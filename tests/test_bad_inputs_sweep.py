@@ -22,6 +22,7 @@ import pytest
 from click.testing import CliRunner
 
 from hydrolek_ik.cli import main
+from hydrolek_ik.exceptions import UsageError
 from hydrolek_ik.sweep import OLD_RUN_FORMATS
 
 N = 4
@@ -329,6 +330,10 @@ def test_old_format_folder_is_left_intact(done: Path, tmp_path: Path) -> None:
     assert res.exit_code == 2 and "--overwrite" in res.stderr
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert len(read_solutions(out / "solutions.csv")) == N
+    assert len(read_solutions(out / "solutions.csv", 6)) == N  # format 1 by joint count
+    names = [f"right_joint_{i}" for i in range(1, 7)]
+    with pytest.raises(UsageError, match="older hydrolek-ik"):
+        read_solutions(out / "solutions.csv", names)
     res = _runner().invoke(main, [*BASE, "--out", str(out), "--overwrite"])
     assert res.exit_code == 0, res.output
     assert (out / "targets.csv").is_file()

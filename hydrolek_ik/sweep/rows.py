@@ -149,14 +149,15 @@ def csv_line(fields: Sequence[str]) -> str:
 
 
 def read_solutions(
-    path: str | os.PathLike[str], joints: Sequence[str] | None = None
+    path: str | os.PathLike[str], joints: Sequence[str] | int | None = None
 ) -> list[SweepRow]:
     """Rows of a ``solutions.csv`` (a partly written last line is ignored).
 
     Args:
         path: The file.
         joints: The chain's joint names (the header must have their ``q_<name>``
-            columns); None = take the joint columns from the header (either format).
+            columns), or a joint count (format 1: ``q_1 .. q_n``); None = take the
+            joint columns from the header (either format).
 
     Raises:
         UsageError: The file is not a sweep's ``solutions.csv`` (for ``joints``).
@@ -178,12 +179,12 @@ def _joint_count(header: Sequence[str], path: Path) -> int:
     return len(middle)
 
 
-def _check_header(header: list[str], joints: Sequence[str] | None, path: Path) -> int:
+def _check_header(header: list[str], joints: Sequence[str] | int | None, path: Path) -> int:
     """The number of joint columns; refuses a header that does not fit ``joints``."""
     n = _joint_count(header, path)
     if joints is None or header == csv_header(joints):
         return n
-    if header == csv_header(len(joints)):
+    if not isinstance(joints, int) and header == csv_header(len(joints)):
         raise UsageError(
             f"{path}: written by an older hydrolek-ik (joint columns q_1..q_{n}, not "
             f"q_<joint name>)"
@@ -195,7 +196,7 @@ def _check_header(header: list[str], joints: Sequence[str] | None, path: Path) -
 
 
 def read_solution_lines(
-    path: Path, joints: Sequence[str] | None
+    path: Path, joints: Sequence[str] | int | None
 ) -> tuple[list[tuple[SweepRow, str]], int]:
     """Parsed complete rows with their raw lines, and the byte length of the valid prefix."""
     try:
