@@ -5,10 +5,12 @@ the caller's job: :mod:`hydrolek_ik.sweep.figures`, :mod:`hydrolek_ik.reproduce`
 build figures with matplotlib's object-oriented API on an Agg canvas, so they never touch
 pyplot's global state or the user's interactive backend. Quantities arrive in SI (m, s,
 rad) and are shown in mm and ms, as the paper does, with the unit in every axis label.
+Every PNG is written atomically (:func:`hydrolek_ik.files.atomic_write_bytes`).
 """
 
 from __future__ import annotations
 
+import io
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -18,12 +20,18 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from hydrolek_ik import files
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
 DPI = 110
 _FLOOR_MM = 1e-6  # errors are drawn on a log axis: exact zeros are shown at this floor
+#: Largest coordinate [mm] the 3-D workspace plot draws: matplotlib's 3-D projection
+#: multiplies axis ranges, so they must stay well below the square root of the largest
+#: float (at 1e200 m it meets a singular matrix; 1e100 m still draws).
+_MAX_DRAWABLE_MM = 1e150
 
 
 def _figure(width: float, height: float) -> Figure:
@@ -36,10 +44,10 @@ def _figure(width: float, height: float) -> Figure:
 
 
 def _save(fig: Figure, path: str | Path) -> Path:
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, format="png")
-    return p
+    """Render ``fig`` as PNG in memory, then write it atomically (never a partial file)."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png")
+    return files.atomic_write_bytes(path, buffer.getvalue())
 
 
 def safe_name(label: str) -> str:
@@ -146,8 +154,19 @@ def plot_workspace(
         cloud: Optional extra reachable points ``(M, 3)`` [m] (FK of random configurations).
         start: Optional tip position of the start configuration ``(3,)`` [m].
         failed_label: Legend entry of the failed targets.
+
+    Raises:
+        ValueError: A coordinate beyond 1e150 mm (or not finite), or an extent that
+            overflows: targets too far to draw; nothing is written.
     """
-    p = np.asarray(positions, dtype=float) * 1e3
+    with np.errstate(over="ignore", invalid="ignore"):  # refused below if not finite in mm
+        p = np.asarray(positions, dtype=float) * 1e3
+        pts = p if cloud is None else np.vstack([p, np.asarray(cloud, dtype=float) * 1e3])
+        extent = np.ptp(pts, axis=0)
+    if not np.all(np.abs(pts) <= _MAX_DRAWABLE_MM) or not np.all(np.isfinite(extent)):
+        raise ValueError(
+            f"target coordinates beyond {_MAX_DRAWABLE_MM:g} mm cannot be drawn in 3-D"
+        )
     bad = np.asarray(failed, dtype=bool)
     fig = _figure(8.5, 7.0)
     ax: Any = fig.add_subplot(projection="3d")
@@ -185,8 +204,7 @@ def plot_workspace(
     ax.set_zlabel("z (mm)")
     ax.set_title(title)
     ax.legend(loc="upper left", fontsize="small")
-    pts = p if cloud is None else np.vstack([p, np.asarray(cloud, dtype=float) * 1e3])
-    ax.set_box_aspect(tuple(np.maximum(np.ptp(pts, axis=0), 1e-9)))  # equal scale on x, y, z
+    ax.set_box_aspect(tuple(np.maximum(extent, 1e-9)))  # equal scale on x, y, z
     ax.view_init(elev=22, azim=-60)
     return _save(fig, path)
 
