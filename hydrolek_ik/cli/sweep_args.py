@@ -168,8 +168,13 @@ def _given_settings(
 
 
 def chain_options(obj: CLIContext) -> str:
-    """The global options that select ``obj``'s chain again (empty for the default chain)."""
+    """The global options that select ``obj``'s chain and collision checking again (empty for
+    the default chain without collision checking)."""
     parts = [f"--urdf {obj.urdf}"] if obj.urdf else []
     parts += [f"--base {obj.base}"] if obj.base != DEFAULT_BASE else []
     parts += [f"--tip {obj.tip}"] if obj.tip != DEFAULT_TIP else []
+    parts += [f"--scene {obj.scene}"] if obj.scene else []
+    parts += [f"--srdf {obj.srdf}"] if obj.srdf else []
+    parts += ["--collision"] if obj.collision else []
+    parts += [f"--hold {name}={value!r}" for name, value in obj.hold.items()]
     return " ".join(parts) + (" " if parts else "")

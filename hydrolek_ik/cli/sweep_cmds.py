@@ -201,6 +201,7 @@ def _run(ctx: click.Context, chain: Chain, arguments: dict[str, Any]) -> SweepSu
             trace_indices=p["trace_indices"] or (0,),
             progress=bar,
             notice=lambda msg: click.echo(f"note: {msg}", err=True),
+            collision=ctx.ensure_object(CLIContext).collision_checker(chain),
             **arguments,
         )
     except KeyboardInterrupt:

@@ -38,6 +38,9 @@ class SweepConfig:
         orientation_tolerance: [rad], for targets with an orientation.
         max_iterations: Iteration limit per attempt; None = each solver's default.
         timeout: Wall-clock budget per solve [s].
+        collision: A :class:`~hydrolek_ik.collision.CollisionChecker` for the chain: every
+            solver checks its answers with it (rows get ``min_clearance_m`` and
+            ``closest_pair``; ``in_collision`` answers are failures), or None.
         out_dir: Directory for ``run.json``, ``targets.csv``, ``solutions.csv``,
             ``summary.json`` and the plots; None = keep everything in memory.
         resume: Complete the sweep already in ``out_dir`` (same fingerprint required; an
@@ -61,6 +64,7 @@ class SweepConfig:
     orientation_tolerance: float = 1e-3
     max_iterations: int | None = None
     timeout: float = DEFAULT_SWEEP_TIMEOUT
+    collision: Any = None
     out_dir: str | os.PathLike[str] | None = None
     resume: bool = False
     overwrite: bool = False

@@ -2,8 +2,9 @@
 
 Columns: ``solver, tolerance_m, index, success, status, iterations, position_error_m,
 time_s, q_<joint name> ... (one per joint, chain order), preset, attempts,
-orientation_error_rad``; floats in shortest round-trip form, booleans ``true``/``false``,
-an absent orientation error empty. Files of format 1 named the joint columns
+orientation_error_rad, min_clearance_m, closest_pair``; floats in shortest round-trip
+form, booleans ``true``/``false``, an absent orientation error empty; the clearance
+columns are empty without collision checking, ``closest_pair`` is ``body1|body2``. Files of format 1 named the joint columns
 ``q_1 .. q_n``; :func:`read_solutions` reads both.
 """
 
@@ -31,7 +32,13 @@ LEADING_COLUMNS = (
     "time_s",
 )
 #: Columns after the joint columns.
-TRAILING_COLUMNS = ("preset", "attempts", "orientation_error_rad")
+TRAILING_COLUMNS = (
+    "preset",
+    "attempts",
+    "orientation_error_rad",
+    "min_clearance_m",
+    "closest_pair",
+)
 
 #: What identifies a row: ``(solver label, tolerance_m, target index)``.
 RowKey = tuple[str, float, int]
@@ -53,6 +60,8 @@ class SweepRow:
     preset: str
     attempts: int
     orientation_error_rad: float | None
+    min_clearance_m: float | None = None
+    closest_pair: tuple[str, str] | None = None
 
     @property
     def key(self) -> RowKey:
@@ -74,6 +83,8 @@ class SweepRow:
             self.preset,
             str(self.attempts),
             "" if self.orientation_error_rad is None else _fmt(self.orientation_error_rad),
+            "" if self.min_clearance_m is None else _fmt(self.min_clearance_m),
+            "" if self.closest_pair is None else "|".join(self.closest_pair),
         ]
 
     @classmethod
@@ -84,7 +95,7 @@ class SweepRow:
         if len(fields) != expected:
             raise ValueError(f"expected {expected} fields, got {len(fields)}")
         solver, tolerance, index, success, status, iterations, error, time_s = fields[:k]
-        preset, attempts, ori = fields[k + n :]
+        preset, attempts, ori, clearance, pair = fields[k + n :]
         if success not in ("true", "false"):
             raise ValueError(f"success must be true/false, got {success!r}")
         return cls(
@@ -100,6 +111,8 @@ class SweepRow:
             preset=preset,
             attempts=int(attempts),
             orientation_error_rad=None if ori == "" else float(ori),
+            min_clearance_m=None if clearance == "" else float(clearance),
+            closest_pair=_pair(pair),
         )
 
     @classmethod
@@ -122,7 +135,21 @@ class SweepRow:
             orientation_error_rad=(
                 None if result.orientation_error is None else float(result.orientation_error)
             ),
+            min_clearance_m=(
+                None if result.min_clearance_m is None else float(result.min_clearance_m)
+            ),
+            closest_pair=result.closest_pair,
         )
+
+
+def _pair(text: str) -> tuple[str, str] | None:
+    """``body1|body2`` (the closest pair) back to a tuple; empty = no collision checking."""
+    if text == "":
+        return None
+    first, sep, second = text.partition("|")
+    if not sep:
+        raise ValueError(f"closest_pair must be body1|body2, got {text!r}")
+    return (first, second)
 
 
 def _fmt(value: float) -> str:

@@ -83,7 +83,7 @@ def run_sweep(
     cfg = SweepConfig.build(config, options)
     tols, start = _check_arguments(chain, targets, tolerances, cfg)
     # Every solver is built and checked against the targets before any solve or file.
-    plan = plan_solvers(chain, solvers, targets, cfg.presets)
+    plan = plan_solvers(chain, solvers, targets, cfg.presets, cfg.collision)
     _tell(cfg, plan.notices)
     store = None if cfg.out_dir is None else SweepDirectory(Path(cfg.out_dir), chain.joint_names)
     targets_text = ""

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -119,6 +120,7 @@ def plan_solvers(
     solvers: Iterable[str | SolverSpec],
     targets: TargetSet,
     presets: Presets = None,
+    collision: Any = None,
 ) -> SolverPlan:
     """Build every solver of a sweep and check it against the targets (no solve, no file).
 
@@ -127,6 +129,7 @@ def plan_solvers(
         solvers: Names, ``name:preset`` strings, specs, or ``"all"`` (see :func:`expand_all`).
         targets: The sweep's targets.
         presets: One preset for every solver that names none, or ``solver name -> preset``.
+        collision: Collision checker given to every solver (see :class:`SweepConfig`).
 
     Raises:
         InvalidOption: No solver, a malformed or duplicate entry, or a named solver that
@@ -143,7 +146,7 @@ def plan_solvers(
     plan = SolverPlan([], [])
     shared = _SharedPreset(presets if isinstance(presets, str) else None)
     for spec, implied in entries:
-        solver, preset = _create(chain, spec, implied, presets, shared, plan.notices)
+        solver, preset = _create(chain, spec, implied, presets, shared, plan.notices, collision)
         final = SolverSpec(spec.name, preset)
         reason = target_incompatibility(solver, targets)
         if reason is None:
@@ -179,6 +182,7 @@ def _create(
     presets: Presets,
     shared: _SharedPreset,
     notices: list[str],
+    collision: Any = None,
 ) -> tuple[Solver, str | None]:
     """The solver of one entry and the preset it runs with (None: its default).
 
@@ -187,7 +191,7 @@ def _create(
     """
     preset, from_shared = _preset_for(spec, presets)
     try:
-        solver = create_solver(spec.name, chain, preset)
+        solver = create_solver(spec.name, chain, preset, collision=collision)
     except (PresetNotFound, ParameterFileError) as exc:
         if not from_shared:
             raise
@@ -198,7 +202,7 @@ def _create(
                 f"a preset to one solver only with --preset SOLVER=NAME "
                 f"(or --solver SOLVER:NAME)"
             ) from exc
-        solver = create_solver(spec.name, chain)
+        solver = create_solver(spec.name, chain, collision=collision)
         notices.append(
             f"solver {spec.name!r} has no preset {preset!r}: running it with its "
             f"preset {solver.preset!r} (--preset SOLVER=NAME gives one solver a preset)"

@@ -12,6 +12,7 @@ refused with a line saying so; its rows stay readable with
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import os
@@ -131,6 +132,23 @@ def fingerprint(
         "restart_seed": int(config.restart_seed),
         "max_iterations": config.max_iterations,
         "timeout_s": float(config.timeout),
+        **({} if config.collision is None else {"collision": collision_info(config.collision)}),
+    }
+
+
+def collision_info(checker: Any) -> dict[str, Any]:
+    """What a sweep's collision checking was: obstacles, margin, SRDF pairs, held joints."""
+    model = checker.model
+    scene = model.scene
+    disabled = (
+        [] if model.srdf is None else sorted(f"{d.link1}|{d.link2}" for d in model.srdf.disabled)
+    )
+    return {
+        "frame": scene.frame,
+        "margin_m": float(scene.margin),
+        "obstacles": [files.json_ready(dataclasses.asdict(o)) for o in scene.obstacles],
+        "srdf_disabled_sha256": hashlib.sha256("\n".join(disabled).encode()).hexdigest(),
+        "configuration": [float(v) for v in checker.home],
     }
 
 
@@ -309,10 +327,18 @@ class SweepDirectory:
         if old == new:
             return previous
         keys = sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))
+        hint = ""
+        if "collision" in keys:
+            hint = (
+                " (collision checking: give the same global --scene/--srdf/--collision/"
+                "--hold as the run"
+                + (", which checked none" if "collision" not in old else "")
+                + ")"
+            )
         raise SweepMismatch(
             f"cannot resume {out}: the existing run used different "
-            f"{', '.join(keys) or 'settings'}; rerun with the same targets and settings, "
-            f"or use another --out directory (or --overwrite)"
+            f"{', '.join(keys) or 'settings'}{hint}; rerun with the same targets and "
+            f"settings, or use another --out directory (or --overwrite)"
         )
 
     def _done_rows(self) -> DoneRows:
