@@ -5,6 +5,7 @@ config=${1:?usage: mutation/run.sh mutation/<group>.toml}
 session=${config%.toml}.sqlite
 rm -f "$session"
 cosmic-ray init "$config" "$session"
+python "$(dirname "$0")/skip_annotations.py" "$session"   # equivalent mutants: never evaluated
 cosmic-ray baseline "$config" || { echo "the tests fail without mutations" >&2; exit 1; }
 cosmic-ray exec "$config" "$session"
 cr-report "$session" --show-pending | tail -n 40
