@@ -1,0 +1,101 @@
+"""``hydrolek-ik singularity``, ``analyze`` and ``study-robots``: thin click layers over
+:mod:`hydrolek_ik.studies`.
+
+Each writes a study folder (``--out``, checked writable before any work) and prints one
+line naming its report, or one JSON document with ``--json``; progress goes to stderr.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import click
+
+from hydrolek_ik.cli import options
+from hydrolek_ik.cli.common import (
+    CLIContext,
+    OneLineErrors,
+    echo_json,
+    handle_errors,
+    progress_enabled,
+)
+
+
+def _log(progress: bool | None) -> Callable[[str], None] | None:
+    if not progress_enabled(progress):
+        return None
+    return lambda msg: click.echo(msg, err=True)
+
+
+def _out_option() -> Callable[[Callable[..., None]], Callable[..., None]]:
+    return click.option(
+        "--out",
+        "out_dir",
+        type=click.Path(file_okay=False),
+        required=True,
+        help="Folder for the study's report, data and figures.",
+    )
+
+
+@click.command("singularity", cls=OneLineErrors)
+@_out_option()
+@options.target_count(120, "Cases per family.")
+@options.target_seed("Seed of every family's cases.")
+@options.position_tolerance()
+@options.orientation_tolerance()
+@click.option(
+    "--family",
+    "families",
+    multiple=True,
+    help="Family to run (repeatable) [default: all]: planar-line, arm-position-uniform, "
+    "arm-position-least, arm-pose-uniform, arm-pose-singular.",
+)
+@options.timeout(10.0, "a slow solver must not be cut short inside a study")
+@click.option(
+    "--quick",
+    is_flag=True,
+    help="Smaller searches for the conditioning facts and the singular set (tests).",
+)
+@options.progress()
+@options.as_json("the summary")
+@click.pass_context
+@handle_errors
+def singularity(
+    ctx: click.Context,
+    out_dir: str,
+    n: int,
+    seed: int,
+    tol: float,
+    orientation_tol: float,
+    families: tuple[str, ...],
+    timeout: float,
+    quick: bool,
+    progress: bool | None,
+    as_json: bool,
+) -> None:
+    """Singularity study: every solver and preset against the distance to the singular set.
+
+    Uses the arm of the global options (default: the right HydroLek arm) for the arm-*
+    families and the bundled planar_3dof arm for planar-line (section 6.4 generalised).
+    Writes singularity.md, summary.json, cases.csv and the figures into --out.
+    """
+    from hydrolek_ik.studies.families import FAMILIES
+    from hydrolek_ik.studies.singularity import SingularityConfig
+    from hydrolek_ik.studies.singularity_study import run_singularity
+
+    config = SingularityConfig(
+        n=n,
+        seed=seed,
+        tolerance=tol,
+        orientation_tolerance=orientation_tol,
+        families=tuple(families) or FAMILIES,
+        timeout=timeout,
+        quick=quick,
+    )
+    config.validate()
+    chain = ctx.ensure_object(CLIContext).chain()
+    study = run_singularity(out_dir, chain, config, log=_log(progress))
+    if as_json:
+        echo_json(study.summary)
+        return
+    click.echo(f"wrote {study.files['report']} in {study.elapsed_s:.1f} s")
