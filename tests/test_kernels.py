@@ -26,6 +26,30 @@ def test_fk_jacobian_equals_pinocchio(name: str, request: pytest.FixtureRequest)
         np.testing.assert_allclose(jac, chain.jacobian(q), atol=1e-12)
 
 
+@pytest.mark.parametrize("name", ["right_arm", "left_arm", "planar", "panda", "ur5", "gripper"])
+def test_fk_pose_is_the_same_forward_pass(name: str, request: pytest.FixtureRequest) -> None:
+    # The FK-only entry shares fk_jacobian's forward pass: bit-identical poses, and
+    # Pinocchio's to 1e-12 (the gripper chain ends in a prismatic joint).
+    if name == "gripper":
+        chain = request.getfixturevalue("hydrolek").chain("right_base", "right_finger_1")
+    else:
+        chain = request.getfixturevalue(name)
+    geom = kernels.ChainGeometry(chain)
+    for q in chain.random_configurations(200, np.random.default_rng(5)):
+        pos, rot = geom.fk_pose(q)
+        pos_j, rot_j, _ = geom.fk_jacobian(q)
+        assert np.array_equal(pos, pos_j) and np.array_equal(rot, rot_j)
+        pose = chain.fk(q)
+        np.testing.assert_allclose(pos, pose[:3, 3], atol=1e-12)
+        np.testing.assert_allclose(rot, pose[:3, :3], atol=1e-12)
+    if name == "gripper":
+        np.testing.assert_allclose(
+            geom.fk_jacobian(chain.mid_configuration)[2],
+            chain.jacobian(chain.mid_configuration),
+            atol=1e-12,
+        )
+
+
 @given(
     st.lists(st.floats(-1, 1), min_size=3, max_size=3),
     st.sampled_from([1e-9, 1e-5, 1e-3, 0.5, 2.0, np.pi - 1e-2, np.pi - 1e-4, np.pi]),

@@ -4,8 +4,10 @@ Pinocchio is the reference kinematics of the project; this kernel re-implements 
 the tip Jacobian of a *serial* chain from the joint geometry that Pinocchio extracted
 (:class:`hydrolek_ik.model.Chain`), so that a whole IK attempt runs in machine code with
 no Python per iteration; the solvers' compiled attempts (e.g.
-:mod:`hydrolek_ik.solvers.lm_kernels`) all call :func:`fk_jacobian` and :func:`log3`. Tests check them against Pinocchio to 1e-12, and every answer
-of a solver built on them is re-checked with Pinocchio by the solver base class.
+:mod:`hydrolek_ik.solvers.lm_kernels`) all call :func:`fk_jacobian` (or its FK-only entry
+:func:`fk_pose`, the same forward pass) and :func:`log3`. Tests check them against
+Pinocchio to 1e-12, and every answer of a solver built on them is re-checked with
+Pinocchio by the solver base class.
 
 Conventions are those of :meth:`Chain.jacobian`: poses of the tip in the base frame,
 Jacobian rows (linear, angular) in base-frame axes at the tip origin. Units: m, rad.
@@ -35,6 +37,10 @@ NUMERICAL_ERROR = 3
 # Typed as Any: Numba dispatchers take the arrays positionally, mypy cannot see through them.
 jit_kernel: Any = nb.njit(cache=True, fastmath=False, nogil=True)
 jit_parallel_kernel: Any = nb.njit(cache=True, parallel=True, nogil=True)
+#: Small helpers inlined into their callers at the Numba level (no call, no reference
+#: counting of array arguments: each such call otherwise costs two atomic operations
+#: per array argument, more than a chain's whole forward pass).
+jit_inline: Any = nb.njit(cache=True, fastmath=False, nogil=True, inline="always")
 
 
 class ChainGeometry:
@@ -74,64 +80,151 @@ class ChainGeometry:
         )  # fmt: skip
         return pos, rot, jac
 
+    def fk_pose(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Tip position ``(3,)`` and rotation ``(3, 3)`` at ``q`` (the FK-only kernel)."""
+        pos = np.empty(3)
+        rot = np.empty((3, 3))
+        fk_pose(
+            np.ascontiguousarray(q, dtype=np.float64),
+            self.rot, self.trans, self.axes, self.revolute, self.tip_rot, self.tip_trans,
+            fk_scratch(self.n), pos, rot,
+        )  # fmt: skip
+        return pos, rot
+
+
+@jit_kernel
+def fk_scratch(n):  # type: ignore[no-untyped-def]
+    """Scratch arrays of :func:`fk_pose` for an ``n``-joint chain (allocate once per attempt).
+
+    ``(origins, waxes, trig)``: the joint origins and world-frame joint axes, ``(n, 3)``
+    each, and the cosine and sine of each joint angle, ``(n, 2)``.
+    """
+    return np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 2))
+
+
+@jit_inline
+def _acc3(acc, a0, a1, a2, b0, b1, b2):  # type: ignore[no-untyped-def]
+    """``acc + a0 b0 + a1 b1 + a2 b2``, summed left to right (the kernel's one order)."""
+    return ((acc + a0 * b0) + a1 * b1) + a2 * b2
+
+
+@jit_inline
+def _dot3(a0, a1, a2, b0, b1, b2):  # type: ignore[no-untyped-def]
+    """``a0 b0 + a1 b1 + a2 b2``, summed left to right."""
+    return (a0 * b0 + a1 * b1) + a2 * b2
+
+
+@jit_inline
+def _forward(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot):  # type: ignore[no-untyped-def]
+    """The forward pass both entry points share: tip pose, joint origins and world axes.
+
+    The running placement ``(r, t)`` lives in scalars rather than arrays, and the sines
+    and cosines are taken in a loop of their own before it, so that the compiler keeps
+    the placement in registers instead of reloading it after every store and spilling it
+    around every libm call (bit-identical to the array form; measured on the HydroLek:
+    440 -> 330 ns per :func:`fk_jacobian` call, and :func:`fk_pose` inlined 180 -> 145 ns
+    thanks to the separate trigonometry loop); one function, because splitting the joint
+    loop would spill the placement again.
+    Placement of joint ``i``: ``rp = r rot_i``, origin ``t + r trans_i``; then ``r = rp
+    R(q_i)`` (revolute, Rodrigues) or ``t += (rp axis_i) q_i`` (prismatic).
+    """
+    origins, waxes, trig = scratch
+    n = q.shape[0]
+    for i in range(n):
+        if revolute[i] > 0.5:
+            trig[i, 0] = math.cos(q[i])
+            trig[i, 1] = math.sin(q[i])
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    t0, t1, t2 = 0.0, 0.0, 0.0
+    for i in range(n):
+        u0, u1, u2 = trans[i, 0], trans[i, 1], trans[i, 2]
+        t0 = _acc3(t0, r00, r01, r02, u0, u1, u2)
+        t1 = _acc3(t1, r10, r11, r12, u0, u1, u2)
+        t2 = _acc3(t2, r20, r21, r22, u0, u1, u2)
+        origins[i, 0], origins[i, 1], origins[i, 2] = t0, t1, t2
+        b = rot[i]
+        p00 = _acc3(0.0, r00, r01, r02, b[0, 0], b[1, 0], b[2, 0])
+        p01 = _acc3(0.0, r00, r01, r02, b[0, 1], b[1, 1], b[2, 1])
+        p02 = _acc3(0.0, r00, r01, r02, b[0, 2], b[1, 2], b[2, 2])
+        p10 = _acc3(0.0, r10, r11, r12, b[0, 0], b[1, 0], b[2, 0])
+        p11 = _acc3(0.0, r10, r11, r12, b[0, 1], b[1, 1], b[2, 1])
+        p12 = _acc3(0.0, r10, r11, r12, b[0, 2], b[1, 2], b[2, 2])
+        p20 = _acc3(0.0, r20, r21, r22, b[0, 0], b[1, 0], b[2, 0])
+        p21 = _acc3(0.0, r20, r21, r22, b[0, 1], b[1, 1], b[2, 1])
+        p22 = _acc3(0.0, r20, r21, r22, b[0, 2], b[1, 2], b[2, 2])
+        x, y, z = axes[i, 0], axes[i, 1], axes[i, 2]
+        w0 = _dot3(p00, p01, p02, x, y, z)
+        w1 = _dot3(p10, p11, p12, x, y, z)
+        w2 = _dot3(p20, p21, p22, x, y, z)
+        waxes[i, 0], waxes[i, 1], waxes[i, 2] = w0, w1, w2
+        if revolute[i] > 0.5:
+            c = trig[i, 0]
+            s = trig[i, 1]
+            v = 1.0 - c
+            m00 = c + x * x * v
+            m01 = x * y * v - z * s
+            m02 = x * z * v + y * s
+            m10 = y * x * v + z * s
+            m11 = c + y * y * v
+            m12 = y * z * v - x * s
+            m20 = z * x * v - y * s
+            m21 = z * y * v + x * s
+            m22 = c + z * z * v
+            r00 = _dot3(p00, p01, p02, m00, m10, m20)
+            r01 = _dot3(p00, p01, p02, m01, m11, m21)
+            r02 = _dot3(p00, p01, p02, m02, m12, m22)
+            r10 = _dot3(p10, p11, p12, m00, m10, m20)
+            r11 = _dot3(p10, p11, p12, m01, m11, m21)
+            r12 = _dot3(p10, p11, p12, m02, m12, m22)
+            r20 = _dot3(p20, p21, p22, m00, m10, m20)
+            r21 = _dot3(p20, p21, p22, m01, m11, m21)
+            r22 = _dot3(p20, p21, p22, m02, m12, m22)
+        else:
+            d = q[i]
+            t0 += w0 * d
+            t1 += w1 * d
+            t2 += w2 * d
+            r00, r01, r02, r10, r11, r12, r20, r21, r22 = (
+                p00,
+                p01,
+                p02,
+                p10,
+                p11,
+                p12,
+                p20,
+                p21,
+                p22,
+            )
+    u0, u1, u2 = tip_trans[0], tip_trans[1], tip_trans[2]
+    out_pos[0] = _acc3(t0, r00, r01, r02, u0, u1, u2)
+    out_pos[1] = _acc3(t1, r10, r11, r12, u0, u1, u2)
+    out_pos[2] = _acc3(t2, r20, r21, r22, u0, u1, u2)
+    for cc in range(3):
+        b0, b1, b2 = tip_rot[0, cc], tip_rot[1, cc], tip_rot[2, cc]
+        out_rot[0, cc] = _acc3(0.0, r00, r01, r02, b0, b1, b2)
+        out_rot[1, cc] = _acc3(0.0, r10, r11, r12, b0, b1, b2)
+        out_rot[2, cc] = _acc3(0.0, r20, r21, r22, b0, b1, b2)
+
+
+@jit_inline
+def fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot):  # type: ignore[no-untyped-def]
+    """Tip pose only (writes ``out_pos``, ``out_rot``), bit-identical to :func:`fk_jacobian`'s.
+
+    The same forward pass without the Jacobian columns and without allocating
+    (``scratch`` from :func:`fk_scratch`), inlined into the calling kernel: for methods
+    that need only poses (``ik-pid``'s trials, ``state-space``), measured about 2.3x
+    cheaper than a call of :func:`fk_jacobian` (145 against 330 ns on the HydroLek).
+    """
+    _forward(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot)
+
 
 @jit_kernel
 def fk_jacobian(q, rot, trans, axes, revolute, tip_rot, tip_trans, out_pos, out_rot, out_jac):  # type: ignore[no-untyped-def]
     """Tip pose and Jacobian of a serial chain (writes ``out_pos``, ``out_rot``, ``out_jac``)."""
     n = q.shape[0]
-    r = np.eye(3)
-    t = np.zeros(3)
-    origins = np.empty((n, 3))
-    waxes = np.empty((n, 3))
-    rp = np.empty((3, 3))
-    m = np.empty((3, 3))
-    for i in range(n):
-        # placement: r <- r * rot_i, t <- r * trans_i + t
-        for a in range(3):
-            acc = t[a]
-            for b in range(3):
-                acc += r[a, b] * trans[i, b]
-            origins[i, a] = acc
-            for col in range(3):
-                acc2 = 0.0
-                for b in range(3):
-                    acc2 += r[a, b] * rot[i, b, col]
-                rp[a, col] = acc2
-        for a in range(3):
-            t[a] = origins[i, a]
-            waxes[i, a] = rp[a, 0] * axes[i, 0] + rp[a, 1] * axes[i, 1] + rp[a, 2] * axes[i, 2]
-        if revolute[i] > 0.5:
-            x, y, z = axes[i, 0], axes[i, 1], axes[i, 2]
-            c = math.cos(q[i])
-            s = math.sin(q[i])
-            v = 1.0 - c
-            m[0, 0] = c + x * x * v
-            m[0, 1] = x * y * v - z * s
-            m[0, 2] = x * z * v + y * s
-            m[1, 0] = y * x * v + z * s
-            m[1, 1] = c + y * y * v
-            m[1, 2] = y * z * v - x * s
-            m[2, 0] = z * x * v - y * s
-            m[2, 1] = z * y * v + x * s
-            m[2, 2] = c + z * z * v
-            for a in range(3):
-                for cc in range(3):
-                    r[a, cc] = rp[a, 0] * m[0, cc] + rp[a, 1] * m[1, cc] + rp[a, 2] * m[2, cc]
-        else:
-            for a in range(3):
-                t[a] += waxes[i, a] * q[i]
-                for cc in range(3):
-                    r[a, cc] = rp[a, cc]
-    for a in range(3):
-        acc = t[a]
-        for b in range(3):
-            acc += r[a, b] * tip_trans[b]
-        out_pos[a] = acc
-        for cc in range(3):
-            s = 0.0
-            for b in range(3):
-                s += r[a, b] * tip_rot[b, cc]
-            out_rot[a, cc] = s
+    scratch = fk_scratch(n)
+    _forward(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot)
+    origins, waxes, _ = scratch
     for i in range(n):
         if revolute[i] > 0.5:
             dx = out_pos[0] - origins[i, 0]
