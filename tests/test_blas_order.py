@@ -1,0 +1,51 @@
+"""The kernels' matrix-vector product rounds exactly as numpy's np.dot (OpenBLAS) does.
+
+The compiled state-space attempt is bit-identical to its Python reference only while this
+holds; on another BLAS or CPU family it may not, and this test is the one that says so.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+import pytest
+
+from hydrolek_ik.solvers.blas_order import fma, gemv
+
+
+@nb.njit(cache=False)
+def _gemv(a, x, out):  # type: ignore[no-untyped-def]
+    gemv(a, x, out)
+
+
+@nb.njit(cache=False)
+def _fma(a, b, c):  # type: ignore[no-untyped-def]
+    return fma(a, b, c)
+
+
+def test_fma_rounds_once() -> None:
+    # (1 + 2^-30)^2 - 1 - 2^-29 = 2^-60 exactly; the unfused expression gives 0.
+    a = 1.0 + 2.0**-30
+    assert _fma(a, a, -(1.0 + 2.0**-29)) == 2.0**-60
+    assert a * a - (1.0 + 2.0**-29) == 0.0
+
+
+@pytest.mark.parametrize("rows", range(1, 13))
+def test_gemv_equals_numpy_dot_bitwise(rows: int) -> None:
+    rng = np.random.default_rng(rows)
+    bad = []
+    for m in range(1, 21 if rows > 1 else 16):
+        for _ in range(60):
+            a = rng.standard_normal((rows, m)) * rng.choice([1e-3, 1.0, 1e3])
+            x = rng.standard_normal(m)
+            expected = np.empty(rows)
+            np.dot(a, x, out=expected)
+            got = np.empty(rows)
+            _gemv(a, x, got)
+            if not np.array_equal(expected, got):
+                bad.append(m)
+                break
+    assert bad == [], (
+        f"np.dot rounds differently from blas_order.gemv for ({rows}, m) matrices, m in {bad}: "
+        f"this BLAS / CPU is not the one the kernels mirror (see hydrolek_ik/solvers/blas_order.py)"
+    )
