@@ -159,7 +159,9 @@ class CompiledSolver(Solver):
         measures the solve and not Numba.
         """
         one = TargetSet(np.zeros((1, 3)))
-        r = self._first_round(one, self.chain.mid_configuration[None, :], SolveOptions())
+        # Writable starts, as solve_batch passes them (a read-only view would compile a
+        # second signature, loaded at the first timed batch).
+        r = self._first_round(one, self._batch_starts(1, None), SolveOptions())
         self._batch_round(r)
         self._batch_round(dataclasses.replace(r, pose=True))
 
