@@ -161,7 +161,11 @@ def test_saturates_exactly_at_the_limit(planar: Chain) -> None:
 
 
 def test_first_trials_move_the_last_joint(planar: Chain, monkeypatch: pytest.MonkeyPatch) -> None:
-    """Spy on the FK calls: the first trial pair changes only joint 3, the next only joint 2."""
+    """Spy on the FK calls: the first trial pair changes only joint 3, the next only joint 2.
+
+    On the Python reference (Pinocchio FK); the compiled attempt equals it bit for bit on
+    the kernel's FK (tests/test_compiled_paper.py).
+    """
     import hydrolek_ik.solvers.ik_pid as mod
 
     seen: list[np.ndarray] = []
@@ -173,7 +177,7 @@ def test_first_trials_move_the_last_joint(planar: Chain, monkeypatch: pytest.Mon
 
     monkeypatch.setattr(mod.pin, "forwardKinematics", spy)
     q0 = np.array([0.1, -0.2, 0.3])
-    IKPIDSolver(planar, preset="paper").solve(
+    IKPIDSolver(planar, preset="paper").solve_reference(
         planar_fk(np.array([0.5, 0.4, -0.6])), q0=q0, options=SolveOptions(max_iterations=1)
     )
     # seen[0]: Problem.error of the start (its |e| is derived from it), then the trials.

@@ -39,6 +39,11 @@ Details the paper leaves open, as implemented here:
 
 ``Result.iterations`` counts passes (the last one may be partial); the number of joint
 moves ``k`` is in ``Result.extras["joint_moves"]``.
+
+The attempt runs in compiled code (:mod:`hydrolek_ik.solvers.ik_pid_kernels`, on the
+shared FK kernel) in chunks of passes with the wall-clock budget checked in between;
+:meth:`IKPIDSolver._reference_attempt` is the same algorithm in Python, the reference the
+compiled attempt is tested against.
 """
 
 from __future__ import annotations
@@ -53,13 +58,15 @@ import pinocchio as pin
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
+from hydrolek_ik.solvers import ik_pid_kernels, kinematics
 from hydrolek_ik.solvers.base import (
     Attempt,
     Problem,
-    Solver,
     check_nonnegative,
     check_positive,
 )
+from hydrolek_ik.solvers.compiled import BatchRound, CompiledSolver, kernel_status
+from hydrolek_ik.solvers.compiled_kernels import geometry_arrays
 from hydrolek_ik.solvers.paper_support import (
     DEGREE,
     HYDROLEK_REACH,
@@ -93,7 +100,18 @@ class IKPIDParams:
     orientation_scale: float = 10.0
 
 
-class IKPIDSolver(Solver):
+#: FK evaluations per kernel call (the wall-clock budget is checked between calls).
+_CHUNK_FK = 2048
+_NO_ROTATION = np.eye(3)
+_NO_TRACE = np.empty((0, 2))
+
+
+def _pid_attempt(status: Status, passes: int, moves: int) -> Attempt:
+    """An attempt's outcome with IK-PID's extras."""
+    return Attempt(status, passes, {"joint_moves": moves, "passes": passes})
+
+
+class IKPIDSolver(CompiledSolver):
     """The paper's IK-PID (Algorithm I): one joint at a time, PID step, three-way trial.
 
     Presets (errors in mm, steps in degrees):
@@ -155,9 +173,76 @@ class IKPIDSolver(Solver):
         self._lower = chain.lower.tolist()
         self._upper = chain.upper.tolist()
         self._order = list(range(chain.n - 1, -1, -1))  # last joint (nearest the tip) first
+        self._geometry = geometry_arrays(kinematics.ChainGeometry(chain))
+        self._kernel_scale = joint_unit_scales(chain, p.length_unit, p.angle_unit)
+        # Passes per kernel call: about 2048 FK evaluations (~0.3 ms) between budget checks.
+        self._chunk = max(1, _CHUNK_FK // (2 * chain.n))
+        self._load_kernels()
 
-    def _solve_once(self, problem: Problem, q: FloatArray) -> Attempt:
-        """One attempt; extras: ``joint_moves`` (k, the PID step counter) and ``passes``."""
+    def _load_kernels(self) -> None:
+        """Load (or compile, the first time) the kernels, so that a first solve measures it."""
+        q = self.chain.mid_configuration.copy()
+        state = np.empty(ik_pid_kernels.STATE_SIZE)
+        tip = np.zeros(3)
+        ik_pid_kernels.ik_pid_start(
+            q, tip, _NO_ROTATION, False, self._geometry, 1.0, 1.0, 1e-3, 1e-3, state
+        )
+        ik_pid_kernels.ik_pid_passes(
+            q, tip, _NO_ROTATION, False, self._geometry, self._kernel_scale, 0.0, 0.0, 0.0,
+            1.0, 1.0, 1e-3, 1e-3, state, 0, 1, _NO_TRACE,
+        )  # fmt: skip
+        self._warm_up_batch()
+
+    def _kernel_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
+        """One compiled attempt (the reference's algorithm and rounding, see the module)."""
+        p = self.params
+        pose = problem.rotation is not None
+        target_pos = np.ascontiguousarray(problem.position, dtype=np.float64)
+        target_rot = (
+            np.ascontiguousarray(problem.rotation, dtype=np.float64) if pose else _NO_ROTATION
+        )
+        inv_len = 1.0 / p.length_unit
+        ori_w = p.orientation_scale / p.angle_unit  # length units per radian
+        tol_p, tol_r = problem.position_tolerance, problem.orientation_tolerance
+        geometry = self._geometry
+        state = np.empty(ik_pid_kernels.STATE_SIZE)
+        trace = problem.trace
+        if trace is not None:
+            problem.error(q)  # the start's trace point
+        if ik_pid_kernels.ik_pid_start(
+            q, target_pos, target_rot, pose, geometry, inv_len, ori_w, tol_p, tol_r, state
+        ):
+            return _pid_attempt(Status.CONVERGED, 0, 0)
+        done = 0
+        while True:
+            last = min(done + self._chunk, problem.max_iterations)
+            rows = np.empty((last - done + 1, 2)) if trace is not None else _NO_TRACE
+            code, passes, written = ik_pid_kernels.ik_pid_passes(
+                q, target_pos, target_rot, pose, geometry, self._kernel_scale, p.kp, p.ki, p.kd,
+                inv_len, ori_w, tol_p, tol_r, state, done, last, rows,
+            )  # fmt: skip
+            if trace is not None:
+                trace.extend((float(a), float(b)) for a, b in rows[:written])
+            moves = int(state[ik_pid_kernels.MOVES])
+            if code != kinematics.ITERATION_LIMIT or passes >= problem.max_iterations:
+                return _pid_attempt(kernel_status(code), passes, moves)
+            done = passes
+            if problem.timed_out():
+                return _pid_attempt(Status.TIMEOUT, done, moves)
+
+    def _batch_round(self, r: BatchRound) -> None:
+        """One round of :meth:`solve_batch`: whole compiled attempts, in parallel threads."""
+        p = self.params
+        ik_pid_kernels.ik_pid_batch_round(
+            r.block, r.attempt, r.starts, r.restarts, r.positions, r.rotations, r.pose,
+            self._geometry, r.position_tolerance, r.orientation_tolerance, r.max_iterations,
+            self._kernel_scale, p.kp, p.ki, p.kd, 1.0 / p.length_unit,
+            p.orientation_scale / p.angle_unit, r.q, r.best, r.codes, r.iterations, r.attempts,
+            r.done, r.ticks,
+        )  # fmt: skip
+
+    def _reference_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
+        """One attempt in Python; extras: ``joint_moves`` (k, the PID step counter), ``passes``."""
         p = self.params
         kp, ki, kd = p.kp, p.ki, p.kd
         inv_len = 1.0 / p.length_unit
