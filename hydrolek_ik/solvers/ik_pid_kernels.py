@@ -38,7 +38,7 @@ from hydrolek_ik.solvers.kinematics import (
     jit_inline,
     jit_kernel,
     jit_parallel_kernel,
-    log3,
+    rotation_error,
     ticks,
 )
 
@@ -51,20 +51,6 @@ STATE_SIZE = 6
 def new_work(n):  # type: ignore[no-untyped-def]
     """Per-attempt buffers of :func:`pid_error`: FK scratch, tip pose, rotation error."""
     return fk_scratch(n), np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
-
-
-@jit_inline
-def rotation_error(target_rot, rot, rel, vec):  # type: ignore[no-untyped-def]
-    """Angle [rad] of ``target_rot rot^T`` (through the kernel's ``log3``)."""
-    for a in range(3):
-        for b in range(3):
-            rel[a, b] = (
-                target_rot[a, 0] * rot[b, 0]
-                + target_rot[a, 1] * rot[b, 1]
-                + target_rot[a, 2] * rot[b, 2]
-            )
-    log3(rel, vec)
-    return math.sqrt(vec[0] * vec[0] + vec[1] * vec[1] + vec[2] * vec[2])
 
 
 @jit_inline

@@ -282,6 +282,23 @@ def log3(r, out):  # type: ignore[no-untyped-def]
         out[0], out[1], out[2] = angle * ax / norm, angle * ay / norm, angle * az / norm
 
 
+@jit_inline
+def rotation_error(target_rot, rot, rel, vec):  # type: ignore[no-untyped-def]
+    """Angle [rad] of ``target_rot rot^T``; its rotation vector (:func:`log3`) into ``vec``.
+
+    ``rel`` (3, 3) is scratch. The norm is ``sqrt(v0^2 + v1^2 + v2^2)``, summed left to right.
+    """
+    for a in range(3):
+        for b in range(3):
+            rel[a, b] = (
+                target_rot[a, 0] * rot[b, 0]
+                + target_rot[a, 1] * rot[b, 1]
+                + target_rot[a, 2] * rot[b, 2]
+            )
+    log3(rel, vec)
+    return math.sqrt(vec[0] * vec[0] + vec[1] * vec[1] + vec[2] * vec[2])
+
+
 @intrinsic
 def _cycle_counter(typingctx):  # type: ignore[no-untyped-def]
     """LLVM's ``readcyclecounter`` (the TSC on x86-64; 0 where the CPU has none)."""

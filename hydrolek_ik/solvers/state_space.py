@@ -49,6 +49,13 @@ joint values with the cell edges; no Jacobian at solve time). ``hydrolek-ik tune
 on searched, non-uniform bins with limit-aware joint weights per cell (the shipped
 HydroLek ``tuned`` preset; see :mod:`hydrolek_ik.tuning`). Without ``schedule`` (the
 default) the solver is exactly the constant-``B`` Algorithm II.
+
+**Compiled.** The attempt runs in compiled code
+(:mod:`hydrolek_ik.solvers.state_space_kernels`, on the shared FK kernel) in chunks of
+iterations with the wall-clock budget checked in between, and :meth:`StateSpaceSolver.
+solve_batch` runs whole attempts in parallel threads; :meth:`StateSpaceSolver.
+_reference_attempt` is the same loop in Python, the reference the kernel is tested
+against (bit-identical on the kernel's FK for position targets).
 """
 
 from __future__ import annotations
@@ -63,7 +70,10 @@ import numpy as np
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers.base import Attempt, Problem, Solver
+from hydrolek_ik.solvers import kinematics, state_space_kernels
+from hydrolek_ik.solvers.base import Attempt, Problem, SolveOptions
+from hydrolek_ik.solvers.compiled import BatchRound, CompiledSolver, kernel_status
+from hydrolek_ik.solvers.compiled_kernels import geometry_arrays
 from hydrolek_ik.solvers.paper_support import is_hydrolek_arm, is_planar_3dof, joint_unit_scales
 from hydrolek_ik.solvers.state_space_params import (
     PAPER_ANGLE_UNIT,
@@ -81,6 +91,7 @@ from hydrolek_ik.solvers.state_space_presets import (
     model_gain_params,
     reference_configuration,
 )
+from hydrolek_ik.targets import TargetSet
 
 #: Re-exported so that the solver module stays the one import for its users.
 __all__ = [
@@ -98,7 +109,13 @@ __all__ = [
 ]
 
 
-class StateSpaceSolver(Solver):
+#: Iterations per kernel call (~0.5 ms on the HydroLek): the budget is checked between calls.
+_CHUNK = 2048
+_NO_ROTATION = np.eye(3)
+_NO_TRACE = np.empty((0, 2))
+
+
+class StateSpaceSolver(CompiledSolver):
     """The paper's state-space solver (Algorithm II): ``x+ = A x + B e``, ``dtheta = C x``.
 
     Presets:
@@ -207,6 +224,58 @@ class StateSpaceSolver(Solver):
                 strides.append(stride)
                 stride *= len(edges) + 1
             self._sched_strides = strides[::-1]
+        self._setup_kernels()
+
+    def _setup_kernels(self) -> None:
+        """Arrays of the compiled attempt (see :mod:`~hydrolek_ik.solvers.state_space_kernels`)."""
+        p = self.params
+        self._geometry = geometry_arrays(kinematics.ChainGeometry(self.chain))
+        # Per error dimension: (K, n, dim) B table, the constant B as K = 1 when unscheduled.
+        self._tables: dict[int, FloatArray] = {}
+        for dim, entry in self._inputs.items():
+            if not isinstance(entry, InvalidOption):
+                b_eff, table = entry
+                self._tables[dim] = np.ascontiguousarray(b_eff[None] if table is None else table)
+        sched = p.schedule
+        joints = [] if sched is None else self._sched_joints
+        edges = [] if sched is None else self._sched_edges
+        padded = np.zeros((len(edges), max([len(e) for e in edges], default=1)))
+        for s, row in enumerate(edges):
+            padded[s, : len(row)] = row
+        self._schedule = (
+            np.asarray(joints, dtype=np.int64),
+            padded,
+            np.asarray([len(e) for e in edges], dtype=np.int64),
+            np.asarray([] if sched is None else self._sched_strides, dtype=np.int64),
+        )
+        self._controller = (
+            self._a,
+            np.ascontiguousarray(self._c),
+            self._a_is_zero,
+            p.state_update == "before-output",
+            p.stall_iterations,
+            p.patience,
+        )
+        self._load_kernels()
+
+    def _load_kernels(self) -> None:
+        """Load (or compile, the first time) the kernels, so that a first solve measures it."""
+        if not self._tables:
+            return
+        dim, table = next(iter(self._tables.items()))
+        n = self.chain.n
+        state_space_kernels.state_space_iterations(
+            self.chain.mid_configuration.copy(), np.zeros(3), _NO_ROTATION, dim == 6,
+            self._geometry, table, *self._schedule, *self._controller, 1e-3, 1e-3, np.zeros(n),
+            np.full(state_space_kernels.COUNTERS_SIZE, np.inf), 0, 1, 1, _NO_TRACE,
+        )  # fmt: skip
+        self._warm_up_batch()
+
+    def _warm_up_batch(self) -> None:
+        """Load the round kernel with one error dimension B fits (its types do not depend on it)."""
+        one = TargetSet(np.zeros((1, 3)))
+        r = self._first_round(one, self._batch_starts(1, None), SolveOptions())
+        self._batch_round(dataclasses.replace(r, pose=6 in self._tables and 3 not in self._tables))
 
     @property
     def supports_orientation(self) -> bool:  # type: ignore[override]
@@ -285,8 +354,50 @@ class StateSpaceSolver(Solver):
             }
         return out
 
-    def _solve_once(self, problem: Problem, q: FloatArray) -> Attempt:
-        """One attempt; extras: the final controller state ``x`` (``state``)."""
+    def _kernel_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
+        """One compiled attempt (the reference's algorithm and rounding, see the module)."""
+        self._input(problem.dim)  # InvalidOption when B does not fit this error
+        table = self._tables[problem.dim]
+        pose = problem.dim == 6
+        target_pos = np.ascontiguousarray(problem.position, dtype=np.float64)
+        target_rot = (
+            np.ascontiguousarray(problem.rotation, dtype=np.float64) if pose else _NO_ROTATION
+        )
+        x = np.zeros(self.chain.n)
+        counters = np.zeros(state_space_kernels.COUNTERS_SIZE)
+        counters[state_space_kernels.BEST] = math.inf
+        trace = problem.trace
+        max_iter = problem.max_iterations
+        done = 0
+        while True:
+            last = min(done + _CHUNK, max_iter)
+            rows = np.empty((last - done + 1, 2)) if trace is not None else _NO_TRACE
+            code, k, written = state_space_kernels.state_space_iterations(
+                q, target_pos, target_rot, pose, self._geometry, table, *self._schedule,
+                *self._controller, problem.position_tolerance, problem.orientation_tolerance,
+                x, counters, done, last, max_iter, rows,
+            )  # fmt: skip
+            if trace is not None:
+                trace.extend((float(a), float(b)) for a, b in rows[:written])
+            if code != kinematics.ITERATION_LIMIT or k >= max_iter:
+                return Attempt(kernel_status(code), k, {"state": x.tolist()})
+            done = k
+            if problem.timed_out():
+                return Attempt(Status.TIMEOUT, done, {"state": x.tolist()})
+
+    def _batch_round(self, r: BatchRound) -> None:
+        """One round of :meth:`solve_batch`: whole compiled attempts, in parallel threads."""
+        dim = 6 if r.pose else 3
+        self._input(dim)
+        state_space_kernels.state_space_batch_round(
+            r.block, r.attempt, r.starts, r.restarts, r.positions, r.rotations, r.pose,
+            self._geometry, r.position_tolerance, r.orientation_tolerance, r.max_iterations,
+            self._tables[dim], *self._schedule, *self._controller, r.q, r.best, r.codes,
+            r.iterations, r.attempts, r.done, r.ticks,
+        )  # fmt: skip
+
+    def _reference_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
+        """One attempt in Python; extras: the final controller state ``x`` (``state``)."""
         b, table = self._input(problem.dim)
         a, c = self._a, self._c
         a_zero = self._a_is_zero

@@ -1,0 +1,235 @@
+"""The compiled state-space attempt (Algorithm II), resumable in chunks of iterations.
+
+Operation for operation the Python reference of :class:`hydrolek_ik.solvers.state_space.
+StateSpaceSolver` (its docstring describes the algorithm and its options): both orders of
+the state update, ``A = 0`` or not, the gain-schedule cell look-up, saturation, and the
+stall and patience rules, on the tip pose of the shared FK kernel
+(:func:`~hydrolek_ik.solvers.kinematics.fk_pose`). The matrix-vector products round as
+the reference's ``np.dot`` does (:func:`~hydrolek_ik.solvers.blas_order.gemv`), so that
+on the kernel's FK a position target gives bit-identical joints, counts and state; pose
+targets differ in the last bits of the orientation error (Pinocchio's ``log3`` and
+numpy's matrix product in the reference, :func:`~hydrolek_ik.solvers.kinematics.log3`
+here).
+
+Inputs prepared once by the solver: ``table`` ``(K, n, dim)``, the effective ``B`` of each
+schedule cell acting on the SI error (``K = 1``, the constant ``B``, when unscheduled);
+the schedule as ``joints`` ``(J,)``, ``edges`` ``(J, E)`` (row ``s`` padded past
+``counts[s]``) and ``strides`` ``(J,)`` (``J = 0`` when unscheduled); ``a`` and ``c``
+``(n, n)`` with ``c`` already in SI output units. The attempt's running values are the
+controller state ``x`` ``(n,)`` and ``counters = [best score, idle iterations,
+iterations since the best improved]``, so that the caller can run it in chunks and check
+its wall-clock budget in between. Geometry is the tuple of
+:func:`~hydrolek_ik.solvers.compiled_kernels.geometry_arrays`. Units: m, rad.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from hydrolek_ik.solvers.blas_order import gemv
+from hydrolek_ik.solvers.compiled_kernels import load_start, record_attempt
+from hydrolek_ik.solvers.kinematics import (
+    CONVERGED,
+    ITERATION_LIMIT,
+    STALLED,
+    fk_pose,
+    fk_scratch,
+    jit_inline,
+    jit_kernel,
+    jit_parallel_kernel,
+    rotation_error,
+    ticks,
+)
+
+#: ``counters`` layout.
+BEST, IDLE, SINCE_BEST = 0, 1, 2
+COUNTERS_SIZE = 3
+
+
+@jit_inline
+def schedule_cell(q, joints, edges, counts, strides):  # type: ignore[no-untyped-def]
+    """Schedule cell of ``q``: ``sum_s strides[s] * bisect_right(edges[s], q[joints[s]])``."""
+    cell = 0
+    for s in range(joints.shape[0]):
+        value = q[joints[s]]
+        lo = 0
+        hi = counts[s]
+        while lo < hi:  # Python's bisect_right, comparison for comparison
+            mid = (lo + hi) // 2
+            if value < edges[s, mid]:
+                hi = mid
+            else:
+                lo = mid + 1
+        cell += strides[s] * lo
+    return cell
+
+
+@jit_inline
+def task_error(q, target_pos, target_rot, pose, geometry, work, e):  # type: ignore[no-untyped-def]
+    """``Problem.error`` on the kernel's FK: writes ``e`` (3 or 6), returns the two norms."""
+    rot, trans, axes, revolute, tip_rot, tip_trans, _, _ = geometry
+    scratch, pos, r, rel, vec = work
+    fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos, r)
+    e[0] = target_pos[0] - pos[0]
+    e[1] = target_pos[1] - pos[1]
+    e[2] = target_pos[2] - pos[2]
+    pos_err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+    ori_err = 0.0
+    if pose:
+        ori_err = rotation_error(target_rot, r, rel, vec)
+        e[3] = vec[0]
+        e[4] = vec[1]
+        e[5] = vec[2]
+    return pos_err, ori_err
+
+
+@jit_inline
+def _step(q, e, table, cell, a, c, a_zero, before, x, lower, upper, be, x_next, dq, prev):  # type: ignore[no-untyped-def]
+    """``x(k+1) = A x + B_cell e``, ``dtheta = C x`` (either order), ``q = sat(q + dtheta)``."""
+    n = q.shape[0]
+    gemv(table[cell], e, be)
+    if not before:
+        gemv(c, x, dq)
+    if a_zero:
+        for j in range(n):
+            x_next[j] = be[j]
+    else:
+        gemv(a, x, x_next)
+        for j in range(n):
+            x_next[j] = x_next[j] + be[j]
+    for j in range(n):
+        x[j] = x_next[j]
+    if before:
+        gemv(c, x, dq)
+    for j in range(n):
+        prev[j] = q[j]
+        v = q[j] + dq[j]
+        if v < lower[j]:
+            v = lower[j]
+        elif v > upper[j]:
+            v = upper[j]
+        q[j] = v
+
+
+@jit_inline
+def _idle(q, prev, dq):  # type: ignore[no-untyped-def]
+    """True when no joint moved (``max |dq| < 1e-12`` after saturation) or one is held."""
+    moved = 0.0
+    held = False
+    for j in range(q.shape[0]):
+        d = abs(q[j] - prev[j])
+        if d > moved or d != d:  # NaN propagates, as numpy's max does
+            moved = d
+        if dq[j] != 0.0 and q[j] == prev[j]:
+            held = True
+    return moved < 1e-12 or held
+
+
+@jit_kernel
+def state_space_iterations(  # type: ignore[no-untyped-def]
+    q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
+    a_zero, before, stall_limit, patience, tol_p, tol_r, x, counters, first, last, max_iter,
+    trace,
+):  # fmt: skip
+    """Iterations ``first .. last - 1`` (``q``, ``x`` and ``counters`` updated in place).
+
+    Returns ``(code, iterations, rows)``: CONVERGED at the iteration whose error is within
+    tolerance, STALLED after the iteration that exhausted ``stall_limit`` or ``patience``,
+    ITERATION_LIMIT with ``iterations = last`` when the chunk ran out (the attempt goes
+    on if ``last < max_iter``; at ``max_iter`` the final joints are checked once more
+    and may still converge). ``trace`` (``(0, 2)`` for none, else at least
+    ``last - first + 1`` rows) receives ``(position, orientation or nan)`` of every error
+    evaluation; ``rows`` is how many were written.
+    """
+    n = q.shape[0]
+    lower, upper = geometry[6], geometry[7]
+    dim = table.shape[2]
+    work = (fk_scratch(n), np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty(3))
+    e = np.empty(dim)
+    be = np.empty(n)
+    x_next = np.empty(n)
+    dq = np.empty(n)
+    prev = np.empty(n)
+    best, idle, since = counters[BEST], counters[IDLE], counters[SINCE_BEST]
+    record = trace.shape[0] > 0
+    rows = 0
+    code = ITERATION_LIMIT
+    k_end = last
+    for k in range(first, last):
+        pos_err, ori_err = task_error(q, target_pos, target_rot, pose, geometry, work, e)
+        if record:
+            trace[rows, 0] = pos_err
+            trace[rows, 1] = ori_err if pose else np.nan
+            rows += 1
+        if pos_err <= tol_p and (not pose or ori_err <= tol_r):
+            code, k_end = CONVERGED, k
+            break
+        score = pos_err + ori_err if pose else pos_err
+        improved = score < best
+        if improved:
+            best = score
+        cell = schedule_cell(q, joints, edges, counts, strides)
+        _step(q, e, table, cell, a, c, a_zero, before, x, lower, upper, be, x_next, dq, prev)
+        if improved:
+            idle = 0.0
+            since = 0.0
+            continue
+        since += 1.0
+        if since >= patience:
+            code, k_end = STALLED, k + 1
+            break
+        if _idle(q, prev, dq):
+            idle += 1.0
+            if idle >= stall_limit:
+                code, k_end = STALLED, k + 1
+                break
+        else:
+            idle = 0.0
+    counters[BEST], counters[IDLE], counters[SINCE_BEST] = best, idle, since
+    if code == ITERATION_LIMIT and last >= max_iter:  # the reference's final check
+        pos_err, ori_err = task_error(q, target_pos, target_rot, pose, geometry, work, e)
+        if record:
+            trace[rows, 0] = pos_err
+            trace[rows, 1] = ori_err if pose else np.nan
+            rows += 1
+        if pos_err <= tol_p and (not pose or ori_err <= tol_r):
+            code = CONVERGED
+        k_end = max_iter
+    return code, k_end, rows
+
+
+@jit_parallel_kernel
+def state_space_batch_round(  # type: ignore[no-untyped-def]
+    active, attempt, starts, restarts, target_pos, target_rot, pose, geometry, tol_p, tol_r,
+    max_iter, table, joints, edges, counts, strides, a, c, a_zero, before, stall_limit,
+    patience, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks,
+):  # fmt: skip
+    """Attempt ``attempt`` for the targets ``active`` in parallel threads (``prange``).
+
+    Per target: :func:`~hydrolek_ik.solvers.compiled_kernels.load_start`, one whole
+    attempt of :func:`state_space_iterations`, then :func:`~hydrolek_ik.solvers.
+    compiled_kernels.record_attempt` (the bookkeeping of :meth:`Solver.solve`).
+    """
+    n = starts.shape[1]
+    no_trace = np.empty((0, 2))
+    for k in nb.prange(active.shape[0]):
+        t0 = np.int64(ticks())
+        i = active[k]
+        q = np.empty(n)
+        x = np.zeros(n)
+        counters = np.zeros(COUNTERS_SIZE)
+        counters[BEST] = np.inf
+        load_start(i, attempt, starts, restarts, q)
+        code, iterations, _ = state_space_iterations(
+            q, target_pos[i], target_rot[i], pose, geometry, table, joints, edges, counts,
+            strides, a, c, a_zero, before, stall_limit, patience, tol_p, tol_r, x, counters, 0,
+            max_iter, max_iter, no_trace,
+        )  # fmt: skip
+        record_attempt(
+            i, attempt, code, iterations, t0, q, starts, restarts, target_pos[i], target_rot[i],
+            pose, geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts,
+            out_done, out_ticks,
+        )  # fmt: skip
