@@ -207,11 +207,13 @@ class IKPIDSolver(CompiledSolver):
         geometry = self._geometry
         state = np.empty(ik_pid_kernels.STATE_SIZE)
         trace = problem.trace
-        if trace is not None:
-            problem.error(q)  # the start's trace point
-        if ik_pid_kernels.ik_pid_start(
+        converged = ik_pid_kernels.ik_pid_start(
             q, target_pos, target_rot, pose, geometry, inv_len, ori_w, tol_p, tol_r, state
-        ):
+        )
+        if trace is not None:  # the start's trace point
+            start_ori = float(state[ik_pid_kernels.ORI]) if pose else math.nan
+            trace.append((float(state[ik_pid_kernels.POS]), start_ori))
+        if converged:
             return _pid_attempt(Status.CONVERGED, 0, 0)
         done = 0
         while True:

@@ -1,0 +1,257 @@
+"""The compiled IK-PID and state-space attempts against their Python references.
+
+On the kernel's FK (``solve_reference(..., kinematics="kernel")``) position targets must
+give identical success, status, iterations and extras and bit-identical joints: the
+kernels mirror the references' floating-point operations, including np.dot's rounding
+(tests/test_blas_order.py). Pose targets take the orientation error from Pinocchio's
+``log3`` in the reference and from the kernel's ``log3`` in the compiled attempt (last-bit
+differences), and the reference on Pinocchio's FK differs from the kernel's FK by ~1e-16:
+over hundreds of iterations that can flip a tie or a stall test, so there at least
+99.5 % of the targets must have the same success (below 200 targets: at most one differs).
+The default suite runs 100 targets per case (30 for pose targets, and on Pinocchio's FK
+only the Table II cases); ``-m slow`` runs 1000 targets for every case.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+import pytest
+
+from hydrolek_ik.model import Chain
+from hydrolek_ik.results import Status
+from hydrolek_ik.solvers import SolveOptions, create_solver
+from hydrolek_ik.solvers.compiled import CompiledSolver
+from hydrolek_ik.solvers.faithfulness import Comparison, compare_with_reference
+from hydrolek_ik.targets import sample_targets
+
+#: One start, a budget far above any solve time (answers must not depend on the clock).
+OPTIONS = SolveOptions(timeout=120.0)
+
+#: (method, preset, chain fixture): every preset of both methods on the HydroLek right
+#: arm, and those available on the planar arm and the Panda.
+POSITION_CASES = [
+    ("ik-pid", "paper", "right_arm"),
+    ("ik-pid", "paper-p", "right_arm"),
+    ("ik-pid", "scaled", "right_arm"),
+    ("ik-pid", "tuned", "right_arm"),
+    ("ik-pid", "paper", "planar"),
+    ("ik-pid", "paper-p", "planar"),
+    ("ik-pid", "scaled", "planar"),
+    ("ik-pid", "paper", "panda"),
+    ("ik-pid", "scaled", "panda"),
+    ("state-space", "paper", "right_arm"),
+    ("state-space", "jacobian", "right_arm"),
+    ("state-space", "tuned", "right_arm"),
+    ("state-space", "dense", "right_arm"),
+    ("state-space", "paper-planar", "planar"),
+    ("state-space", "jacobian", "planar"),
+    ("state-space", "jacobian", "panda"),
+]
+#: The Table II cases: compared on Pinocchio's FK in the default suite too (all with -m slow).
+TABLE_CASES = [
+    ("ik-pid", "paper", "right_arm"),
+    ("ik-pid", "tuned", "right_arm"),
+    ("state-space", "paper", "right_arm"),
+    ("state-space", "tuned", "right_arm"),
+]
+POSE_CASES = [
+    ("ik-pid", "paper", "right_arm"),
+    ("state-space", "jacobian-pose", "right_arm"),
+    ("state-space", "dense-pose", "right_arm"),
+]
+
+
+def dense_params(chain: Chain, pose: bool) -> dict[str, Any]:
+    """A state-space parameter set with full A, C and frame maps (every gemv order used)."""
+    solver = create_solver("state-space", chain, preset="jacobian-pose" if pose else "jacobian")
+    n = chain.n
+    rng = np.random.default_rng(1)
+    frame = np.linalg.qr(rng.standard_normal((3, 3)))[0]
+    b = np.asarray(solver.params.B) @ np.kron(np.eye(2 if pose else 1), frame.T)
+    return {
+        "A": (0.2 * np.eye(n) + 0.02 * rng.standard_normal((n, n))).tolist(),
+        "B": (0.8 * b).tolist(),
+        "C": (np.eye(n) + 0.05 * rng.standard_normal((n, n))).tolist(),
+        "error_frame": frame.tolist(),
+        "orientation_frame": frame.tolist() if pose else None,
+        "state_update": "after-output",
+    }
+
+
+def make_solver(method: str, preset: str, chain: Chain) -> CompiledSolver:
+    if preset.startswith("dense"):
+        params = dense_params(chain, pose=preset == "dense-pose")
+        base = "jacobian-pose" if preset == "dense-pose" else "jacobian"
+        solver = create_solver(method, chain, preset=base, **params)
+    else:
+        solver = create_solver(method, chain, preset=preset)
+    assert isinstance(solver, CompiledSolver)
+    return solver
+
+
+def run(method: str, preset: str, chain: Chain, n: int, pose: bool, kinematics: str) -> Comparison:
+    solver = make_solver(method, preset, chain)
+    targets = sample_targets(chain, n, seed=0, orientation=pose)
+    return compare_with_reference(solver, targets, options=OPTIONS, kinematics=kinematics)
+
+
+def assert_identical(result: Comparison, label: str) -> None:
+    assert result.mismatches == [] and result.not_bitwise == [], f"{label}: {result.summary()}"
+
+
+def assert_mostly_same(result: Comparison, label: str) -> None:
+    allowed = math.ceil(0.005 * result.targets)
+    assert len(result.success_differs) <= allowed, f"{label}: {result.summary()}"
+
+
+@pytest.mark.parametrize(("method", "preset", "robot"), POSITION_CASES)
+def test_identical_on_the_kernel_fk(
+    method: str, preset: str, robot: str, request: pytest.FixtureRequest
+) -> None:
+    chain = request.getfixturevalue(robot)
+    result = run(method, preset, chain, 100, pose=False, kinematics="kernel")
+    assert_identical(result, f"{method}:{preset} on {robot}")
+
+
+@pytest.mark.parametrize(("method", "preset", "robot"), TABLE_CASES)
+def test_same_success_on_pinocchio_fk(
+    method: str, preset: str, robot: str, request: pytest.FixtureRequest
+) -> None:
+    chain = request.getfixturevalue(robot)
+    result = run(method, preset, chain, 100, pose=False, kinematics="pinocchio")
+    assert_mostly_same(result, f"{method}:{preset} on {robot}")
+
+
+@pytest.mark.parametrize(("method", "preset", "robot"), POSE_CASES)
+@pytest.mark.parametrize("kinematics", ["kernel", "pinocchio"])
+def test_pose_targets_same_success(
+    method: str, preset: str, robot: str, kinematics: str, request: pytest.FixtureRequest
+) -> None:
+    chain = request.getfixturevalue(robot)
+    result = run(method, preset, chain, 30, pose=True, kinematics=kinematics)
+    assert_mostly_same(result, f"{method}:{preset} pose on {robot} ({kinematics})")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("method", "preset", "robot"), POSITION_CASES)
+def test_identical_on_the_kernel_fk_1000(
+    method: str, preset: str, robot: str, request: pytest.FixtureRequest
+) -> None:
+    chain = request.getfixturevalue(robot)
+    result = run(method, preset, chain, 1000, pose=False, kinematics="kernel")
+    assert_identical(result, f"{method}:{preset} on {robot}")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("method", "preset", "robot"), POSITION_CASES)
+def test_same_success_on_pinocchio_fk_1000(
+    method: str, preset: str, robot: str, request: pytest.FixtureRequest
+) -> None:
+    chain = request.getfixturevalue(robot)
+    result = run(method, preset, chain, 1000, pose=False, kinematics="pinocchio")
+    assert_mostly_same(result, f"{method}:{preset} on {robot}")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("method", "preset", "robot"), POSE_CASES)
+@pytest.mark.parametrize("kinematics", ["kernel", "pinocchio"])
+def test_pose_targets_same_success_1000(
+    method: str, preset: str, robot: str, kinematics: str, request: pytest.FixtureRequest
+) -> None:
+    chain = request.getfixturevalue(robot)
+    result = run(method, preset, chain, 1000, pose=True, kinematics=kinematics)
+    assert_mostly_same(result, f"{method}:{preset} pose on {robot} ({kinematics})")
+
+
+@pytest.mark.parametrize(
+    ("method", "preset", "pose"),
+    [
+        ("ik-pid", "paper", False),
+        ("ik-pid", "tuned", False),
+        ("ik-pid", "paper", True),
+        ("state-space", "paper", False),
+        ("state-space", "tuned", False),
+        ("state-space", "jacobian-pose", True),
+    ],
+)
+def test_batch_equals_single_solves(right_arm: Chain, method: str, preset: str, pose: bool) -> None:
+    # Restarts (short attempts force them) exercise the rounds and the seeded starts.
+    targets = sample_targets(right_arm, 60, seed=4, orientation=pose)
+    solver = make_solver(method, preset, right_arm)
+    opts = SolveOptions(attempts=4, seed=3, max_iterations=40, timeout=120.0)
+    starts = right_arm.random_configurations(60, np.random.default_rng(8))
+    batch = solver.solve_batch(targets, q0=starts, options=opts)
+    differ = []
+    for i in range(len(targets)):
+        single = solver.solve(targets[i], q0=starts[i], options=opts)
+        same = (
+            single.success == bool(batch.success[i])
+            and single.status is batch[i].status
+            and single.iterations == batch.iterations[i]
+            and single.attempts == batch.attempts[i]
+            # Not bit for bit: the batch ranks attempts by the kernel's FK, solve() by
+            # Pinocchio's, and two restarts can end 1e-16 apart at the same point.
+            and float(np.max(np.abs(single.q - batch.q[i]))) <= 1e-9
+        )
+        if not same:
+            differ.append(i)
+    assert differ == [], f"{method}:{preset}: batch differs from solve() on {differ}"
+    assert batch.attempts.max() > 1  # restarts happened
+
+
+@pytest.mark.parametrize("method", ["ik-pid", "state-space"])
+def test_traces_equal_the_reference(right_arm: Chain, method: str) -> None:
+    solver = make_solver(method, "paper", right_arm)
+    opts = SolveOptions(record_trace=True, timeout=120.0)
+    for target in sample_targets(right_arm, 5, seed=6):
+        compiled = solver.solve(target, options=opts)
+        reference = solver.solve_reference(target, options=opts, kinematics="kernel")
+        assert compiled.trace is not None and reference.trace is not None
+        np.testing.assert_array_equal(compiled.trace, reference.trace)
+
+
+def test_iteration_limit_then_final_convergence_check(right_arm: Chain) -> None:
+    # State-space checks the joints once more after its last iteration: a limit that
+    # ends exactly at a chunk boundary or inside one must give the reference's answer.
+    solver = make_solver("state-space", "paper", right_arm)
+    targets = sample_targets(right_arm, 30, seed=7)
+    for limit in (1, 5, 37):
+        opts = SolveOptions(max_iterations=limit, timeout=120.0)
+        result = compare_with_reference(solver, targets, options=opts, kinematics="kernel")
+        assert_identical(result, f"max_iterations={limit}")
+
+
+@pytest.mark.parametrize(
+    ("method", "params"),
+    [
+        ("ik-pid", {"preset": "paper", "kp": 1e-9, "ki": 0.0, "kd": 0.0}),
+        (
+            "state-space",
+            {"preset": "jacobian", "patience": 10**9, "stall_iterations": 10**9},
+        ),
+    ],
+)
+def test_timeout_is_honoured_between_chunks(
+    right_arm: Chain, method: str, params: dict[str, Any]
+) -> None:
+    # Tiny steps: progress every pass, never converging, never stalling.
+    preset = params.pop("preset")
+    solver = create_solver(method, right_arm, preset=preset, **params)
+    if method == "state-space":
+        solver = create_solver(
+            method,
+            right_arm,
+            preset=preset,
+            B=(1e-7 * np.asarray(solver.params.B)).tolist(),
+            **params,
+        )
+    opts = SolveOptions(max_iterations=10**9, timeout=0.02)
+    t0 = time.perf_counter()
+    result = solver.solve(np.array([0.3, 0.9, 0.4]), options=opts)
+    wall = time.perf_counter() - t0
+    assert result.status is Status.TIMEOUT
+    assert wall < 0.2
