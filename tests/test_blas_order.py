@@ -10,7 +10,7 @@ import numba as nb
 import numpy as np
 import pytest
 
-from hydrolek_ik.solvers.blas_order import fma, gemv
+from hydrolek_ik.solvers.blas_order import diagonal_gemv, fma, gemv
 
 
 @nb.njit(cache=False)
@@ -49,3 +49,26 @@ def test_gemv_equals_numpy_dot_bitwise(rows: int) -> None:
         f"np.dot rounds differently from blas_order.gemv for ({rows}, m) matrices, m in {bad}: "
         f"this BLAS / CPU is not the one the kernels mirror (see hydrolek_ik/solvers/blas_order.py)"
     )
+
+
+@nb.njit(cache=False)
+def _diagonal_gemv(a, diagonal, x, out):  # type: ignore[no-untyped-def]
+    diagonal_gemv(a, diagonal, x, out)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 6, 7, 9])
+def test_diagonal_shortcut_equals_numpy_dot_bitwise(n: int) -> None:
+    rng = np.random.default_rng(n)
+    for trial in range(200):
+        a = np.diag(rng.standard_normal(n) * rng.choice([0.0, 1.0, -1e-3], size=n))
+        x = rng.standard_normal(n) * rng.choice([0.0, 1.0, -0.0], size=n)
+        if trial % 20 == 0:
+            x[trial % n] = np.inf
+        expected = np.empty(n)
+        with np.errstate(invalid="ignore"):  # 0 * inf
+            np.dot(a, x, out=expected)
+        got = np.empty(n)
+        _diagonal_gemv(a, True, x, got)
+        assert np.array_equal(expected, got, equal_nan=True), (a, x)
+        if n > 1:  # one row: numpy keeps a product's -0.0 (the sign of a zero, nothing else)
+            assert np.array_equal(np.signbit(expected), np.signbit(got)), (a, x)

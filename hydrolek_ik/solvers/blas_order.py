@@ -24,6 +24,7 @@ stay bit-identical to their Python references; the answers do not depend on it.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from llvmlite import ir
@@ -51,39 +52,52 @@ fma: Any = intrinsic(_fma)
 
 
 @jit_inline
-def _row_head(a, j, x, head, lanes):  # type: ignore[no-untyped-def]
-    """Sum of the first ``head`` (a multiple of 4) terms of row ``j`` in OpenBLAS's lanes.
-
-    ``lanes``: 4 = fused 4-lane kernel, 2 = plain 2-lane pair kernel, 1 = plain 4-lane.
-    """
-    if lanes == 2:
-        even = 0.0
-        odd = 0.0
-        for c in range(0, head, 2):
-            even = even + a[j, c] * x[c]
-            odd = odd + a[j, c + 1] * x[c + 1]
-        return 0.0 + (even + odd)
+def _head_fused(a, j, x, head):  # type: ignore[no-untyped-def]
+    """First ``head`` (a multiple of 4) terms of row ``j``: 4 fused lanes (the 4x4 kernel)."""
     l0 = 0.0
     l1 = 0.0
     l2 = 0.0
     l3 = 0.0
     for c in range(0, head, 4):
-        if lanes == 4:
-            l0 = fma(a[j, c], x[c], l0)
-            l1 = fma(a[j, c + 1], x[c + 1], l1)
-            l2 = fma(a[j, c + 2], x[c + 2], l2)
-            l3 = fma(a[j, c + 3], x[c + 3], l3)
-        else:
-            l0 = l0 + a[j, c] * x[c]
-            l1 = l1 + a[j, c + 1] * x[c + 1]
-            l2 = l2 + a[j, c + 2] * x[c + 2]
-            l3 = l3 + a[j, c + 3] * x[c + 3]
+        l0 = fma(a[j, c], x[c], l0)
+        l1 = fma(a[j, c + 1], x[c + 1], l1)
+        l2 = fma(a[j, c + 2], x[c + 2], l2)
+        l3 = fma(a[j, c + 3], x[c + 3], l3)
+    return 0.0 + ((l0 + l2) + (l1 + l3))
+
+
+@jit_inline
+def _head_pair(a, j, x, head):  # type: ignore[no-untyped-def]
+    """First ``head`` terms of row ``j``: 2 plain lanes (the 4x2 kernel of rows 4k, 4k+1)."""
+    even = 0.0
+    odd = 0.0
+    for c in range(0, head, 2):
+        even = even + a[j, c] * x[c]
+        odd = odd + a[j, c + 1] * x[c + 1]
+    return 0.0 + (even + odd)
+
+
+@jit_inline
+def _head_plain(a, j, x, head):  # type: ignore[no-untyped-def]
+    """First ``head`` terms of the last row: 4 plain lanes (the 4x1 kernel)."""
+    l0 = 0.0
+    l1 = 0.0
+    l2 = 0.0
+    l3 = 0.0
+    for c in range(0, head, 4):
+        l0 = l0 + a[j, c] * x[c]
+        l1 = l1 + a[j, c + 1] * x[c + 1]
+        l2 = l2 + a[j, c + 2] * x[c + 2]
+        l3 = l3 + a[j, c + 3] * x[c + 3]
     return 0.0 + ((l0 + l2) + (l1 + l3))
 
 
 @jit_inline
 def gemv(a, x, out):  # type: ignore[no-untyped-def]
-    """``out = a @ x`` for ``a`` of shape ``(rows, m)``, rounded as ``np.dot(a, x)`` is."""
+    """``out = a @ x`` for ``a`` of shape ``(rows, m)``, rounded as ``np.dot(a, x)`` is.
+
+    The branches on the shape stand outside the row loops, so that the rows pipeline.
+    """
     rows, m = a.shape
     if rows == 1:
         s = 0.0
@@ -94,20 +108,51 @@ def gemv(a, x, out):  # type: ignore[no-untyped-def]
     tail = m & 3
     head = m - tail
     quads = rows & -4
-    for j in range(rows):
-        y = 0.0
-        if head > 0:
-            lanes = 4 if j < quads else (2 if (rows & 2) and j < quads + 2 else 1)
-            y = _row_head(a, j, x, head, lanes)
-        if tail == 3:
-            y = y + fma(
-                a[j, head + 2], x[head + 2], fma(a[j, head], x[head], a[j, head + 1] * x[head + 1])
-            )
-        elif tail == 2:
-            y = y + fma(a[j, head], x[head], a[j, head + 1] * x[head + 1])
-        elif tail == 1:
-            y = fma(a[j, head], x[head], y)
-        out[j] = y
+    pairs = quads + (rows & 2)
+    if head > 0:
+        for j in range(quads):
+            out[j] = _head_fused(a, j, x, head)
+        for j in range(quads, pairs):
+            out[j] = _head_pair(a, j, x, head)
+        for j in range(pairs, rows):
+            out[j] = _head_plain(a, j, x, head)
+    else:
+        for j in range(rows):
+            out[j] = 0.0
+    if tail == 3:
+        x0, x1, x2 = x[head], x[head + 1], x[head + 2]
+        for j in range(rows):
+            out[j] = out[j] + fma(a[j, head + 2], x2, fma(a[j, head], x0, a[j, head + 1] * x1))
+    elif tail == 2:
+        x0, x1 = x[head], x[head + 1]
+        for j in range(rows):
+            out[j] = out[j] + fma(a[j, head], x0, a[j, head + 1] * x1)
+    elif tail == 1:
+        x0 = x[head]
+        for j in range(rows):
+            out[j] = fma(a[j, head], x0, out[j])
 
 
-__all__ = ["fma", "gemv"]
+@jit_inline
+def diagonal_gemv(a, diagonal, x, out):  # type: ignore[no-untyped-def]
+    """:func:`gemv`, faster when the caller knows ``a`` is diagonal (square).
+
+    With finite ``x`` every off-diagonal product is an exact zero and every sum with it
+    exact, so ``np.dot`` returns the rounded diagonal products (``+0.0`` for a zero, as
+    its sums start from ``+0.0``); a non-finite ``x`` (``0 * inf = nan``) takes the full
+    product.
+    """
+    if diagonal:
+        n = x.shape[0]
+        finite = True
+        for j in range(n):
+            if not math.isfinite(x[j]):
+                finite = False
+        if finite:
+            for j in range(n):
+                out[j] = 0.0 + a[j, j] * x[j]
+            return
+    gemv(a, x, out)
+
+
+__all__ = ["diagonal_gemv", "fma", "gemv"]

@@ -115,8 +115,10 @@ def _dot3(a0, a1, a2, b0, b1, b2):  # type: ignore[no-untyped-def]
 
 
 @jit_inline
-def _forward(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot):  # type: ignore[no-untyped-def]
-    """The forward pass both entry points share: tip pose, joint origins and world axes.
+def _forward(
+    q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot, jacobian
+):  # type: ignore[no-untyped-def]
+    """The forward pass both entry points share: tip pose, and (``jacobian``) joint origins and world axes.
 
     The running placement ``(r, t)`` lives in scalars rather than arrays, and the sines
     and cosines are taken in a loop of their own before it, so that the compiler keeps
@@ -141,7 +143,8 @@ def _forward(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos
         t0 = _acc3(t0, r00, r01, r02, u0, u1, u2)
         t1 = _acc3(t1, r10, r11, r12, u0, u1, u2)
         t2 = _acc3(t2, r20, r21, r22, u0, u1, u2)
-        origins[i, 0], origins[i, 1], origins[i, 2] = t0, t1, t2
+        if jacobian:
+            origins[i, 0], origins[i, 1], origins[i, 2] = t0, t1, t2
         b = rot[i]
         p00 = _acc3(0.0, r00, r01, r02, b[0, 0], b[1, 0], b[2, 0])
         p01 = _acc3(0.0, r00, r01, r02, b[0, 1], b[1, 1], b[2, 1])
@@ -153,10 +156,13 @@ def _forward(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos
         p21 = _acc3(0.0, r20, r21, r22, b[0, 1], b[1, 1], b[2, 1])
         p22 = _acc3(0.0, r20, r21, r22, b[0, 2], b[1, 2], b[2, 2])
         x, y, z = axes[i, 0], axes[i, 1], axes[i, 2]
-        w0 = _dot3(p00, p01, p02, x, y, z)
-        w1 = _dot3(p10, p11, p12, x, y, z)
-        w2 = _dot3(p20, p21, p22, x, y, z)
-        waxes[i, 0], waxes[i, 1], waxes[i, 2] = w0, w1, w2
+        w0 = w1 = w2 = 0.0
+        if jacobian or revolute[i] <= 0.5:  # the world axis: Jacobian column, prismatic motion
+            w0 = _dot3(p00, p01, p02, x, y, z)
+            w1 = _dot3(p10, p11, p12, x, y, z)
+            w2 = _dot3(p20, p21, p22, x, y, z)
+            if jacobian:
+                waxes[i, 0], waxes[i, 1], waxes[i, 2] = w0, w1, w2
         if revolute[i] > 0.5:
             c = trig[i, 0]
             s = trig[i, 1]
@@ -215,7 +221,7 @@ def fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos,
     that need only poses (``ik-pid``'s trials, ``state-space``), measured about 2.3x
     cheaper than a call of :func:`fk_jacobian` (145 against 330 ns on the HydroLek).
     """
-    _forward(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot)
+    _forward(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot, False)
 
 
 @jit_kernel
@@ -223,7 +229,7 @@ def fk_jacobian(q, rot, trans, axes, revolute, tip_rot, tip_trans, out_pos, out_
     """Tip pose and Jacobian of a serial chain (writes ``out_pos``, ``out_rot``, ``out_jac``)."""
     n = q.shape[0]
     scratch = fk_scratch(n)
-    _forward(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot)
+    _forward(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot, True)
     origins, waxes, _ = scratch
     for i in range(n):
         if revolute[i] > 0.5:

@@ -115,6 +115,11 @@ _NO_ROTATION = np.eye(3)
 _NO_TRACE = np.empty((0, 2))
 
 
+def _is_diagonal(m: FloatArray) -> bool:
+    """True for a square matrix whose off-diagonal entries are all zero."""
+    return bool(m.shape[0] == m.shape[1] and not np.any(m - np.diag(np.diag(m))))
+
+
 class StateSpaceSolver(CompiledSolver):
     """The paper's state-space solver (Algorithm II): ``x+ = A x + B e``, ``dtheta = C x``.
 
@@ -248,10 +253,13 @@ class StateSpaceSolver(CompiledSolver):
             np.asarray([len(e) for e in edges], dtype=np.int64),
             np.asarray([] if sched is None else self._sched_strides, dtype=np.int64),
         )
+        c = np.ascontiguousarray(self._c)
         self._controller = (
             self._a,
-            np.ascontiguousarray(self._c),
+            c,
             self._a_is_zero,
+            _is_diagonal(self._a),
+            _is_diagonal(c),
             p.state_update == "before-output",
             p.stall_iterations,
             p.patience,

@@ -15,7 +15,9 @@ Inputs prepared once by the solver: ``table`` ``(K, n, dim)``, the effective ``B
 schedule cell acting on the SI error (``K = 1``, the constant ``B``, when unscheduled);
 the schedule as ``joints`` ``(J,)``, ``edges`` ``(J, E)`` (row ``s`` padded past
 ``counts[s]``) and ``strides`` ``(J,)`` (``J = 0`` when unscheduled); ``a`` and ``c``
-``(n, n)`` with ``c`` already in SI output units. The attempt's running values are the
+``(n, n)`` with ``c`` already in SI output units, and flags for ``A = 0`` and for ``A``
+and ``C`` diagonal (the presets' case: the products then need no full matrix product,
+:func:`~hydrolek_ik.solvers.blas_order.diagonal_gemv`). The attempt's running values are the
 controller state ``x`` ``(n,)`` and ``counters = [best score, idle iterations,
 iterations since the best improved]``, so that the caller can run it in chunks and check
 its wall-clock budget in between. Geometry is the tuple of
@@ -29,7 +31,7 @@ import math
 import numba as nb
 import numpy as np
 
-from hydrolek_ik.solvers.blas_order import gemv
+from hydrolek_ik.solvers.blas_order import diagonal_gemv, gemv
 from hydrolek_ik.solvers.compiled_kernels import load_start, record_attempt
 from hydrolek_ik.solvers.kinematics import (
     CONVERGED,
@@ -87,24 +89,18 @@ def task_error(q, target_pos, target_rot, pose, geometry, work, e):  # type: ign
 
 
 @jit_inline
-def _step(q, e, table, cell, a, c, a_zero, before, x, lower, upper, be, x_next, dq, prev):  # type: ignore[no-untyped-def]
-    """``x(k+1) = A x + B_cell e``, ``dtheta = C x`` (either order), ``q = sat(q + dtheta)``."""
-    n = q.shape[0]
-    gemv(table[cell], e, be)
-    if not before:
-        gemv(c, x, dq)
-    if a_zero:
-        for j in range(n):
-            x_next[j] = be[j]
-    else:
-        gemv(a, x, x_next)
-        for j in range(n):
-            x_next[j] = x_next[j] + be[j]
-    for j in range(n):
-        x[j] = x_next[j]
-    if before:
-        gemv(c, x, dq)
-    for j in range(n):
+def _all_finite(v):  # type: ignore[no-untyped-def]
+    """True when every entry of ``v`` is finite."""
+    ok = True
+    for j in range(v.shape[0]):
+        ok &= v[j] - v[j] == 0.0
+    return ok
+
+
+@jit_inline
+def _integrate(q, dq, lower, upper, prev):  # type: ignore[no-untyped-def]
+    """``prev = q``, ``q = clip(q + dq, lower, upper)``."""
+    for j in range(q.shape[0]):
         prev[j] = q[j]
         v = q[j] + dq[j]
         if v < lower[j]:
@@ -112,6 +108,43 @@ def _step(q, e, table, cell, a, c, a_zero, before, x, lower, upper, be, x_next, 
         elif v > upper[j]:
             v = upper[j]
         q[j] = v
+
+
+@jit_inline
+def _step(q, e, table, cell, controller, x, lower, upper, be, x_next, dq, prev):  # type: ignore[no-untyped-def]
+    """``x(k+1) = A x + B_cell e``, ``dtheta = C x`` (either order), ``q = sat(q + dtheta)``.
+
+    Diagonal ``A`` (or zero) and ``C`` with a finite state take elementwise loops that
+    round exactly as the full products do (see :func:`~hydrolek_ik.solvers.blas_order.
+    diagonal_gemv`), the presets' case; anything else takes the full products.
+    """
+    a, c, a_zero, a_diagonal, c_diagonal, before = controller
+    n = q.shape[0]
+    gemv(table[cell], e, be)
+    if (a_zero or a_diagonal) and c_diagonal and _all_finite(x):
+        if not before:
+            for j in range(n):
+                dq[j] = 0.0 + c[j, j] * x[j]
+        for j in range(n):
+            x[j] = be[j] if a_zero else (0.0 + a[j, j] * x[j]) + be[j]
+        if before:
+            diagonal_gemv(c, True, x, dq)
+        _integrate(q, dq, lower, upper, prev)
+        return
+    if not before:
+        diagonal_gemv(c, c_diagonal, x, dq)
+    if a_zero:
+        for j in range(n):
+            x_next[j] = be[j]
+    else:
+        diagonal_gemv(a, a_diagonal, x, x_next)
+        for j in range(n):
+            x_next[j] = x_next[j] + be[j]
+    for j in range(n):
+        x[j] = x_next[j]
+    if before:
+        diagonal_gemv(c, c_diagonal, x, dq)
+    _integrate(q, dq, lower, upper, prev)
 
 
 @jit_inline
@@ -131,8 +164,8 @@ def _idle(q, prev, dq):  # type: ignore[no-untyped-def]
 @jit_kernel
 def state_space_iterations(  # type: ignore[no-untyped-def]
     q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
-    a_zero, before, stall_limit, patience, tol_p, tol_r, x, counters, first, last, max_iter,
-    trace,
+    a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, tol_p, tol_r, x, counters,
+    first, last, max_iter, trace,
 ):  # fmt: skip
     """Iterations ``first .. last - 1`` (``q``, ``x`` and ``counters`` updated in place).
 
@@ -146,6 +179,7 @@ def state_space_iterations(  # type: ignore[no-untyped-def]
     """
     n = q.shape[0]
     lower, upper = geometry[6], geometry[7]
+    controller = (a, c, a_zero, a_diagonal, c_diagonal, before)
     dim = table.shape[2]
     work = (fk_scratch(n), np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty(3))
     e = np.empty(dim)
@@ -172,7 +206,7 @@ def state_space_iterations(  # type: ignore[no-untyped-def]
         if improved:
             best = score
         cell = schedule_cell(q, joints, edges, counts, strides)
-        _step(q, e, table, cell, a, c, a_zero, before, x, lower, upper, be, x_next, dq, prev)
+        _step(q, e, table, cell, controller, x, lower, upper, be, x_next, dq, prev)
         if improved:
             idle = 0.0
             since = 0.0
@@ -204,8 +238,8 @@ def state_space_iterations(  # type: ignore[no-untyped-def]
 @jit_parallel_kernel
 def state_space_batch_round(  # type: ignore[no-untyped-def]
     active, attempt, starts, restarts, target_pos, target_rot, pose, geometry, tol_p, tol_r,
-    max_iter, table, joints, edges, counts, strides, a, c, a_zero, before, stall_limit,
-    patience, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks,
+    max_iter, table, joints, edges, counts, strides, a, c, a_zero, a_diagonal, c_diagonal,
+    before, stall_limit, patience, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks,
 ):  # fmt: skip
     """Attempt ``attempt`` for the targets ``active`` in parallel threads (``prange``).
 
@@ -225,8 +259,8 @@ def state_space_batch_round(  # type: ignore[no-untyped-def]
         load_start(i, attempt, starts, restarts, q)
         code, iterations, _ = state_space_iterations(
             q, target_pos[i], target_rot[i], pose, geometry, table, joints, edges, counts,
-            strides, a, c, a_zero, before, stall_limit, patience, tol_p, tol_r, x, counters, 0,
-            max_iter, max_iter, no_trace,
+            strides, a, c, a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, tol_p,
+            tol_r, x, counters, 0, max_iter, max_iter, no_trace,
         )  # fmt: skip
         record_attempt(
             i, attempt, code, iterations, t0, q, starts, restarts, target_pos[i], target_rot[i],
