@@ -48,9 +48,7 @@ def test_shared_solver_in_eight_threads_equals_sequential(name: str, right_arm: 
     ]
     assert mismatched == [], f"{name}: {len(mismatched)} of 200 differ, e.g. {mismatched[:5]}"
     extras_differ = [
-        i
-        for i, (a, b) in enumerate(zip(sequential, threaded, strict=True))
-        if a.extras != b.extras
+        i for i, (a, b) in enumerate(zip(sequential, threaded, strict=True)) if a.extras != b.extras
     ]
     assert extras_differ == []
     # The workload is not trivial: some targets fail their first attempt.
