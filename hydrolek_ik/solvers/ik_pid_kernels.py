@@ -103,11 +103,12 @@ def ik_pid_passes(  # type: ignore[no-untyped-def]
     none, else at least ``last - first + 1`` rows) receives the reference's trace points:
     ``(position, orientation or nan)`` at the start of every pass after the first, and
     after the converging move; ``rows`` is how many were written. One function: the
-    trial loop is the hot path, and a call per trial would cost more than the FK.
+    trial loop is the hot path, and a helper taking arrays (even inlined) costs
+    reference-count updates on every trial.
     """
     n = q.shape[0]
-    lower, upper = geometry[6], geometry[7]
-    work = new_work(n)
+    rot, trans, axes, revolute, tip_rot, tip_trans, lower, upper = geometry
+    scratch, pos_buf, rot_buf, rel, vec = new_work(n)
     err, pos, ori = state[ERR], state[POS], state[ORI]
     prev, sigma, moves = state[PREV], state[SIGMA], state[MOVES]
     record = trace.shape[0] > 0
@@ -140,9 +141,22 @@ def ik_pid_passes(  # type: ignore[no-untyped-def]
                         trial = lower[i]
                 if trial != old:
                     q[i] = trial
-                    e2, p2, o2 = pid_error(
-                        q, target_pos, target_rot, pose, geometry, work, inv_len, ori_w
+                    # pid_error written out: a helper taking the arrays would cost
+                    # reference-count updates on every trial (about a fifth of it).
+                    fk_pose(
+                        q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos_buf, rot_buf
                     )
+                    dx = target_pos[0] - pos_buf[0]
+                    dy = target_pos[1] - pos_buf[1]
+                    dz = target_pos[2] - pos_buf[2]
+                    p2 = math.sqrt(dx * dx + dy * dy + dz * dz)
+                    o2 = 0.0
+                    e2 = p2 * inv_len
+                    if pose:
+                        o2 = rotation_error(target_rot, rot_buf, rel, vec)
+                        ea = p2 * inv_len
+                        eb = o2 * ori_w
+                        e2 = math.sqrt(ea * ea + eb * eb)
                     if e2 < best_err:  # strict: ties keep "no move", then "+"
                         best_val, best_err, best_pos, best_ori = trial, e2, p2, o2
             q[i] = best_val
