@@ -81,11 +81,18 @@ def per_solve(
     return times, cpu, ok
 
 
-def batch_rate(solver: CompiledSolver, targets: TargetSet, opts: SolveOptions) -> tuple[float, int]:
-    """Solves per second of one ``solve_batch`` over all targets, and its success count."""
+def batch_rate(
+    solver: CompiledSolver, targets: TargetSet, opts: SolveOptions
+) -> tuple[float, int, float]:
+    """One ``solve_batch`` over all targets: solves per second, successes, mean time_s [s].
+
+    A batch target's ``time_s`` is its own compute time (kernel ticks of its attempt plus
+    its Pinocchio re-check), without the Python call of a single ``solve()``.
+    """
     t0 = time.perf_counter()
-    batch = solver.solve_batch(targets, q0=solver.chain.mid_configuration, options=opts)
-    return len(targets) / (time.perf_counter() - t0), batch.successes
+    batch = solver.solve_batch(targets, options=opts)
+    wall = time.perf_counter() - t0
+    return len(targets) / wall, batch.successes, float(batch.time_s.mean())
 
 
 def fmt_ms(times: np.ndarray) -> str:
@@ -100,7 +107,8 @@ def table(chain: Chain, targets: TargetSet, reference_n: int) -> list[str]:
     print(
         f"{'solver:preset':20s} {'tol':>6s} {'ok':>5s} {'ref ok':>6s} | {'mean':>7s} {'median':>7s} "
         f"{'p95 ms':>7s} {'cpu':>7s} | {'ref mean':>8s} {'ref med':>7s} {'ref/ours':>8s} | "
-        f"{'paper':>7s} {'paper/ours':>10s} {'(cpu)':>6s} | {'batch/s':>8s}"
+        f"{'paper':>7s} {'paper/ours':>10s} {'(cpu)':>6s} | {'batch/s':>8s} {'b mean':>7s} "
+        f"{'paper/b':>7s}"
     )
     for method, preset in CASES:
         solver = create_solver(method, chain, preset=preset)
@@ -110,7 +118,7 @@ def table(chain: Chain, targets: TargetSet, reference_n: int) -> list[str]:
             per_solve(solver, targets, 20, opts, reference=False)  # warm-up
             times, cpu, ok = per_solve(solver, targets, len(targets), opts, reference=False)
             ref_times, _, ref_ok = per_solve(solver, targets, reference_n, opts, reference=True)
-            rate, batch_ok = batch_rate(solver, targets, opts)
+            rate, batch_ok, batch_mean = batch_rate(solver, targets, opts)
             paper = PAPER_MS[method][k]
             mean_ms = 1000.0 * times.mean()
             cpu_ms = 1000.0 * cpu.mean()
@@ -121,10 +129,14 @@ def table(chain: Chain, targets: TargetSet, reference_n: int) -> list[str]:
                 ratio = f"{'n.a.':>10s} {'n.a.':>6s}"
                 paper_s = f"{'n.a.':>7s}"
             ref_ms = 1000.0 * ref_times
+            batch_ratio = (
+                f"{paper / (1000 * batch_mean):7.0f}" if paper is not None else f"{'n.a.':>7s}"
+            )
             print(
                 f"{method + ':' + preset:20s} {tol_mm:5.1f}m {ok:5d} {ref_ok:6d} | {fmt_ms(times)} "
                 f"{cpu_ms:7.3f} | {ref_ms.mean():8.3f} {np.median(ref_ms):7.3f} "
-                f"{ref_ms.mean() / mean_ms:8.1f} | {paper_s} {ratio} | {rate:8.0f}",
+                f"{ref_ms.mean() / mean_ms:8.1f} | {paper_s} {ratio} | {rate:8.0f} "
+                f"{1000 * batch_mean:7.4f} {batch_ratio}",
                 flush=True,
             )
             label = f"{method}:{preset} at {tol_mm} mm"
@@ -185,7 +197,9 @@ def main(argv: list[str] | None = None) -> int:
     print(
         "times [ms]: Result.time_s per solve() (attempt + Pinocchio re-check), mean / median / "
         "p95; cpu = mean thread CPU time of the whole solve() call; ref = the Python reference "
-        "(Pinocchio FK); paper/ours on the mean time_s and (cpu) on the CPU time"
+        "(Pinocchio FK); paper/ours on the mean time_s and (cpu) on the CPU time; batch/s = "
+        "solve_batch throughput (all threads), b mean = mean per-target time_s in the batch "
+        "(its kernel ticks + re-check), paper/b its ratio to the paper"
     )
     unmet = table(chain, targets, min(args.reference_n, args.n))
     unmet += throughput(chain, targets, args.repeats)

@@ -72,6 +72,7 @@ from hydrolek_ik.solvers.paper_support import (
     HYDROLEK_REACH,
     is_hydrolek_arm,
     joint_unit_scales,
+    kernel_array,
 )
 
 
@@ -197,9 +198,9 @@ class IKPIDSolver(CompiledSolver):
         """One compiled attempt (the reference's algorithm and rounding, see the module)."""
         p = self.params
         pose = problem.rotation is not None
-        target_pos = np.ascontiguousarray(problem.position, dtype=np.float64)
+        target_pos = kernel_array(problem.position)
         target_rot = (
-            np.ascontiguousarray(problem.rotation, dtype=np.float64) if pose else _NO_ROTATION
+            kernel_array(problem.rotation) if problem.rotation is not None else _NO_ROTATION
         )
         inv_len = 1.0 / p.length_unit
         ori_w = p.orientation_scale / p.angle_unit  # length units per radian

@@ -74,7 +74,12 @@ from hydrolek_ik.solvers import kinematics, state_space_kernels
 from hydrolek_ik.solvers.base import Attempt, Problem, SolveOptions
 from hydrolek_ik.solvers.compiled import BatchRound, CompiledSolver, kernel_status
 from hydrolek_ik.solvers.compiled_kernels import geometry_arrays
-from hydrolek_ik.solvers.paper_support import is_hydrolek_arm, is_planar_3dof, joint_unit_scales
+from hydrolek_ik.solvers.paper_support import (
+    is_hydrolek_arm,
+    is_planar_3dof,
+    joint_unit_scales,
+    kernel_array,
+)
 from hydrolek_ik.solvers.state_space_params import (
     PAPER_ANGLE_UNIT,
     PAPER_B,
@@ -364,12 +369,14 @@ class StateSpaceSolver(CompiledSolver):
 
     def _kernel_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
         """One compiled attempt (the reference's algorithm and rounding, see the module)."""
-        self._input(problem.dim)  # InvalidOption when B does not fit this error
-        table = self._tables[problem.dim]
+        table = self._tables.get(problem.dim)
+        if table is None:
+            self._input(problem.dim)  # raises InvalidOption: B does not fit this error
+            raise RuntimeError("unreachable: no B table for a fitting error dimension")
         pose = problem.dim == 6
-        target_pos = np.ascontiguousarray(problem.position, dtype=np.float64)
+        target_pos = kernel_array(problem.position)
         target_rot = (
-            np.ascontiguousarray(problem.rotation, dtype=np.float64) if pose else _NO_ROTATION
+            kernel_array(problem.rotation) if problem.rotation is not None else _NO_ROTATION
         )
         x = np.zeros(self.chain.n)
         counters = np.zeros(state_space_kernels.COUNTERS_SIZE)
