@@ -227,10 +227,28 @@ def fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos,
 @jit_kernel
 def fk_jacobian(q, rot, trans, axes, revolute, tip_rot, tip_trans, out_pos, out_rot, out_jac):  # type: ignore[no-untyped-def]
     """Tip pose and Jacobian of a serial chain (writes ``out_pos``, ``out_rot``, ``out_jac``)."""
+    fk_jacobian_work(
+        q, rot, trans, axes, revolute, tip_rot, tip_trans, out_pos, out_rot, out_jac,
+        fk_scratch(q.shape[0]),
+    )  # fmt: skip
+
+
+@jit_kernel
+def fk_work(n):  # type: ignore[no-untyped-def]
+    """Scratch of :func:`fk_jacobian_work` for ``n`` joints (that of :func:`fk_scratch`), for
+    loops that evaluate the kinematics every iteration (allocating costs about as much as
+    a 6-joint FK)."""
+    return fk_scratch(n)
+
+
+@jit_kernel
+def fk_jacobian_work(  # type: ignore[no-untyped-def]
+    q, rot, trans, axes, revolute, tip_rot, tip_trans, out_pos, out_rot, out_jac, work
+):  # fmt: skip
+    """:func:`fk_jacobian` on scratch ``work`` from :func:`fk_work` (no allocation per call)."""
     n = q.shape[0]
-    scratch = fk_scratch(n)
-    _forward(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot, True)
-    origins, waxes, _ = scratch
+    _forward(q, rot, trans, axes, revolute, tip_rot, tip_trans, work, out_pos, out_rot, True)
+    origins, waxes, _ = work
     for i in range(n):
         if revolute[i] > 0.5:
             dx = out_pos[0] - origins[i, 0]
