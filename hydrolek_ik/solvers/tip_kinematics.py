@@ -50,6 +50,7 @@ class KernelKinematics:
         self._pos = np.empty(3)
         self._rot = np.empty((3, 3))
         self._jac = np.empty((6, chain.n))
+        self._evaluate(chain.mid_configuration)  # compiled (or loaded) before any timed use
 
     def _evaluate(self, q: FloatArray) -> None:
         g = self._geom
