@@ -237,7 +237,8 @@ def test_evaluate_stops_at_the_deadline(right_arm: Chain) -> None:
     batched = evaluate(solver, targets, cap=100)  # solve_batch path: the same scores
     assert (full.successes, full.score) == (batched.successes, batched.score)
     t0 = time.perf_counter()
-    cut = evaluate(solver, targets, cap=100_000, deadline=t0 + 0.02)
+    # 2 ms: the compiled state-space attempt solves all 150 targets in about 15 ms.
+    cut = evaluate(solver, targets, cap=100_000, deadline=t0 + 0.002)
     assert time.perf_counter() - t0 < 0.5
     assert cut.cut_short and not cut.complete and cut.count < 150
     assert cut.to_dict()["cut_short"] is True
