@@ -35,11 +35,19 @@ class ModelError(HydrolekError):
 
 
 class ModelFileNotFound(ModelError, FileNotFoundError):
-    """The URDF or xacro file does not exist."""
+    """The URDF or xacro file does not exist.
 
-    def __init__(self, path: str) -> None:
+    Attributes:
+        path: The missing file.
+        hint: What would provide it (empty when there is nothing to add).
+    """
+
+    def __init__(self, path: str, hint: str = "") -> None:
         self.path = path
-        super().__init__(f"robot description file not found: {path}")
+        self.hint = hint
+        super().__init__(
+            f"robot description file not found: {path}" + (f"; {hint}" if hint else "")
+        )
 
 
 class XacroError(ModelError):
@@ -116,3 +124,58 @@ class InvalidOption(UsageError):
 
 class ParameterFileError(UsageError):
     """A tuned-parameter file cannot be read or does not match the solver or chain."""
+
+
+class OutputError(UsageError):
+    """An output location cannot be created or written (checked before work starts)."""
+
+
+class JointNotFound(UsageError):
+    """A joint name is not valid here; the message lists the valid joints."""
+
+    def __init__(self, name: str, available: Iterable[str], what: str = "joint") -> None:
+        self.name = name
+        self.available = sorted(set(available))
+        close = difflib.get_close_matches(str(name), self.available, n=3)
+        hint = f" (did you mean {', '.join(map(repr, close))}?)" if close else ""
+        super().__init__(f"unknown {what} {name!r}{hint}; valid: {_listing(self.available, 80)}")
+
+
+class SceneError(UsageError):
+    """A scene (obstacles for collision checking) is invalid.
+
+    The message is one line naming the file, the obstacle and the field, and what would
+    be valid. The parts are kept as attributes for programs.
+
+    Attributes:
+        reason: What is wrong and what would be valid.
+        source: The scene file (or ``"<scene>"`` for a scene built in Python).
+        obstacle: Name (or ``#index``) of the offending obstacle, if any.
+        field: The offending field (``"margin"``, ``"size"``...), if any.
+    """
+
+    def __init__(
+        self,
+        reason: str,
+        source: str = "<scene>",
+        obstacle: str | None = None,
+        field: str | None = None,
+    ) -> None:
+        self.reason = reason
+        self.source = source
+        self.obstacle = obstacle
+        self.field = field
+        where = [source]
+        if obstacle is not None:
+            where.append(f"obstacle {obstacle}")
+        if field is not None:
+            where.append(f"field {field!r}")
+        super().__init__(": ".join([*where, reason]))
+
+    def with_source(self, source: str) -> SceneError:
+        """The same error, naming ``source`` as the file."""
+        return SceneError(self.reason, source, self.obstacle, self.field)
+
+
+class SRDFError(ModelError):
+    """An SRDF (semantic robot description) is malformed or does not match the robot."""

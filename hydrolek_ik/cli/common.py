@@ -6,7 +6,6 @@ Exit codes: 0 success, 1 "ran but did not solve" (a command's own failure result
 
 from __future__ import annotations
 
-import json
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -16,6 +15,7 @@ from typing import Any, TypeVar
 import click
 import numpy as np
 
+from hydrolek_ik import files
 from hydrolek_ik.exceptions import HydrolekError, ModelError, UsageError
 from hydrolek_ik.model import DEFAULT_BASE, DEFAULT_TIP, Chain, RobotModel
 
@@ -28,13 +28,23 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 @dataclass
 class CLIContext:
-    """Global options of ``hydrolek-ik`` (``--urdf``, ``--base``, ``--tip``)."""
+    """Global options of ``hydrolek-ik``: the robot and chain, and collision checking.
+
+    ``scene``/``srdf``/``collision``/``hold`` are ``--scene``, ``--srdf``, ``--collision``
+    and ``--hold JOINT=VALUE``; collisions are checked when a scene or ``--collision``
+    is given.
+    """
 
     urdf: str | None = None
     base: str = DEFAULT_BASE
     tip: str = DEFAULT_TIP
+    scene: str | None = None
+    srdf: str | None = None
+    collision: bool = False
+    hold: dict[str, float] = field(default_factory=dict)
     _robot: RobotModel | None = field(default=None, repr=False)
     _chain: Chain | None = field(default=None, repr=False)
+    _collision_model: Any = field(default=None, repr=False)
 
     def robot(self) -> RobotModel:
         """The robot model (loaded once)."""
@@ -47,6 +57,40 @@ class CLIContext:
         if self._chain is None:
             self._chain = self.robot().chain(self.base, self.tip)
         return self._chain
+
+    @property
+    def checks_collisions(self) -> bool:
+        """True when ``--scene`` or ``--collision`` was given."""
+        return self.scene is not None or self.collision
+
+    def collision_model(self) -> Any:
+        """The robot's :class:`~hydrolek_ik.collision.CollisionModel` (built once), or None.
+
+        The SRDF is ``--srdf``, else the bundled robot's own, else none (only adjacent
+        links are then exempt from self-collision).
+        """
+        if not self.checks_collisions:
+            return None
+        if self._collision_model is None:
+            from hydrolek_ik.collision import CollisionModel, bundled_srdf, load_scene
+
+            scene = load_scene(self.scene) if self.scene is not None else None
+            srdf = self.srdf if self.srdf is not None else None
+            if srdf is None and self.urdf is None:
+                srdf = str(bundled_srdf())
+            self._collision_model = CollisionModel(self.robot(), scene, srdf)
+        return self._collision_model
+
+    def collision_checker(self, chains: Chain | list[Chain] | None = None) -> Any:
+        """A :class:`~hydrolek_ik.collision.CollisionChecker` for ``chains`` (default: the
+        chain), holding the other joints at ``--hold`` values or home; None without
+        collision checking."""
+        model = self.collision_model()
+        if model is None:
+            return None
+        from hydrolek_ik.collision import CollisionChecker
+
+        return CollisionChecker(model, chains if chains is not None else self.chain(), self.hold)
 
 
 pass_context = click.make_pass_decorator(CLIContext, ensure=True)
@@ -80,6 +124,40 @@ def handle_errors(func: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
+class _OneLineUsageError(click.ClickException):
+    """A click usage error shown as one ``error:`` line (exit 2), as library errors are."""
+
+    exit_code = EXIT_USAGE
+
+    def show(self, file: Any = None) -> None:
+        click.echo(f"error: {self.format_message()}".replace("\n", " "), err=True)
+
+
+class OneLineErrors(click.Command):
+    """A command whose usage errors (bad values, conflicting options) print as one line.
+
+    click shows its usage errors with the usage text and a hint around them; commands of
+    this class print ``error: <reason>`` alone and exit 2, like the library's errors.
+    """
+
+    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+        try:
+            return super().parse_args(ctx, args)
+        except click.UsageError as exc:
+            raise _OneLineUsageError(exc.format_message()) from exc
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except click.UsageError as exc:
+            raise _OneLineUsageError(exc.format_message()) from exc
+
+
+def progress_enabled(flag: bool | None) -> bool:
+    """A ``--progress/--no-progress`` flag, or (unset) whether stderr is a terminal."""
+    return sys.stderr.isatty() if flag is None else flag
+
+
 def parse_floats(text: str, what: str, count: int | None = None) -> list[float]:
     """Parse ``"a,b,c"`` into floats (raises click.BadParameter with the reason)."""
     try:
@@ -94,13 +172,5 @@ def parse_floats(text: str, what: str, count: int | None = None) -> list[float]:
 
 
 def echo_json(obj: Any) -> None:
-    """Print one JSON document on stdout."""
-    click.echo(json.dumps(obj, indent=2, default=_json_default))
-
-
-def _json_default(obj: Any) -> Any:
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, np.generic):
-        return obj.item()
-    raise TypeError(f"not JSON-serialisable: {type(obj).__name__}")
+    """Print one standard JSON document on stdout (non-finite numbers as null)."""
+    click.echo(files.dumps(obj))
