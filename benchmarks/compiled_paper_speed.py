@@ -45,7 +45,7 @@ PAPER_MS = {
     "ik-pid": (16.258, 16.231, 16.147, None),
     "state-space": (0.604, 0.763, 0.875, 1.310),
 }
-#: Successes at 1 mm from mid-range before the kernels (benchmarks/issue4_counts.py).
+#: Successes at 1 mm from mid-range before the kernels (benchmarks/paper_solver_counts.py).
 BEFORE_1MM = {
     ("ik-pid", "paper"): 985,
     ("state-space", "paper"): 732,
