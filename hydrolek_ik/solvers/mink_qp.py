@@ -19,10 +19,17 @@ URDF that the two parsers read differently is refused at construction. Each iter
 solves mink's QP (a ``FrameTask`` on the tip site, a ``ConfigurationLimit``) and
 integrates the step; convergence is judged by Pinocchio (``problem.error``), and joint
 vectors map between the two models by joint name.
+
+With a collision checker (``Solver(chain, collision=checker)``) the model keeps the
+URDF's ``<collision>`` shapes, holds the other joints at the checker's values, carries the
+scene's obstacles, and each QP also gets ``mink.CollisionAvoidanceLimit`` rows (see
+:mod:`~hydrolek_ik.solvers.mink_collision`). Without one, the model and the steps are
+exactly those above.
 """
 
 from __future__ import annotations
 
+import math
 import threading
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -43,11 +50,24 @@ from hydrolek_ik.solvers.base import (
     check_positive,
 )
 from hydrolek_ik.solvers.jacobian import STILL_THRESHOLD
+from hydrolek_ik.solvers.mink_collision import (
+    CollisionSettings,
+    GeomPairs,
+    add_obstacles,
+    check_body_agreement,
+    collision_limits,
+    freeze_held_joints,
+    geom_pairs,
+    quat_wxyz,
+    reference_configuration,
+)
 
 #: Name of the site added at the tip frame.
 TIP_SITE = "hydrolek_ik_tip"
 #: Largest allowed disagreement between MuJoCo and Pinocchio FK at setup [m or rad].
 FK_AGREEMENT = 1e-6
+#: With a collision checker: relative fall of the error that counts as progress.
+PROGRESS_FRACTION = 0.01
 
 
 @dataclass
@@ -67,6 +87,19 @@ class MinkParams:
         max_step: Largest joint change per iteration [rad or m] (uniform scaling).
         qp_solver: qpsolvers backend name.
         stall_steps: Consecutive iterations without joint movement that count as a stall.
+        collision_buffer: With a collision checker: clearance kept beyond the scene margin
+            (robot-obstacle) and between robot bodies [m].
+        collision_lookahead: With a collision checker: pairs closer than their minimum
+            distance plus this constrain a step [m].
+        collision_gain: With a collision checker: ``CollisionAvoidanceLimit`` gain in
+            (0, 1], the fraction of the gap to the minimum distance a pair may close per
+            step.
+        collision_max_step: With a collision checker: largest joint change per iteration
+            [rad or m] (the smaller of it and ``max_step``): mink's distance rows are
+            linear, so long steps overshoot them.
+        collision_patience: With a collision checker: iterations without a 1 % fall of
+            the error (position [m] + orientation [rad]) after which the attempt stops as
+            stalled (pressed against an obstacle; a restart does better).
     """
 
     orientation_cost: float = 1.0
@@ -77,17 +110,24 @@ class MinkParams:
     max_step: float = 0.5
     qp_solver: str = "daqp"
     stall_steps: int = 3
+    collision_buffer: float = 0.005
+    collision_lookahead: float = 0.1
+    collision_gain: float = 0.85
+    collision_max_step: float = 0.3
+    collision_patience: int = 20
 
 
-def mujoco_urdf(urdf_xml: str) -> str:
+def mujoco_urdf(urdf_xml: str, keep_collision: bool = False) -> str:
     """URDF text prepared for MuJoCo's compiler.
 
-    Removes every ``<visual>`` and ``<collision>`` element and sets the ``<mujoco>
-    <compiler>`` extension so fixed links stay bodies (``fusestatic="false"``) and
-    geometry-less links still compile (mass and inertia bounds).
+    Removes every ``<visual>`` element, and every ``<collision>`` element unless
+    ``keep_collision``, and sets the ``<mujoco><compiler>`` extension so fixed links stay
+    bodies (``fusestatic="false"``) and geometry-less links still compile (mass and
+    inertia bounds).
 
     Args:
         urdf_xml: URDF document text.
+        keep_collision: Keep the ``<collision>`` shapes (they become MuJoCo geoms).
 
     Returns:
         The modified URDF document text.
@@ -96,8 +136,9 @@ def mujoco_urdf(urdf_xml: str) -> str:
         root = ET.fromstring(urdf_xml)
     except ET.ParseError as exc:
         raise ModelError(f"mink: cannot parse the URDF: {exc}") from exc
+    strip = ("visual",) if keep_collision else ("visual", "collision")
     for link in root.iter("link"):
-        for tag in ("visual", "collision"):
+        for tag in strip:
             for element in link.findall(tag):
                 link.remove(element)
     ext = root.find("mujoco")
@@ -151,11 +192,19 @@ class MinkSolver(Solver):
     def validate_params(self, params: MinkParams) -> MinkParams:
         for field in ("orientation_cost", "lm_damping", "damping"):
             setattr(params, field, check_nonnegative(self.name, field, getattr(params, field)))
-        for field in ("dt", "max_step", "limit_gain"):
+        for field in ("collision_buffer", "collision_lookahead"):
+            setattr(params, field, check_nonnegative(self.name, field, getattr(params, field)))
+        for field in ("dt", "max_step", "limit_gain", "collision_gain", "collision_max_step"):
             setattr(params, field, check_positive(self.name, field, getattr(params, field)))
-        if params.limit_gain > 1:
-            raise InvalidOption(f"mink: limit_gain must be in (0, 1]; got {params.limit_gain!r}")
+        for field in ("limit_gain", "collision_gain"):
+            if getattr(params, field) > 1:
+                raise InvalidOption(
+                    f"mink: {field} must be in (0, 1]; got {getattr(params, field)!r}"
+                )
         params.stall_steps = check_integer(self.name, "stall_steps", params.stall_steps)
+        params.collision_patience = check_integer(
+            self.name, "collision_patience", params.collision_patience
+        )
         import qpsolvers
 
         if params.qp_solver not in qpsolvers.available_solvers:
@@ -170,32 +219,24 @@ class MinkSolver(Solver):
         import mujoco
 
         chain, p = self.chain, self.params
+        with_collision = self.collision is not None
         try:
-            spec = mujoco.MjSpec.from_string(mujoco_urdf(chain.robot.urdf_xml))
+            spec = mujoco.MjSpec.from_string(mujoco_urdf(chain.robot.urdf_xml, with_collision))
         except Exception as exc:  # MuJoCo raises plain ValueError
             raise ModelError(f"mink: MuJoCo cannot load the URDF: {exc}") from exc
-        keep = set(chain.joint_names)
-        missing = keep - {j.name for j in spec.joints}
-        if missing:
-            raise ModelError(f"mink: chain joints missing from the MuJoCo model: {sorted(missing)}")
-        removed = set()
-        for joint in list(spec.joints):
-            if joint.name not in keep:
-                removed.add(joint.name)
-                spec.delete(joint)
-            else:
-                i = chain.joint_names.index(joint.name)
-                joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
-                joint.range = [float(chain.lower[i]), float(chain.upper[i])]
-        for eq in list(spec.equalities):
-            if eq.name1 in removed or eq.name2 in removed:
-                spec.delete(eq)
+        removed = self._keep_chain_joints(spec)
+        #: Full Pinocchio configuration the held joints are frozen at (collision only).
+        self.reference_q: FloatArray | None = None
+        if self.collision is not None:
+            self.reference_q = reference_configuration(self.collision, chain)
+            freeze_held_joints(spec, chain, removed, self.reference_q)
+            add_obstacles(spec, self.collision, chain)
         bodies = {b.name for b in spec.bodies}
         tip_body, tip_rel = _frame_anchor(chain, chain.tip_frame, bodies)
         base_body, base_rel = _frame_anchor(chain, chain.base_frame, bodies)
         site = spec.body(tip_body).add_site(name=TIP_SITE)
         site.pos = tip_rel[:3, 3]
-        site.quat = _quat_wxyz(tip_rel[:3, :3])
+        site.quat = quat_wxyz(tip_rel[:3, :3])
         try:
             model = spec.compile()
         except Exception as exc:
@@ -205,6 +246,11 @@ class MinkSolver(Solver):
         self.qpos_index = np.array(
             [model.jnt_qposadr[model.joint(name).id] for name in chain.joint_names], dtype=int
         )
+        #: Geom groups of the collision limits (None without a checker).
+        self.geom_pairs: GeomPairs | None = (
+            geom_pairs(model, self.collision) if self.collision is not None else None
+        )
+        self._limits = [mink.ConfigurationLimit(model, gain=p.limit_gain)]
         self._local = threading.local()
         data = self.configuration.data
         # Non-chain joints are gone, so the base body's world pose is constant.
@@ -213,14 +259,59 @@ class MinkSolver(Solver):
         #: Pose of the chain's base frame in MuJoCo's world, shape ``(4, 4)``.
         self.base_in_world = world_base
         self._site_id = model.site(TIP_SITE).id
-        self._limits = [mink.ConfigurationLimit(model, gain=p.limit_gain)]
         self._check_agreement()
+        if self.reference_q is not None:
+            check_body_agreement(model, data, chain, self.qpos_index, self.reference_q)
+
+    def _keep_chain_joints(self, spec: Any) -> dict[str, str]:
+        """Delete every non-chain joint (and its equalities); limit the chain joints.
+
+        Returns:
+            Deleted joint name -> name of the body it moved.
+        """
+        import mujoco
+
+        chain = self.chain
+        keep = set(chain.joint_names)
+        missing = keep - {j.name for j in spec.joints}
+        if missing:
+            raise ModelError(f"mink: chain joints missing from the MuJoCo model: {sorted(missing)}")
+        removed: dict[str, str] = {}
+        for joint in list(spec.joints):
+            if joint.name not in keep:
+                removed[joint.name] = joint.parent.name
+                spec.delete(joint)
+            else:
+                i = chain.joint_names.index(joint.name)
+                joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+                joint.range = [float(chain.lower[i]), float(chain.upper[i])]
+        for eq in list(spec.equalities):
+            if eq.name1 in removed or eq.name2 in removed:
+                spec.delete(eq)
+        return removed
+
+    @property
+    def collision_settings(self) -> CollisionSettings | None:
+        """Settings of the collision limits (None without a checker)."""
+        if self.collision is None:
+            return None
+        p = self.params
+        return CollisionSettings(
+            margin=self.collision.model.margin,
+            buffer=p.collision_buffer,
+            lookahead=p.collision_lookahead,
+            gain=p.collision_gain,
+        )
 
     def _workspace(self) -> _Workspace:
-        """This thread's MuJoCo configuration and tasks (mink writes into both)."""
+        """This thread's MuJoCo configuration, tasks and collision limits (mink writes into them)."""
         ws = getattr(self._local, "workspace", None)
         if ws is None:
-            ws = self._local.workspace = _Workspace.create(self.mj_model, self.params)
+            limits = list(self._limits)  # ConfigurationLimit keeps no state for hinges
+            settings = self.collision_settings
+            if self.geom_pairs is not None and settings is not None:
+                limits += collision_limits(self.mj_model, self.geom_pairs, settings)
+            ws = self._local.workspace = _Workspace.create(self.mj_model, self.params, limits)
         return ws
 
     @property
@@ -276,23 +367,30 @@ class MinkSolver(Solver):
         tasks = [self._set_target(problem, ws)]
         previous = np.empty_like(q)
         still = 0
+        max_step = p.max_step
+        progress = None
+        if self.collision is not None:  # shorter steps, and give up when stuck at an obstacle
+            max_step = min(p.max_step, p.collision_max_step)
+            progress = _Progress(p.collision_patience)
         for k in range(problem.max_iterations):
             _, pos_err, ori_err = problem.error(q)
             if problem.converged(pos_err, ori_err):
                 return Attempt(Status.CONVERGED, k)
             if problem.timed_out():
                 return Attempt(Status.TIMEOUT, k)
+            if progress is not None and progress.stuck(pos_err + ori_err):
+                return Attempt(Status.STALLED, k)
             qpos[idx] = q
             conf.update(qpos)
             try:
                 velocity = mink.solve_ik(
-                    conf, tasks, p.dt, p.qp_solver, damping=p.damping, limits=self._limits
+                    conf, tasks, p.dt, p.qp_solver, damping=p.damping, limits=ws.limits
                 )
             except mink.NoSolutionFound:
                 return Attempt(Status.NUMERICAL_ERROR, k)
             largest = float(np.abs(velocity).max()) * p.dt
-            if largest > p.max_step:
-                velocity *= p.max_step / largest
+            if largest > max_step:
+                velocity *= max_step / largest
             mujoco.mj_integratePos(model, qpos, velocity, p.dt)
             previous[:] = q
             np.clip(qpos[idx], lower, upper, out=q)
@@ -306,16 +404,36 @@ class MinkSolver(Solver):
         return Attempt(Status.ITERATION_LIMIT, problem.max_iterations)
 
 
+class _Progress:
+    """Counts iterations since the error last fell by :data:`PROGRESS_FRACTION`."""
+
+    def __init__(self, patience: int) -> None:
+        self.patience = patience
+        self.best = math.inf
+        self.since = 0
+
+    def stuck(self, error: float) -> bool:
+        """Record this iteration's error; True after ``patience`` iterations without progress."""
+        if error < self.best * (1.0 - PROGRESS_FRACTION):
+            self.best, self.since = error, 0
+            return False
+        self.since += 1
+        return self.since >= self.patience
+
+
 @dataclass
 class _Workspace:
-    """Per-thread mutable state of :class:`MinkSolver`: joint positions, data, tasks."""
+    """Per-thread mutable state of :class:`MinkSolver`: joint positions, data, tasks, limits."""
 
     qpos: FloatArray
     configuration: Any
     tasks: dict[int, Any]
+    #: The limits of this thread's QPs: the shared ConfigurationLimit, then this thread's
+    #: own collision limits (they keep scratch buffers).
+    limits: list[Any]
 
     @classmethod
-    def create(cls, model: Any, p: MinkParams) -> _Workspace:
+    def create(cls, model: Any, p: MinkParams, limits: list[Any]) -> _Workspace:
         import mink
 
         qpos = model.qpos0.copy()
@@ -323,13 +441,4 @@ class _Workspace:
             3: mink.FrameTask(TIP_SITE, "site", 1.0, 0.0, lm_damping=p.lm_damping),
             6: mink.FrameTask(TIP_SITE, "site", 1.0, p.orientation_cost, lm_damping=p.lm_damping),
         }
-        return cls(qpos, mink.Configuration(model, qpos), tasks)
-
-
-def _quat_wxyz(rotation: FloatArray) -> FloatArray:
-    """Quaternion ``(w, x, y, z)`` of a rotation matrix (MuJoCo's order)."""
-    import mujoco
-
-    quat = np.empty(4)
-    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(rotation, dtype=float).reshape(9))
-    return quat
+        return cls(qpos, mink.Configuration(model, qpos), tasks, limits)
