@@ -160,6 +160,14 @@ def test_bad_collision_parameters(right_arm: Chain) -> None:
         create_solver("mink", right_arm, collision_patience=0)
     with pytest.raises(InvalidOption, match="collision_buffer"):
         create_solver("mink", right_arm, collision_buffer=-0.01)
+    with pytest.raises(InvalidOption, match="collision_relaxation"):
+        create_solver("mink", right_arm, collision_relaxation=0.01)
+
+
+def test_relaxation_reaches_mink(right_arm: Chain, clutter: CollisionChecker) -> None:
+    solver = create_solver("mink", right_arm, collision=clutter, collision_relaxation=-0.005)
+    assert isinstance(solver, MinkSolver)
+    assert all(limit.bound_relaxation == -0.005 for limit in solver._workspace().limits[1:])
 
 
 # ---------------------------------------------------------------------- solving

@@ -59,12 +59,16 @@ class CollisionSettings:
         buffer: Clearance kept beyond the margin (and between robot bodies).
         lookahead: Pairs closer than their minimum distance plus this constrain a step.
         gain: mink's gain in (0, 1]: fraction of the gap a pair may close per step.
+        relaxation: mink's ``bound_relaxation`` [m]: added to every active row's bound;
+            negative values make pairs inside their minimum distance move apart by that
+            much per step (mink alone only stops them from approaching).
     """
 
     margin: float
     buffer: float
     lookahead: float
     gain: float
+    relaxation: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -213,6 +217,7 @@ def collision_limits(model: Any, pairs: GeomPairs, settings: CollisionSettings) 
             gain=settings.gain,
             minimum_distance_from_collisions=minimum,
             collision_detection_distance=minimum + settings.lookahead,
+            bound_relaxation=settings.relaxation,
         )
         if limit.max_num_contacts:
             limits.append(limit)

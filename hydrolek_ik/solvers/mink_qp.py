@@ -100,6 +100,9 @@ class MinkParams:
         collision_patience: With a collision checker: iterations without a 1 % fall of
             the error (position [m] + orientation [rad]) after which the attempt stops as
             stalled (pressed against an obstacle; a restart does better).
+        collision_relaxation: With a collision checker: mink's ``bound_relaxation`` [m],
+            added to the bound of every pair within the lookahead; negative values push
+            pairs inside their minimum distance apart by that much per step.
     """
 
     orientation_cost: float = 1.0
@@ -115,6 +118,7 @@ class MinkParams:
     collision_gain: float = 0.85
     collision_max_step: float = 0.3
     collision_patience: int = 20
+    collision_relaxation: float = 0.0
 
 
 def mujoco_urdf(urdf_xml: str, keep_collision: bool = False) -> str:
@@ -205,6 +209,15 @@ class MinkSolver(Solver):
         params.collision_patience = check_integer(
             self.name, "collision_patience", params.collision_patience
         )
+        relax = params.collision_relaxation
+        if isinstance(relax, bool) or not isinstance(relax, (int, float, np.floating, np.integer)):
+            raise InvalidOption(f"mink: collision_relaxation must be a number; got {relax!r}")
+        if not math.isfinite(relax) or relax > 0:
+            raise InvalidOption(
+                f"mink: collision_relaxation must be finite and <= 0 [m] (> 0 would let pairs "
+                f"approach inside their minimum distance); got {relax!r}"
+            )
+        params.collision_relaxation = float(relax)
         import qpsolvers
 
         if params.qp_solver not in qpsolvers.available_solvers:
@@ -301,6 +314,7 @@ class MinkSolver(Solver):
             buffer=p.collision_buffer,
             lookahead=p.collision_lookahead,
             gain=p.collision_gain,
+            relaxation=p.collision_relaxation,
         )
 
     def _workspace(self) -> _Workspace:
