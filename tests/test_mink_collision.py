@@ -7,12 +7,19 @@ in front of the right arm (pipes, a crate, a rock).
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import mujoco
 import numpy as np
 import pytest
 
-from hydrolek_ik.collision import CollisionChecker, CollisionModel, bundled_srdf, parse_scene
+from hydrolek_ik.collision import (
+    CollisionChecker,
+    CollisionModel,
+    bundled_srdf,
+    load_scene,
+    parse_scene,
+)
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import Chain, RobotModel
 from hydrolek_ik.results import Result, Status
@@ -228,3 +235,19 @@ def test_shared_solver_with_a_checker_in_eight_threads(
         threaded = list(pool.map(run, range(len(targets))))
     assert [key(r) for r in threaded] == [key(r) for r in sequential]
     assert any(r.attempts > 1 for r in sequential)
+
+
+@pytest.mark.slow
+def test_example_scene_verified_free(hydrolek: RobotModel, right_arm: Chain) -> None:
+    """The shipped scene, 300 collision-free targets, 20 attempts: >= 99 % verified free."""
+    scene = load_scene(Path(__file__).resolve().parents[1] / "docs" / "examples" / "scene.yaml")
+    checker = CollisionChecker(CollisionModel(hydrolek, scene, bundled_srdf()), right_arm)
+    solver = create_solver("mink", right_arm, collision=checker)
+    targets = _free_targets(right_arm, checker, 300, seed=0)
+    verified = 0
+    for t in targets:
+        res = solver.solve(t, options=SolveOptions(attempts=20))
+        reached = float(np.linalg.norm(right_arm.fk_position(res.q) - t)) <= 1e-3
+        verified += reached and not checker.check(res.q).in_collision
+        assert res.success == (reached and not checker.check(res.q).in_collision)
+    assert verified >= 0.99 * len(targets)
