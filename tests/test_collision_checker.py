@@ -325,13 +325,15 @@ def test_full_configuration_maps_by_joint_name(
 
 
 def test_hold_values_and_sub_chains(robot: RobotModel, example: CollisionModel) -> None:
-    wrist = robot.chain("right_link_2", "right_tool0")  # joints 3..6 move, 1 and 2 held
-    hold = {"right_joint_1": 0.2, "right_joint_2": 0.4, "left_gripper_joint": 0.0}
+    wrist = robot.chain("right_link_2", "right_tool0")  # joints 3..6 move
+    hold = {"left_joint_1": 0.2, "left_gripper_joint": 0.0}
     qf = example.full_configuration(wrist, [0.1, 0.2, -0.5, 1.0], hold)
     idx = {
         n: robot.pin_model.joints[robot.pin_model.getJointId(n)].idx_q for n in robot.joint_names
     }
-    assert qf[idx["right_joint_1"]] == 0.2 and qf[idx["right_joint_2"]] == 0.4
+    # joints 1 and 2 are upstream of the base: where the chain's FK locks them (neutral)
+    assert qf[idx["right_joint_1"]] == 0.0 and qf[idx["right_joint_2"]] == 0.0
+    assert qf[idx["left_joint_1"]] == 0.2
     assert qf[idx["right_joint_3"]] == 0.1 and qf[idx["right_joint_6"]] == 1.0
     assert qf[idx["left_gripper_joint"]] == 0.0
     assert qf[idx["left_joint_2"]] == example.home[idx["left_joint_2"]] == 1.0  # SRDF home

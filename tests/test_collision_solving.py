@@ -141,3 +141,21 @@ def test_batch_with_collision_equals_single_solves(hydrolek: RobotModel, right_a
         single = solver.solve(Target(t), options=opts)
         assert single.status.value == batch[i].status.value
         np.testing.assert_array_equal(single.q, batch.q[i])
+
+
+def test_joints_upstream_of_the_base_are_checked_where_the_chain_assumes_them(
+    hydrolek: RobotModel,
+) -> None:
+    """A chain from right_link_2 locks right_joint_1..2 at neutral: so must the checker."""
+    import pinocchio as pin
+
+    chain = hydrolek.chain("right_link_2", "right_tool0")
+    model = CollisionModel(hydrolek, None, bundled_srdf())
+    checker = CollisionChecker(model, chain)
+    full = checker.full_configuration(chain.mid_configuration)
+    pm = hydrolek.pin_model
+    for name in ("right_joint_1", "right_joint_2"):
+        idx = pm.joints[pm.getJointId(name)].idx_q
+        assert full[idx] == pin.neutral(pm)[idx]
+    with pytest.raises(UsageError, match="between the root and the chain's base"):
+        CollisionChecker(model, chain, {"right_joint_2": 0.3})

@@ -308,9 +308,33 @@ class JointMapping:
         self.v_index = np.array([j.idx_v for j in joints], dtype=np.intp)
         self._sizes = [c.n for c in chains]
         base = np.array(model.home, dtype=float)
+        self._upstream = self._pin_upstream(model, base)
         self._apply_hold(model, base, hold or {})
         base.setflags(write=False)
         self.base = base
+
+    def _pin_upstream(self, model: CollisionModel, base: FloatArray) -> dict[str, str]:
+        """Put joints between the root and each chain's base at their neutral values.
+
+        A :class:`~hydrolek_ik.model.Chain` is built with every joint upstream of its base
+        locked at Pinocchio's neutral configuration, so those are the values its FK
+        assumes; checking them anywhere else would check another pose than the one solved.
+        Returns ``joint name -> base frame`` of the joints pinned this way.
+        """
+        pin_model = model.robot.pin_model
+        neutral = pin.neutral(pin_model)
+        pinned: dict[str, str] = {}
+        for chain in self.chains:
+            frame = pin_model.frames[model.robot.frame_id(chain.base_frame)]
+            for j in pin_model.supports[frame.parentJoint]:
+                if j == 0:
+                    continue
+                joint = pin_model.joints[j]
+                base[joint.idx_q : joint.idx_q + joint.nq] = neutral[
+                    joint.idx_q : joint.idx_q + joint.nq
+                ]
+                pinned[str(pin_model.names[j])] = chain.base_frame
+        return pinned
 
     def _apply_hold(
         self, model: CollisionModel, base: FloatArray, hold: Mapping[str, float]
@@ -323,6 +347,12 @@ class JointMapping:
                 raise UsageError(
                     f"hold joint {name!r} is moved by the chains; hold only joints outside "
                     f"them: {', '.join(valid)}"
+                )
+            if name in self._upstream:
+                raise UsageError(
+                    f"hold joint {name!r} lies between the root and the chain's base "
+                    f"{self._upstream[name]!r}: the chain is solved with it at its neutral "
+                    f"value, so it cannot be held elsewhere (choose a base upstream of it)"
                 )
             if name not in valid:
                 raise JointNotFound(str(name), valid, what="hold joint")
