@@ -132,12 +132,17 @@ class CollisionChecker:
         chains: The chain (or chains) whose joints move; their joint vectors are what
             :meth:`check` takes.
         hold: Values [rad or m] of joints outside the chains; others stay at home.
+        include_static: Whether the static pairs count (the default). False checks only
+            the pairs whose distance the chain joints change: "are the moving bodies
+            clear?", whatever the held bodies touch among themselves (multi-goal solving
+            holds another arm that way, :mod:`hydrolek_ik.multi`).
 
     Attributes:
         model: The collision model.
         chains: The chains, in order.
         joint_names: Chain joint names in the order of ``q`` (``n`` of them).
-        static_collisions: Pairs in collision whatever the chain joints do.
+        static_collisions: Pairs in collision whatever the chain joints do (empty, and
+            no warning, with ``include_static=False``).
 
     Raises:
         UsageError: Bad chains or hold values (see
@@ -149,8 +154,11 @@ class CollisionChecker:
         model: CollisionModel,
         chains: Chain | Sequence[Chain],
         hold: Mapping[str, float] | None = None,
+        *,
+        include_static: bool = True,
     ) -> None:
         self.model = model
+        self.include_static = bool(include_static)
         self._map = JointMapping(model, chains, hold)
         self.chains = self._map.chains
         self.joint_names = self._map.joint_names
@@ -168,7 +176,11 @@ class CollisionChecker:
         joints = [int(o.parentJoint) for o in objects]
         drive = [driving_coordinates(pin_model, j, varying) for j in joints]
         dynamic = [p for p, (a, b) in enumerate(model.pair_geometries) if drive[a] != drive[b]]
-        self._static = [p for p, (a, b) in enumerate(model.pair_geometries) if drive[a] == drive[b]]
+        self._static = (
+            [p for p, (a, b) in enumerate(model.pair_geometries) if drive[a] == drive[b]]
+            if self.include_static
+            else []
+        )
         used = sorted({g for p in dynamic for g in model.pair_geometries[p]})
         # Capsules of geometry objects that some chain joint moves are placed on every call;
         # the others are placed once.
