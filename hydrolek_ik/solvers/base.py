@@ -35,6 +35,7 @@ and register it under the ``hydrolek_ik.solvers`` entry-point group.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import os
@@ -167,6 +168,20 @@ class Solver(ABC):
         values.update(params)
         self.params = self._build_params(values)
         self.setup()
+
+    def with_collision(self, collision: CollisionChecker | None) -> Solver:
+        """This solver (same parameters and compiled state) checking against ``collision``.
+
+        A shallow copy that shares everything but the checker, so no setup runs again:
+        multi-goal solving (:mod:`hydrolek_ik.multi`) binds one solver per chain to a
+        checker that holds the other arms where they currently are.
+
+        Raises:
+            UsageError: ``collision`` is not a checker for this chain's joints.
+        """
+        clone = copy.copy(self)
+        clone.collision = _checked_collision(collision, self.chain)
+        return clone
 
     # ------------------------------------------------------------------ parameters
     def presets(self) -> dict[str, dict[str, Any]]:
