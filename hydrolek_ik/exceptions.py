@@ -84,6 +84,22 @@ class ChainError(UsageError):
     """Base and tip frames do not define a usable serial chain."""
 
 
+class ChainsShareJoints(ChainError):
+    """Chains solved together move a joint in common (each joint may belong to one goal).
+
+    Attributes:
+        shared: ``joint name -> tip frames`` of the chains that all move it.
+    """
+
+    def __init__(self, shared: dict[str, list[str]], base: str) -> None:
+        self.shared = {joint: list(tips) for joint, tips in shared.items()}
+        shown = "; ".join(f"{joint} (moves {', '.join(tips)})" for joint, tips in shared.items())
+        super().__init__(
+            f"the chains from {base!r} share joints: {shown}; goals solved together need "
+            f"tips on separate branches (e.g. one per arm), each joint moved by one goal"
+        )
+
+
 class UnsupportedJoint(ModelError):
     """The chain contains a joint type the solvers cannot handle."""
 

@@ -15,6 +15,7 @@ import hashlib
 import math
 import os
 import threading
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -90,6 +91,25 @@ class RobotModel:
     def model_hash(self) -> str:
         """SHA-256 of the URDF text (identifies the model in tuned-parameter files)."""
         return hashlib.sha256(self.urdf_xml.encode()).hexdigest()
+
+    @cached_property
+    def root_link(self) -> str:
+        """Name of the URDF's root link: the one link that is no joint's child.
+
+        The common base of multi-goal solves (``base_link`` on the bundled robot).
+        """
+        tree = ET.fromstring(self.urdf_xml)
+        children = {
+            child.get("link")
+            for joint in tree.findall("joint")
+            if (child := joint.find("child")) is not None
+        }
+        roots = [
+            name for link in tree.findall("link") if (name := link.get("name")) not in children
+        ]
+        if len(roots) != 1 or roots[0] is None:  # validation refuses such a URDF first
+            raise URDFError([f"expected one root link, found {roots}"], self.source)
+        return roots[0]
 
     @cached_property
     def frame_names(self) -> list[str]:
