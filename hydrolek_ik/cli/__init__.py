@@ -73,7 +73,13 @@ def _broken_command(name: str, value: str, exc: Exception) -> click.Command:
     "lists them), with its usual base and tip frames unless --base/--tip are given; "
     "instead of --urdf.",
 )
-@click.option("--base", default=DEFAULT_BASE, show_default=True, help="Base frame of the chain.")
+@click.option(
+    "--base",
+    default=DEFAULT_BASE,
+    show_default=True,
+    help="Base frame of the chain (with `solve --goal`: of every goal's chain, default "
+    "the URDF's root link).",
+)
 @click.option("--tip", default=DEFAULT_TIP, show_default=True, help="Tip frame of the chain.")
 @click.option(
     "--scene",
@@ -126,9 +132,14 @@ def main(
     """
     if robot is not None:
         urdf, base, tip = _example_robot(ctx, robot, urdf, base, tip)
+    given = frozenset(
+        p
+        for p in ("base", "tip")
+        if ctx.get_parameter_source(p) not in (None, ParameterSource.DEFAULT)
+    )
     ctx.obj = CLIContext(
         urdf=urdf, base=base, tip=tip, scene=scene, srdf=srdf, collision=collision,
-        hold=_parse_hold(hold),
+        hold=_parse_hold(hold), explicit=given,
     )  # fmt: skip
 
 

@@ -32,7 +32,8 @@ class CLIContext:
 
     ``scene``/``srdf``/``collision``/``hold`` are ``--scene``, ``--srdf``, ``--collision``
     and ``--hold JOINT=VALUE``; collisions are checked when a scene or ``--collision``
-    is given.
+    is given. ``explicit`` names the chain options given rather than defaulted (``solve
+    --goal`` takes the URDF root as base unless ``--base`` was given).
     """
 
     urdf: str | None = None
@@ -42,6 +43,8 @@ class CLIContext:
     srdf: str | None = None
     collision: bool = False
     hold: dict[str, float] = field(default_factory=dict)
+    #: Global options given on the command line rather than defaulted (``"base"``, ``"tip"``).
+    explicit: frozenset[str] = frozenset()
     _robot: RobotModel | None = field(default=None, repr=False)
     _chain: Chain | None = field(default=None, repr=False)
     _collision_model: Any = field(default=None, repr=False)
@@ -57,6 +60,10 @@ class CLIContext:
         if self._chain is None:
             self._chain = self.robot().chain(self.base, self.tip)
         return self._chain
+
+    def goal_base(self) -> str:
+        """Common base of ``solve --goal`` chains: ``--base`` if given, else the URDF's root."""
+        return self.base if "base" in self.explicit else self.robot().root_link
 
     @property
     def checks_collisions(self) -> bool:

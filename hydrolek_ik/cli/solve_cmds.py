@@ -9,11 +9,14 @@ from hydrolek_ik.cli import options
 from hydrolek_ik.cli.common import (
     EXIT_FAILED,
     CLIContext,
+    OneLineErrors,
     echo_json,
     handle_errors,
     parse_floats,
     pass_context,
 )
+from hydrolek_ik.cli.goal_solve import check_goal_options, solve_goals_command
+from hydrolek_ik.exceptions import UsageError
 from hydrolek_ik.solvers.base import SolveOptions
 from hydrolek_ik.solvers.registry import create_solver, discover
 from hydrolek_ik.targets import LENGTH_UNITS, Target, length_scale
@@ -36,7 +39,7 @@ def solvers(as_json: bool) -> None:
         )
 
 
-@click.command("solve")
+@click.command("solve", cls=OneLineErrors)
 @click.option(
     "--solver",
     "solver_name",
@@ -48,9 +51,9 @@ def solvers(as_json: bool) -> None:
     "--target",
     nargs=3,
     type=float,
-    required=True,
+    default=None,
     metavar="X Y Z",
-    help="Target position in the chain's base frame (in --units).",
+    help="Target position in the chain's base frame (in --units). Either --target or --goal.",
 )
 @click.option(
     "--rpy",
@@ -61,11 +64,29 @@ def solvers(as_json: bool) -> None:
     help="Target orientation: roll, pitch, yaw [rad] (URDF convention).",
 )
 @click.option(
+    "--goal",
+    "goals",
+    multiple=True,
+    type=(str, float, float, float),
+    metavar="FRAME X Y Z",
+    help="A tip frame and its target position in --base (in --units), repeatable: the "
+    "goals are solved together, one chain per goal from --base [default there: the URDF's "
+    "root link], jointly collision-free with --scene/--collision. Instead of --target.",
+)
+@click.option(
+    "--goal-rpy",
+    "goal_rpys",
+    multiple=True,
+    type=(str, float, float, float),
+    metavar="FRAME R P Y",
+    help="Orientation of the --goal of FRAME: roll, pitch, yaw [rad] (repeatable).",
+)
+@click.option(
     "--units",
     type=click.Choice(sorted(LENGTH_UNITS)),
     default="m",
     show_default=True,
-    help="Length unit of --target.",
+    help="Length unit of --target and --goal.",
 )
 @options.position_tolerance()
 @options.orientation_tolerance()
@@ -81,8 +102,10 @@ def solvers(as_json: bool) -> None:
 def solve(
     obj: CLIContext,
     solver_name: str,
-    target: tuple[float, float, float],
+    target: tuple[float, float, float] | None,
     rpy: tuple[float, float, float] | None,
+    goals: tuple[tuple[str, float, float, float], ...],
+    goal_rpys: tuple[tuple[str, float, float, float], ...],
     units: str,
     tol: float,
     orientation_tol: float,
@@ -94,11 +117,11 @@ def solve(
     preset: str | None,
     as_json: bool,
 ) -> None:
-    """Solve one target; exit 0 when solved, 1 when not."""
-    chain = obj.chain()
-    position = np.asarray(target, dtype=float) * length_scale(units)
-    goal = Target(position) if rpy is None else Target.from_rpy(position, rpy)
-    start = None if q0 is None else parse_floats(q0, "--q0", chain.n)
+    """Solve one target, or several tips together (--goal); exit 0 when solved, 1 when not.
+
+    With --goal, --json gives `q` (every solved joint: goals in the order given, each
+    chain's joints base to tip), `q_by_joint`, and per goal its status and errors.
+    """
     options = SolveOptions(
         position_tolerance=tol,
         orientation_tolerance=orientation_tol,
@@ -107,6 +130,19 @@ def solve(
         attempts=attempts,
         seed=restart_seed,
     )
+    params = click.get_current_context().params
+    if goals:
+        check_goal_options(obj, params)
+        solve_goals_command(obj, params, options)
+        return
+    if target is None:
+        raise UsageError("give --target X Y Z (one chain) or --goal FRAME X Y Z (several tips)")
+    if goal_rpys:
+        raise UsageError("--goal-rpy orients a --goal; with --target use --rpy")
+    chain = obj.chain()
+    position = np.asarray(target, dtype=float) * length_scale(units)
+    goal = Target(position) if rpy is None else Target.from_rpy(position, rpy)
+    start = None if q0 is None else parse_floats(q0, "--q0", chain.n)
     solver = create_solver(solver_name, chain, preset=preset, collision=obj.collision_checker())
     result = solver.solve(goal, q0=start, options=options)
     if as_json:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -36,6 +37,7 @@ class MultiGoalResult:
         min_clearance_m: With collision checking: the smallest distance of the whole
             configuration [m]; else None.
         closest_pair: With collision checking: the bodies at that distance.
+        chain_joint_names: Each goal's chain joints (``joint_names`` split by goal).
     """
 
     goals: tuple[Goal, ...]
@@ -50,6 +52,7 @@ class MultiGoalResult:
     base: str
     min_clearance_m: float | None = None
     closest_pair: tuple[str, str] | None = None
+    chain_joint_names: tuple[tuple[str, ...], ...] = ()
 
     @property
     def frames(self) -> tuple[str, ...]:
@@ -92,8 +95,9 @@ class MultiGoalResult:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (the keys of ``hydrolek-ik solve --goal ... --json``)."""
         goals = []
-        for goal, res in zip(self.goals, self.results, strict=True):
-            entry = {"frame": goal.frame, **res.to_dict()}
+        names: Sequence[Sequence[str] | None] = self.chain_joint_names or [None] * len(self.goals)
+        for goal, res, joints in zip(self.goals, self.results, names, strict=True):
+            entry = {"frame": goal.frame, **res.to_dict(None if joints is None else list(joints))}
             entry.pop("solver", None)
             goals.append(entry)
         out: dict[str, Any] = {

@@ -308,6 +308,7 @@ class MultiGoalSolver:
             base=self.base,
             min_clearance_m=None if clearance is None else clearance.min_clearance_m,
             closest_pair=None if clearance is None else clearance.closest_pair,
+            chain_joint_names=tuple(tuple(c.joint_names) for c in self.chains),
         )
 
 
