@@ -25,6 +25,15 @@ Modules, one job each:
 """
 
 from hydrolek_ik.exceptions import ChainsShareJoints
+from hydrolek_ik.multi.goal_sets import (
+    GoalSet,
+    goal_sets_csv_text,
+    is_goal_header,
+    parse_goal_sets_csv,
+    read_goal_sets,
+    sample_goal_sets,
+    write_goal_sets,
+)
 from hydrolek_ik.multi.goals import Goal, as_goals, goal_chains, split_configuration
 from hydrolek_ik.multi.result import MultiGoalResult
 from hydrolek_ik.multi.solver import DEFAULT_ROUNDS, MultiGoalSolver, solve_goals
@@ -33,10 +42,17 @@ __all__ = [
     "DEFAULT_ROUNDS",
     "ChainsShareJoints",
     "Goal",
+    "GoalSet",
     "MultiGoalResult",
     "MultiGoalSolver",
     "as_goals",
     "goal_chains",
+    "goal_sets_csv_text",
+    "is_goal_header",
+    "parse_goal_sets_csv",
+    "read_goal_sets",
+    "sample_goal_sets",
     "solve_goals",
     "split_configuration",
+    "write_goal_sets",
 ]
