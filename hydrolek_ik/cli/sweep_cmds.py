@@ -27,6 +27,7 @@ from hydrolek_ik.cli.sweep_args import (
     fresh_arguments,
     resume_arguments,
 )
+from hydrolek_ik.cli.sweep_goals import is_goal_file, run_goal_file
 
 if TYPE_CHECKING:
     from hydrolek_ik.model import Chain
@@ -91,7 +92,10 @@ def _table(results: StatsTable) -> str:
     type=click.Path(dir_okay=False),
     default=None,
     help="Target file instead of sampling: CSV `x,y,z[,qx,qy,qz,qw]` in metres in the "
-    "chain's base frame, or .npy (N,3)/(N,7).",
+    "chain's base frame, or .npy (N,3)/(N,7). A CSV with columns `<frame>.x,<frame>.y,"
+    "<frame>.z[,<frame>.qx..qw]` per tip holds goal sets: each row's tips are solved "
+    "together from --base (default there: the URDF's root link), jointly collision-free "
+    "with --scene/--collision, one row of solutions.csv with every solved joint.",
 )
 @options.position_tolerance(multiple=True)
 @options.orientation_tolerance()
@@ -172,9 +176,12 @@ def sweep(
     """
     obj = ctx.ensure_object(CLIContext)
     check_exclusive(ctx)
-    chain = obj.chain()
-    arguments = resume_arguments(ctx, chain) if resume else fresh_arguments(ctx, chain)
-    summary = _run(ctx, chain, arguments)
+    if is_goal_file(targets_file):
+        summary = _run_goals(ctx, obj)
+    else:
+        chain = obj.chain()
+        arguments = resume_arguments(ctx, chain) if resume else fresh_arguments(ctx, chain)
+        summary = _run(ctx, chain, arguments)
     if as_json:
         echo_json(summary.to_dict())
         return
@@ -183,6 +190,15 @@ def sweep(
         click.echo(f"(resumed: {summary.rows_skipped} rows were already done)")
     if out_dir is not None:
         click.echo(f"wrote {Path(out_dir) / 'summary.json'} and solutions.csv")
+
+
+def _run_goals(ctx: click.Context, obj: CLIContext) -> SweepSummary:
+    """The sweep of a goal file (several tips per row), with a progress bar."""
+    bar = _Progress("sweep", progress_enabled(ctx.params["progress"]))
+    try:
+        return run_goal_file(ctx, obj, bar)
+    finally:
+        bar.close()
 
 
 def _run(ctx: click.Context, chain: Chain, arguments: dict[str, Any]) -> SweepSummary:

@@ -51,12 +51,15 @@ explicitly must take the targets and the preset, else the sweep is refused.
 :mod:`~hydrolek_ik.sweep.recorded` (a folder's recorded run, for resuming it),
 :mod:`~hydrolek_ik.sweep.quiet` (numpy floating-point errors counted into one notice),
 :mod:`~hydrolek_ik.sweep.summary` (:class:`SweepSummary`),
-:mod:`~hydrolek_ik.sweep.run` (:func:`run_sweep`) and
-:mod:`~hydrolek_ik.sweep.figures` (the arrays behind the plots).
+:mod:`~hydrolek_ik.sweep.run` (:func:`run_sweep`),
+:mod:`~hydrolek_ik.sweep.figures` (the arrays behind the plots) and
+:mod:`~hydrolek_ik.sweep.goal_sweep` (:func:`run_goal_sweep`: several tips solved together
+per row, from a :class:`~hydrolek_ik.multi.GoalSet`).
 """
 
 from hydrolek_ik.environment import environment_info
 from hydrolek_ik.sweep.config import DEFAULT_SWEEP_TIMEOUT, ProgressCallback, SweepConfig
+from hydrolek_ik.sweep.goal_sweep import GOAL_RUN_FORMAT, run_goal_sweep
 from hydrolek_ik.sweep.recorded import RecordedSweep
 from hydrolek_ik.sweep.rows import (
     LEADING_COLUMNS,
@@ -92,6 +95,7 @@ from hydrolek_ik.sweep.summary import SUMMARY_FORMAT, SweepSummary
 __all__ = [
     "ALL_SOLVERS",
     "DEFAULT_SWEEP_TIMEOUT",
+    "GOAL_RUN_FORMAT",
     "LEADING_COLUMNS",
     "OLD_RUN_FORMATS",
     "RUN_FILE",
@@ -119,6 +123,7 @@ __all__ = [
     "read_solutions",
     "resolve_start",
     "restart_seed_for",
+    "run_goal_sweep",
     "run_sweep",
     "summarize",
     "target_incompatibility",
