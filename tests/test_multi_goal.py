@@ -229,3 +229,21 @@ def test_seeded_count_in_the_example_scene(hydrolek: RobotModel, cluttered: Coll
         assert ok == res.success  # a success is never a collision
         solved += ok
     assert solved >= 49
+
+
+def test_readme_and_package_examples_run(monkeypatch: pytest.MonkeyPatch) -> None:
+    import re
+    import textwrap
+
+    import hydrolek_ik.multi
+
+    root = Path(__file__).resolve().parents[1]
+    monkeypatch.chdir(root)
+    section = (root / "README.md").read_text().split("## Both arms together")[1]
+    block = re.search(r"```python\n(.*?)```", section, re.S)
+    assert block
+    exec(compile(block.group(1), "README.md", "exec"), {})
+    doc = hydrolek_ik.multi.__doc__ or ""
+    match = re.search(r"Quick start::\n\n(.*?)\n\n\S", doc, re.S)
+    assert match
+    exec(compile(textwrap.dedent(match.group(1)), "hydrolek_ik.multi", "exec"), {})

@@ -9,7 +9,7 @@ Quick start::
     robot = hik.RobotModel.load()
     model = CollisionModel(robot, None, bundled_srdf())        # arm-arm and chassis pairs
     both = MultiGoalSolver(robot, ["left_tool0", "right_tool0"], collision=model)
-    result = both.solve([hik.Target.from_xyz(1.2, 0.5, 0.6), hik.Target.from_xyz(1.2, -0.5, 0.6)])
+    result = both.solve([hik.Target.from_xyz(1.3, 0.5, 0.6), hik.Target.from_xyz(1.3, -0.3, 0.6)])
     print(result.success, result.status, result.q_by_joint)    # targets in base_link [m]
 
 Modules, one job each:
