@@ -613,3 +613,33 @@ def test_example_scene_is_cluttered_enough_for_collision_unaware_lm(
         checker.check(q).in_collision for q, ok in zip(batch.q, batch.success, strict=True) if ok
     ]
     assert np.mean(hits) >= 0.04
+
+
+@pytest.mark.parametrize("include_static", [True, False])
+def test_with_hold_equals_a_new_checker(
+    robot: RobotModel, example: CollisionModel, include_static: bool
+) -> None:
+    """Re-held checkers (sharing the template's scratch space, used in turns) answer as new ones."""
+    left = robot.chain("base_link", "left_tool0")
+    right = robot.chain("base_link", "right_tool0")
+    rng = np.random.default_rng(4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", StaticCollisionWarning)
+        template = CollisionChecker(example, left, include_static=include_static)
+        holds = [dict(zip(right.joint_names, q.tolist(), strict=True))
+                 for q in right.random_configurations(4, rng)]  # fmt: skip
+        held = [template.with_hold(h) for h in holds]
+        fresh = [CollisionChecker(example, left, h, include_static=include_static) for h in holds]
+    for q in left.random_configurations(10, rng):
+        for a, b in zip(held, fresh, strict=True):  # alternate the clones on one thread
+            assert a.check(q) == b.check(q)
+            ra, rb = a.constraints(q, 0.1), b.constraints(q, 0.1)
+            assert ra.pairs == rb.pairs
+            np.testing.assert_allclose(ra.distances, rb.distances)
+            np.testing.assert_allclose(ra.gradients, rb.gradients)
+        assert template.check(q) == CollisionChecker(
+            example, left, include_static=include_static
+        ).check(q)
+    assert [a.static_collisions for a in held] == [b.static_collisions for b in fresh]
+    with pytest.raises(UsageError, match="moved by the chains"):
+        template.with_hold({"left_joint_1": 0.0})

@@ -23,6 +23,7 @@ Thread safety: the checker and its model are read-only after construction; Pinoc
 
 from __future__ import annotations
 
+import copy
 import math
 import threading
 import warnings
@@ -122,6 +123,8 @@ class _Workspace:
         most = max(len(checker._obstacle.pair_list), len(checker._self.pair_list), 1)
         self.bounds = np.empty(most)
         self.order = np.empty(most, dtype=np.intp)
+        # Checkers made by with_hold share this workspace; each places its own fixed capsules.
+        self.owner: CollisionChecker = checker
 
 
 class CollisionChecker:
@@ -219,10 +222,12 @@ class CollisionChecker:
         self._local_capsules = local
         self._local_capsules.setflags(write=False)
 
-    def _evaluate_static(self) -> None:
+    def _evaluate_static(
+        self, data: pin.Data | None = None, gdata: pin.GeometryData | None = None
+    ) -> None:
         model = self.model
-        data = model.robot.pin_model.createData()
-        gdata = model.create_geometry_data()
+        data = model.robot.pin_model.createData() if data is None else data
+        gdata = model.create_geometry_data() if gdata is None else gdata
         pin.forwardKinematics(model.robot.pin_model, data, self._map.base)
         pin.updateGeometryPlacements(model.robot.pin_model, data, model.geometry_model, gdata)
         objects = model.geometry_model.geometryObjects
@@ -262,7 +267,31 @@ class CollisionChecker:
         workspace = getattr(self._local, "workspace", None)
         if workspace is None:
             workspace = self._local.workspace = _Workspace(self)
+        elif workspace.owner is not self:  # a checker of with_hold took it last
+            workspace.capsules[len(self._moving) :] = self._fixed_capsules
+            workspace.owner = self
         return workspace
+
+    def with_hold(self, hold: Mapping[str, float] | None) -> CollisionChecker:
+        """The same checker with the joints outside the chains held at ``hold`` instead.
+
+        Shares this checker's pair sorting and per-thread scratch space, so it costs a
+        forward-kinematics pass and the static pairs instead of a construction (what
+        solving one arm against another arm's changing answers needs). ``hold`` replaces
+        the constructor's (unnamed joints at home).
+
+        Raises:
+            UsageError: Bad hold values, as for the constructor.
+        """
+        clone = copy.copy(self)
+        clone._map = JointMapping(self.model, self.chains, hold)
+        for name in ("_obstacle", "_self"):  # the static minima are the clone's own
+            category = copy.copy(getattr(self, name))
+            category.static_min, category.static_pair = math.inf, -1
+            setattr(clone, name, category)
+        ws = self._workspace()
+        clone._evaluate_static(ws.data, ws.gdata)
+        return clone
 
     # ------------------------------------------------------------------ queries
     @property
