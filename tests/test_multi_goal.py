@@ -247,3 +247,18 @@ def test_readme_and_package_examples_run(monkeypatch: pytest.MonkeyPatch) -> Non
     match = re.search(r"Quick start::\n\n(.*?)\n\n\S", doc, re.S)
     assert match
     exec(compile(textwrap.dedent(match.group(1)), "hydrolek_ik.multi", "exec"), {})
+
+
+def test_solves_in_threads_match_serial(hydrolek: RobotModel, cluttered: CollisionModel) -> None:
+    """One MultiGoalSolver serves several threads (re-held checkers share per-thread space)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from hydrolek_ik.multi import sample_goal_sets
+
+    multi = MultiGoalSolver(hydrolek, TIPS, collision=cluttered)
+    goals = sample_goal_sets(multi.chains, 16, seed=8, checker=multi.checker)
+    serial = [multi.solve(list(goals[i])).q for i in range(len(goals))]
+    with ThreadPoolExecutor(2) as pool:
+        threaded = list(pool.map(lambda i: multi.solve(list(goals[i])).q, range(len(goals))))
+    for a, b in zip(serial, threaded, strict=True):
+        np.testing.assert_array_equal(a, b)

@@ -135,6 +135,14 @@ class MultiGoalSolver:
         self.checker = (
             None if collision is None else CollisionChecker(collision, self.chains, self.hold)
         )
+        # Per chain: a checker moving that chain alone, re-held for each goal solve.
+        self._moving = (
+            ()
+            if collision is None
+            else tuple(
+                CollisionChecker(collision, c, self.hold, include_static=False) for c in self.chains
+            )
+        )
 
     def __repr__(self) -> str:
         return (
@@ -262,13 +270,13 @@ class MultiGoalSolver:
         self, i: int, current: list[FloatArray], results: Sequence[Result | None]
     ) -> CollisionChecker | None:
         """A checker moving chain ``i`` alone, the solved goals' chains held at their answers."""
-        if self.collision_model is None:
+        if not self._moving:
             return None
         hold = dict(self.hold)
         for j, chain in enumerate(self.chains):
             if j != i and results[j] is not None:
                 hold.update(zip(chain.joint_names, current[j].tolist(), strict=True))
-        return CollisionChecker(self.collision_model, self.chains[i], hold, include_static=False)
+        return self._moving[i].with_hold(hold)
 
     def _fill(
         self,
