@@ -55,7 +55,7 @@ from hydrolek_ik.targets import Target
 __all__ = ["DEFAULT_ROUNDS", "MultiGoalSolver", "solve_goals"]
 
 #: Rounds of a multi-goal solve when none is given (see the module docstring).
-DEFAULT_ROUNDS = 4
+DEFAULT_ROUNDS = 8
 
 
 def _round_seed(seed: int, goal: int, round_index: int) -> int:
