@@ -166,13 +166,25 @@ def test_timeout_covers_the_whole_solve(both: MultiGoalSolver) -> None:
     assert res.status is Status.TIMEOUT
 
 
-def test_other_solvers_take_multi_goal_problems(hydrolek: RobotModel, bare: CollisionModel) -> None:
-    multi = MultiGoalSolver(hydrolek, TIPS, solver="dls", collision=bare)
-    res = multi.solve(list(CROSSING), options=SolveOptions(attempts=10, timeout=10.0))
-    assert res.solver == "dls"
-    if res.success:
-        assert multi.checker is not None
-        assert clear_by_all_pairs(bare, multi.checker.full_configuration(res.q))
+@pytest.mark.parametrize(
+    "name", ["pinv", "transpose", "dls", "lm", "mink", "ik-pid", "state-space"]
+)
+def test_every_solver_takes_multi_goal_problems(
+    hydrolek: RobotModel, bare: CollisionModel, name: str
+) -> None:
+    from hydrolek_ik.multi import sample_goal_sets
+
+    multi = MultiGoalSolver(hydrolek, TIPS, solver=name, collision=bare)
+    assert multi.checker is not None and multi.solver_name == name
+    goals = sample_goal_sets(multi.chains, 4, seed=3, checker=multi.checker)
+    solved = 0
+    for i in range(len(goals)):
+        res = multi.solve(list(goals[i]), options=SolveOptions(attempts=5, timeout=5.0))
+        assert res.solver == name and all(r.solver == name for r in res.results)
+        if res.success:
+            assert clear_by_all_pairs(bare, multi.checker.full_configuration(res.q))
+        solved += res.success
+    assert solved >= 3
 
 
 def test_with_collision_binds_a_checker_of_the_chain(
