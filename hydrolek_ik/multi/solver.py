@@ -233,19 +233,23 @@ class MultiGoalSolver:
                     opts, timeout=remaining, seed=_round_seed(opts.seed, i, r)
                 )
                 res = solver.solve(goal.target, q0=start, options=goal_opts)
-                results[i], current[i] = res, self._held_answer(i, goal, res, goal_opts)
+                results[i], current[i] = res, self._held_answer(i, goal, res, goal_opts, deadline)
             if all(res is not None and res.success for res in results):
                 break
         return self._fill(goals, results, current, opts), used
 
-    def _held_answer(self, i: int, goal: Goal, res: Result, opts: SolveOptions) -> FloatArray:
+    def _held_answer(
+        self, i: int, goal: Goal, res: Result, opts: SolveOptions, deadline: float
+    ) -> FloatArray:
         """Where the other goals see chain ``i`` next: its answer, or, when that stopped
         short of the target (blocked by another arm, say), the chain's solver's answer
         from there without collision checking, so that the others make way for it."""
         reached = res.success or res.status is Status.IN_COLLISION
-        if self.collision_model is None or reached:
+        remaining = deadline - time.perf_counter()
+        if self.collision_model is None or reached or remaining <= 0:
             return res.q
-        free = self.solvers[i].solve(goal.target, q0=res.q, options=opts)
+        free_opts = dataclasses.replace(opts, timeout=remaining)
+        free = self.solvers[i].solve(goal.target, q0=res.q, options=free_opts)
         return free.q if free.success else res.q
 
     def _start(
