@@ -74,6 +74,12 @@ def test_cli_goal_sweep_folder(goal_file: Path, tmp_path: Path) -> None:
     assert json.loads((out / "run.json").read_text())["format"] == GOAL_RUN_FORMAT
     assert read_goal_sets(out / "targets.csv").frames == ("left_tool0", "right_tool0")
     assert (out / "summary.json").exists()
+    code, _, err = run("sweep", "--out", str(out), "--resume")
+    assert code == 2 and "holds a goal sweep" in err and "--overwrite" in err
+    code, _, err = run(
+        "sweep", "--targets", str(goal_file), "--solver", "lm", "--out", str(out), "--overwrite"
+    )
+    assert code == 0, err
 
 
 def test_cli_goal_sweep_refusals(goal_file: Path, tmp_path: Path) -> None:

@@ -19,6 +19,7 @@ and ``summary.json``. Not (yet) for goal sweeps: ``resume`` and the plots.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from collections.abc import Mapping, Sequence
 from contextlib import nullcontext
@@ -40,13 +41,10 @@ from hydrolek_ik.sweep.rows import SweepRow, csv_line
 from hydrolek_ik.sweep.run import restart_seed_for
 from hydrolek_ik.sweep.specs import SolverSpec, check_tolerances, expand_all
 from hydrolek_ik.sweep.stats import summarize
-from hydrolek_ik.sweep.store import TARGETS_FILE, SweepDirectory
+from hydrolek_ik.sweep.store import GOAL_RUN_FORMAT, TARGETS_FILE, SweepDirectory
 from hydrolek_ik.sweep.summary import SweepSummary
 
 __all__ = ["GOAL_RUN_FORMAT", "goal_row", "run_goal_sweep"]
-
-#: Format of a goal sweep's ``run.json``.
-GOAL_RUN_FORMAT = "hydrolek-ik/goal-sweep-run@1"
 
 
 def goal_row(
@@ -125,6 +123,21 @@ def _start(multi: MultiGoalSolver, start: str | npt.ArrayLike) -> tuple[str, Flo
     return "q0", np.concatenate(parts)
 
 
+def _collision_record(model: CollisionModel | None) -> dict[str, Any] | None:
+    """The collision setting of a goal sweep: scene (obstacles, frame, margin) and SRDF."""
+    if model is None:
+        return None
+    scene = model.scene
+    return {
+        "scene": scene.source,
+        "frame": scene.frame,
+        "margin_m": float(scene.margin),
+        "obstacles": [dataclasses.asdict(ob) for ob in scene.obstacles],
+        "srdf": None if model.srdf is None else str(model.srdf.source),
+        "pairs": len(model.pair_names),
+    }
+
+
 def _fingerprint(
     goal_sets: GoalSet,
     specs: Sequence[SolverSpec],
@@ -141,7 +154,7 @@ def _fingerprint(
             "tips": list(first.tips),
             "joint_names": list(first.joint_names),
             "model_hash": first.robot.model_hash,
-            "collision": first.checker is not None,
+            "collision": _collision_record(first.collision_model),
             "hold": dict(first.hold),
         },
         "goal_sets": {"n": len(goal_sets), "frames": list(goal_sets.frames)},

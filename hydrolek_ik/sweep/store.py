@@ -37,6 +37,8 @@ from hydrolek_ik.targets import TargetSet, parse_targets_csv, targets_csv_text
 RUN_FORMAT = "hydrolek-ik/sweep-run@2"
 #: Formats written by older versions: recognised, refused for resume with a clear line.
 OLD_RUN_FORMATS = ("hydrolek-ik/sweep-run@1",)
+#: Format of a goal sweep's ``run.json`` (:mod:`hydrolek_ik.sweep.goal_sweep`): not resumable.
+GOAL_RUN_FORMAT = "hydrolek-ik/goal-sweep-run@1"
 
 RUN_FILE = "run.json"
 TARGETS_FILE = "targets.csv"
@@ -215,6 +217,11 @@ def load_run_document(root: Path) -> dict[str, Any]:
             f"{TARGETS_FILE}) and cannot be resumed by this version; its rows stay readable "
             f"in {SOLUTIONS_FILE}; rerun the sweep into a new --out directory, or add "
             f"--overwrite (without --resume) to replace it"
+        )
+    if fmt == GOAL_RUN_FORMAT:
+        raise SweepMismatch(
+            f"{root} holds a goal sweep (several tips per row), which cannot be resumed yet; "
+            f"rerun it with --targets FILE --overwrite, or into another --out directory"
         )
     if fmt != RUN_FORMAT:
         raise SweepMismatch(
