@@ -274,3 +274,22 @@ def test_solves_in_threads_match_serial(hydrolek: RobotModel, cluttered: Collisi
         threaded = list(pool.map(lambda i: multi.solve(list(goals[i])).q, range(len(goals))))
     for a, b in zip(serial, threaded, strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("with_scene", [True, False])
+def test_500_pairs_jointly_collision_free(hydrolek: RobotModel, with_scene: bool) -> None:
+    """The acceptance count of benchmarks/dual_arm.py (seed 0, one attempt): >= 99 %."""
+    from hydrolek_ik.multi import sample_goal_sets
+
+    model = CollisionModel(hydrolek, load_scene(EXAMPLE) if with_scene else None, bundled_srdf())
+    multi = MultiGoalSolver(hydrolek, TIPS, collision=model)
+    assert multi.checker is not None
+    goals = sample_goal_sets(multi.chains, 500, seed=0, checker=multi.checker)
+    solved = 0
+    for i in range(len(goals)):
+        res = multi.solve(list(goals[i]))
+        ok = res.success and clear_by_all_pairs(model, multi.checker.full_configuration(res.q))
+        assert ok == res.success
+        solved += ok
+    assert solved >= 495
