@@ -75,18 +75,42 @@ def test_cli_goal_sweep_folder(goal_file: Path, tmp_path: Path) -> None:
     assert read_goal_sets(out / "targets.csv").frames == ("left_tool0", "right_tool0")
     assert (out / "summary.json").exists()
     code, _, err = run("sweep", "--out", str(out), "--resume")
-    assert code == 2 and "holds a goal sweep" in err and "--overwrite" in err
+    assert code == 2 and "holds a goal sweep" in err and "--targets FILE" in err
     code, _, err = run(
         "sweep", "--targets", str(goal_file), "--solver", "lm", "--out", str(out), "--overwrite"
     )
     assert code == 0, err
 
 
+def test_cli_goal_sweep_resume(goal_file: Path, tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    args = ["--collision", "sweep", "--targets", str(goal_file), "--solver", "lm", "--tol", "0.001",
+            "--tol", "0.002", "--out", str(out)]  # fmt: skip
+    code, _, err = run(*args)
+    assert code == 0, err
+    lines = (out / "solutions.csv").read_text().splitlines(keepends=True)
+    (out / "solutions.csv").write_text("".join(lines[:7]) + lines[7][:20])  # interrupted
+    code, stdout, err = run(*args, "--resume", "--json")
+    assert code == 0, err
+    assert json.loads(stdout)["rows_skipped"] == 6
+    rows = read_solutions(out / "solutions.csv", JOINTS)
+    assert [(r.tolerance_m, r.index) for r in rows] == [
+        (t, i) for t in (0.001, 0.002) for i in range(12)
+    ]
+    code, _, err = run(*args[:-4], "--tol", "0.003", "--out", str(out), "--resume")
+    assert code == 2 and "different" in err
+    code, _, err = run(*args[1:], "--resume")  # without --collision: another setting
+    assert code == 2 and "different" in err
+
+
 def test_cli_goal_sweep_refusals(goal_file: Path, tmp_path: Path) -> None:
+    single = tmp_path / "single"
+    code, _, _ = run("sweep", "--solver", "lm", "--n", "3", "--out", str(single), "--no-plots")
+    assert code == 0
     code, _, err = run(
-        "sweep", "--targets", str(goal_file), "--out", str(tmp_path / "r"), "--resume"
+        "sweep", "--targets", str(goal_file), "--solver", "lm", "--out", str(single), "--resume"
     )
-    assert code == 2 and "cannot be resumed" in err
+    assert code == 2 and "single-chain sweep" in err
     code, _, err = run("--tip", "right_link_6", "sweep", "--targets", str(goal_file))
     assert code == 2 and "--tip" in err
     bad = tmp_path / "bad.csv"

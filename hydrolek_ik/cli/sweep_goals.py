@@ -3,8 +3,9 @@
 A ``--targets`` CSV whose header has ``<frame>.x,<frame>.y,<frame>.z`` columns (optional
 ``<frame>.qx..qw``) holds one goal set per row; each row is solved with every solver, the
 tips together from ``--base`` (default: the URDF's root link), jointly collision-free
-with ``--scene``/``--collision`` (see :mod:`hydrolek_ik.sweep.goal_sweep`). A plain
-``x,y,z`` file keeps the single-chain sweep.
+with ``--scene``/``--collision`` (see :mod:`hydrolek_ik.sweep.goal_sweep`); ``--resume``
+completes one when the command is given again with the same goal file and options. A
+plain ``x,y,z`` file keeps the single-chain sweep.
 """
 
 from __future__ import annotations
@@ -39,8 +40,6 @@ def is_goal_file(path: str | None) -> bool:
 def _refuse_single_chain_options(ctx: click.Context, obj: CLIContext) -> None:
     if "tip" in obj.explicit:
         raise UsageError("--tip selects one chain; a goal file names its tip frames")
-    if ctx.params["resume"]:
-        raise UsageError("goal sweeps cannot be resumed yet: rerun the sweep with --overwrite")
     if explicit(ctx, "trace_indices"):
         raise UsageError("--trace-index: goal sweeps draw no plots")
 
@@ -72,6 +71,7 @@ def run_goal_file(ctx: click.Context, obj: CLIContext, progress: Any) -> SweepSu
         max_iterations=p["max_iterations"],
         timeout=p["timeout"],
         out_dir=p["out_dir"],
+        resume=p["resume"],
         overwrite=p["overwrite"],
         plots=False,
         progress=progress,

@@ -12,14 +12,17 @@ problem's status, ``position_error_m`` and ``orientation_error_rad`` are the lar
 the goals, ``iterations`` and ``attempts`` their sums, ``time_s`` the whole problem's.
 :func:`~hydrolek_ik.sweep.read_solutions` reads the file.
 
-With an output directory: ``run.json`` (format :data:`GOAL_RUN_FORMAT`), ``targets.csv``
-(the goal-set CSV, solved as written there), ``solutions.csv`` (one flushed line per row)
-and ``summary.json``. Not (yet) for goal sweeps: ``resume`` and the plots.
+With an output directory: ``run.json`` (format
+:data:`~hydrolek_ik.sweep.store.GOAL_RUN_FORMAT`), ``targets.csv`` (the goal-set CSV,
+solved as written there), ``solutions.csv`` (one flushed line per row) and
+``summary.json``. ``resume`` completes an interrupted goal sweep run again with the same
+goals and settings (unlike single-chain sweeps, not from the folder alone). No plots.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import sys
 from collections.abc import Mapping, Sequence
 from contextlib import nullcontext
@@ -41,7 +44,7 @@ from hydrolek_ik.sweep.rows import SweepRow, csv_line
 from hydrolek_ik.sweep.run import restart_seed_for
 from hydrolek_ik.sweep.specs import SolverSpec, check_tolerances, expand_all
 from hydrolek_ik.sweep.stats import summarize
-from hydrolek_ik.sweep.store import GOAL_RUN_FORMAT, TARGETS_FILE, SweepDirectory
+from hydrolek_ik.sweep.store import GOAL_RUN_FORMAT, TARGETS_FILE, DoneRows, SweepDirectory
 from hydrolek_ik.sweep.summary import SweepSummary
 
 __all__ = ["GOAL_RUN_FORMAT", "goal_row", "run_goal_sweep"]
@@ -157,7 +160,11 @@ def _fingerprint(
             "collision": _collision_record(first.collision_model),
             "hold": dict(first.hold),
         },
-        "goal_sets": {"n": len(goal_sets), "frames": list(goal_sets.frames)},
+        "goal_sets": {
+            "n": len(goal_sets),
+            "frames": list(goal_sets.frames),
+            "sha256": hashlib.sha256(goal_sets_csv_text(goal_sets).encode()).hexdigest(),
+        },
         "solvers": [
             {"label": s.label, "preset": m.presets[0]} for s, m in zip(specs, multis, strict=True)
         ],
@@ -191,20 +198,21 @@ def run_goal_sweep(
         solvers: Names, ``name:preset`` or ``"all"``, as for :func:`~hydrolek_ik.sweep.run_sweep`.
         goal_sets: The goal sets (targets in ``base``).
         tolerances: Position tolerances [m].
-        config: The other settings (``start`` is a vector of every solved joint).
+        config: The other settings (``start`` is a vector of every solved joint);
+            ``resume`` completes the goal sweep in ``out_dir`` when it was run with the
+            same goals and settings (its fingerprint), skipping the rows already there.
         base: Common base frame; None = the URDF's root link.
         collision: Collision model: every answer jointly collision-free; None = no checking.
         hold: Joints outside the chains held at these values.
         **options: :class:`SweepConfig` fields replacing those of ``config``.
 
     Raises:
-        UsageError: Bad arguments, solvers, presets, ``resume`` (not supported for goal
-            sweeps), or a directory holding a sweep without ``overwrite``; before any solve.
+        UsageError: Bad arguments, solvers or presets, a directory holding a sweep
+            without ``resume`` or ``overwrite``, or ``resume`` of another run; before any
+            solve.
         OutputError: The output directory cannot be written.
     """
     cfg = SweepConfig.build(config, options)
-    if cfg.resume:
-        raise UsageError("goal sweeps cannot be resumed yet: rerun the sweep with --overwrite")
     tols = check_tolerances(tolerances)
     cfg.solve_options(tols[0])  # validates attempts, seeds, timeout, iteration limit
     build = {"base": base, "collision": collision, "hold": hold}
@@ -214,36 +222,46 @@ def run_goal_sweep(
             cfg.notice(note)
     start = _start(multis[0], cfg.start)
     run = _fingerprint(goal_sets, specs, multis, tols, start, cfg)
-    store = (
-        None if cfg.out_dir is None else SweepDirectory(Path(cfg.out_dir), multis[0].joint_names)
-    )
     env = environment_info()
-    if store is not None:
-        text = goal_sets_csv_text(goal_sets)
-        goal_sets = parse_goal_sets_csv(text, str(goal_sets.metadata.get("source", TARGETS_FILE)))
-        document = {
-            "format": GOAL_RUN_FORMAT,
-            "fingerprint": run,
-            "environment": env,
-            "command": sys.argv,
-        }
-        store.prepare(run, document, text, False, cfg.overwrite)
-    rows = _solve_all(specs, multis, goal_sets, tols, start[1], cfg, store)
-    info = {
-        "n": len(goal_sets),
-        "frames": list(goal_sets.frames),
-        "source": goal_sets.metadata.get("source"),
-    }
+    store, goal_sets, done = _prepare(cfg, multis[0], goal_sets, run, env)
+    new = _solve_all(specs, multis, goal_sets, tols, start[1], cfg, store, done)
+    order = {(s.label, t, i): k for k, (s, t, i) in enumerate(
+        (s, t, i) for s in specs for t in tols for i in range(len(goal_sets)))}  # fmt: skip
+    both = sorted({**done, **new}.items(), key=lambda kv: order.get(kv[0], len(order)))
+    rows = [row for _, (row, _) in both]
     summary = SweepSummary(
         results=summarize(rows, [s.label for s in specs], tols, cfg.common_over),
-        rows=rows, environment=env, run=run, targets=info,
-        out_dir=None if store is None else store.root, notices=notices,
+        rows=rows, environment=env, run=run, out_dir=None if store is None else store.root,
+        targets={"n": len(goal_sets), "frames": list(goal_sets.frames),
+                 "source": goal_sets.metadata.get("source")},
+        rows_skipped=len(done), notices=notices,
     )  # fmt: skip
     if store is not None:
+        store.ensure_canonical_order([line for _, (_, line) in both])
         summary.files.update({"run": str(store.run_path), "targets": str(store.targets_path),
                               "solutions": str(store.solutions_path), "summary": str(store.summary_path)})  # fmt: skip
         store.write_summary(files.json_ready(summary.to_dict()))
     return summary
+
+
+def _prepare(
+    cfg: SweepConfig,
+    multi: MultiGoalSolver,
+    goal_sets: GoalSet,
+    run: dict[str, Any],
+    env: dict[str, Any],
+) -> tuple[SweepDirectory | None, GoalSet, DoneRows]:
+    """The output directory (None without one), the goal sets as written to ``targets.csv``
+    (solved as read back from it), and the rows already done (resume)."""
+    if cfg.out_dir is None:
+        return None, goal_sets, {}
+    store = SweepDirectory(Path(cfg.out_dir), multi.joint_names, GOAL_RUN_FORMAT)
+    text = goal_sets_csv_text(goal_sets)
+    written = parse_goal_sets_csv(text, str(goal_sets.metadata.get("source", TARGETS_FILE)))
+    document = {"format": GOAL_RUN_FORMAT, "fingerprint": run, "environment": env,
+                "command": sys.argv}  # fmt: skip
+    done, _ = store.prepare(run, document, text, cfg.resume, cfg.overwrite)
+    return store, written, done
 
 
 def _drop(line: str) -> None:
@@ -258,20 +276,26 @@ def _solve_all(
     start: FloatArray,
     cfg: SweepConfig,
     store: SweepDirectory | None,
-) -> list[SweepRow]:
-    """Every row, solver by solver and tolerance by tolerance, each block after a warm-up."""
-    rows: list[SweepRow] = []
-    total = len(specs) * len(tolerances) * len(goal_sets)
+    done: DoneRows,
+) -> DoneRows:
+    """Every row not in ``done``, solver by solver and tolerance by tolerance, each block
+    after a warm-up; each appended to ``solutions.csv`` as it finishes."""
+    rows: DoneRows = {}
+    total = len(specs) * len(tolerances) * len(goal_sets) - len(done)
     with store.appending() if store is not None else nullcontext(_drop) as write:
         for spec, multi in zip(specs, multis, strict=True):
             for tol in tolerances:
+                todo = [i for i in range(len(goal_sets)) if (spec.label, tol, i) not in done]
+                if not todo:
+                    continue
                 multi.solve(list(goal_sets[0]), q0=start, options=cfg.single_start_options(tol))
-                for i in range(len(goal_sets)):
+                for i in todo:
                     opts = cfg.solve_options(tol, restart_seed_for(cfg.restart_seed, i))
                     result = multi.solve(list(goal_sets[i]), q0=start, options=opts)
                     row = goal_row(result, spec.label, multi.presets[0], tol, i)
-                    write(csv_line(row.fields()))
-                    rows.append(row)
+                    line = csv_line(row.fields())
+                    write(line)
+                    rows[row.key] = (row, line)
                     if cfg.progress is not None:
                         cfg.progress(len(rows), total)
     return rows

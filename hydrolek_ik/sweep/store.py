@@ -188,8 +188,9 @@ def run_document(
     }
 
 
-def load_run_document(root: Path) -> dict[str, Any]:
-    """``run.json`` of a sweep folder, checked to be a run document of this format.
+def load_run_document(root: Path, expected: str = RUN_FORMAT) -> dict[str, Any]:
+    """``run.json`` of a sweep folder, checked to be a run document of format ``expected``
+    (:data:`RUN_FORMAT`, or :data:`GOAL_RUN_FORMAT` for goal sweeps).
 
     Raises:
         SweepMismatch: No ``run.json``, not a run document, or one of another format
@@ -211,6 +212,8 @@ def load_run_document(root: Path) -> dict[str, Any]:
     if not isinstance(doc, dict) or not isinstance(doc.get("fingerprint"), dict):
         raise SweepMismatch(f"{path} is not a sweep's run file (no fingerprint)")
     fmt = doc.get("format")
+    if fmt == expected:
+        return doc
     if fmt in OLD_RUN_FORMATS:
         raise SweepMismatch(
             f"{root} was written by an older hydrolek-ik ({fmt}: joint columns q_1..q_n, no "
@@ -220,15 +223,17 @@ def load_run_document(root: Path) -> dict[str, Any]:
         )
     if fmt == GOAL_RUN_FORMAT:
         raise SweepMismatch(
-            f"{root} holds a goal sweep (several tips per row), which cannot be resumed yet; "
-            f"rerun it with --targets FILE --overwrite, or into another --out directory"
+            f"{root} holds a goal sweep (several tips per row): resume it with its command "
+            f"again (--targets FILE and the same options) and --resume"
         )
-    if fmt != RUN_FORMAT:
+    if expected == GOAL_RUN_FORMAT and fmt == RUN_FORMAT:
         raise SweepMismatch(
-            f"{path} has format {fmt!r}, which this version cannot resume (it writes "
-            f"{RUN_FORMAT}); use another --out directory"
+            f"{root} holds a single-chain sweep, not a goal sweep; use another --out directory"
         )
-    return doc
+    raise SweepMismatch(
+        f"{path} has format {fmt!r}, which this version cannot resume (it writes "
+        f"{expected}); use another --out directory"
+    )
 
 
 # ---------------------------------------------------------------------------- the directory
@@ -239,10 +244,14 @@ class SweepDirectory:
     Args:
         root: The directory.
         joint_names: Joints of the chain (the ``q_<name>`` columns).
+        run_format: Format of its ``run.json`` (checked on resume).
     """
 
-    def __init__(self, root: Path, joint_names: Sequence[str]) -> None:
+    def __init__(
+        self, root: Path, joint_names: Sequence[str], run_format: str = RUN_FORMAT
+    ) -> None:
         self.root = root
+        self.run_format = run_format
         self.joint_names = list(joint_names)
         self.run_path = root / RUN_FILE
         self.targets_path = root / TARGETS_FILE
@@ -311,7 +320,7 @@ class SweepDirectory:
                 f"{out} has {SOLUTIONS_FILE} but no {RUN_FILE}: cannot check it is the same "
                 f"sweep; use another --out directory"
             )
-        previous = load_run_document(out)
+        previous = load_run_document(out, self.run_format)
         old, new = previous["fingerprint"], files.json_ready(run)
         if old == new:
             return previous
