@@ -125,3 +125,19 @@ def test_cli_goal_sweep_in_memory_text(goal_file: Path) -> None:
     code, stdout, _ = run("sweep", "--targets", str(goal_file), "--solver", "lm", "--solver", "dls")
     assert code == 0
     assert "lm" in stdout and "dls" in stdout and "/12" in stdout
+
+
+def test_cli_goal_sweep_interrupt_says_how_to_resume(
+    goal_file: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import hydrolek_ik.sweep as sweep_module
+
+    def interrupted(*args: object, **kwargs: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sweep_module, "run_goal_sweep", interrupted)
+    out = tmp_path / "run"
+    code, _, err = run("sweep", "--targets", str(goal_file), "--solver", "lm", "--out", str(out))
+    assert code == 130
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and str(out / "solutions.csv") in lines[0] and "--resume" in lines[0]

@@ -197,6 +197,16 @@ def _run_goals(ctx: click.Context, obj: CLIContext) -> SweepSummary:
     bar = _Progress("sweep", progress_enabled(ctx.params["progress"]))
     try:
         return run_goal_file(ctx, obj, bar)
+    except KeyboardInterrupt:
+        bar.close()
+        out = ctx.params["out_dir"]
+        if out is not None:
+            click.echo(
+                f"interrupted: the finished rows are in {Path(out) / 'solutions.csv'}; the "
+                f"same command with --resume completes the sweep",
+                err=True,
+            )
+        sys.exit(130)
     finally:
         bar.close()
 
