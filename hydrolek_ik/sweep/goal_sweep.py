@@ -37,7 +37,7 @@ from hydrolek_ik.collision import CollisionModel
 from hydrolek_ik.environment import environment_info
 from hydrolek_ik.exceptions import InvalidOption, PresetNotFound, UsageError
 from hydrolek_ik.model import FloatArray, RobotModel
-from hydrolek_ik.multi import GoalSet, MultiGoalResult, MultiGoalSolver
+from hydrolek_ik.multi import GoalSet, MultiGoalSolver
 from hydrolek_ik.multi.goal_sets import goal_sets_csv_text, parse_goal_sets_csv
 from hydrolek_ik.sweep.config import SweepConfig
 from hydrolek_ik.sweep.rows import SweepRow, csv_line
@@ -47,27 +47,7 @@ from hydrolek_ik.sweep.stats import summarize
 from hydrolek_ik.sweep.store import GOAL_RUN_FORMAT, TARGETS_FILE, DoneRows, SweepDirectory
 from hydrolek_ik.sweep.summary import SweepSummary
 
-__all__ = ["GOAL_RUN_FORMAT", "goal_row", "run_goal_sweep"]
-
-
-def goal_row(
-    result: MultiGoalResult, label: str, preset: str, tolerance: float, index: int
-) -> SweepRow:
-    """The ``solutions.csv`` row of one multi-goal solve (see the module docstring)."""
-    return SweepRow(
-        solver=label,
-        tolerance_m=tolerance,
-        index=index,
-        success=bool(result.success),
-        status=result.status.value,
-        iterations=int(result.iterations),
-        position_error_m=float(result.position_error),
-        time_s=float(result.time_s),
-        q=tuple(float(v) for v in result.q),
-        preset=preset,
-        attempts=int(result.attempts),
-        orientation_error_rad=result.orientation_error,
-    )
+__all__ = ["GOAL_RUN_FORMAT", "run_goal_sweep"]
 
 
 def _plan(
@@ -292,7 +272,7 @@ def _solve_all(
                 for i in todo:
                     opts = cfg.solve_options(tol, restart_seed_for(cfg.restart_seed, i))
                     result = multi.solve(list(goal_sets[i]), q0=start, options=opts)
-                    row = goal_row(result, spec.label, multi.presets[0], tol, i)
+                    row = SweepRow.from_result(result, spec.label, multi.presets[0], tol, i)
                     line = csv_line(row.fields())
                     write(line)
                     rows[row.key] = (row, line)

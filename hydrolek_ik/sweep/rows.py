@@ -15,9 +15,13 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from hydrolek_ik.exceptions import UsageError
 from hydrolek_ik.results import Result
+
+if TYPE_CHECKING:
+    from hydrolek_ik.multi import MultiGoalResult
 
 #: The leading columns of ``solutions.csv`` (the contract), before the joint columns.
 LEADING_COLUMNS = (
@@ -104,9 +108,14 @@ class SweepRow:
 
     @classmethod
     def from_result(
-        cls, result: Result, label: str, preset: str, tolerance: float, index: int
+        cls,
+        result: Result | MultiGoalResult,
+        label: str,
+        preset: str,
+        tolerance: float,
+        index: int,
     ) -> SweepRow:
-        """The row of one solve."""
+        """The row of one solve (of a multi-goal solve: see :mod:`~hydrolek_ik.sweep.goal_sweep`)."""
         return cls(
             solver=label,
             tolerance_m=tolerance,
