@@ -58,10 +58,10 @@ __all__ = ["DEFAULT_ROUNDS", "MultiGoalSolver", "solve_goals"]
 DEFAULT_ROUNDS = 8
 
 
-def _round_seed(seed: int, goal: int, round_index: int) -> int:
-    """Restart seed of one goal's solve in one round."""
-    state = np.random.SeedSequence([seed, goal, round_index]).generate_state(1, dtype=np.uint32)
-    return int(state[0])
+def _round_seed(seed: int, goal: int, round_index: int, stream: int = 0) -> int:
+    """Seed of one goal's solve in one round: its restarts (stream 0), its random start (1)."""
+    entropy = [seed, goal, round_index, stream]
+    return int(np.random.SeedSequence(entropy).generate_state(1, dtype=np.uint32)[0])
 
 
 class MultiGoalSolver:
@@ -267,7 +267,7 @@ class MultiGoalSolver:
             return starts[i]
         if round_index == 1 or last.success:
             return current[i]
-        rng = np.random.default_rng(_round_seed(seed, i, round_index) ^ 0x5A5A)
+        rng = np.random.default_rng(_round_seed(seed, i, round_index, stream=1))
         return self.chains[i].random_configurations(1, rng)[0]
 
     def _checker_for(
