@@ -23,6 +23,7 @@ Thread safety: the checker and its model are read-only after construction; Pinoc
 
 from __future__ import annotations
 
+import copy
 import math
 import threading
 import warnings
@@ -122,6 +123,8 @@ class _Workspace:
         most = max(len(checker._obstacle.pair_list), len(checker._self.pair_list), 1)
         self.bounds = np.empty(most)
         self.order = np.empty(most, dtype=np.intp)
+        # Checkers made by with_hold share this workspace; each places its own fixed capsules.
+        self.owner: CollisionChecker = checker
 
 
 class CollisionChecker:
@@ -132,12 +135,17 @@ class CollisionChecker:
         chains: The chain (or chains) whose joints move; their joint vectors are what
             :meth:`check` takes.
         hold: Values [rad or m] of joints outside the chains; others stay at home.
+        include_static: Whether the static pairs count (the default). False checks only
+            the pairs whose distance the chain joints change: "are the moving bodies
+            clear?", whatever the held bodies touch among themselves (multi-goal solving
+            holds another arm that way, :mod:`hydrolek_ik.multi`).
 
     Attributes:
         model: The collision model.
         chains: The chains, in order.
         joint_names: Chain joint names in the order of ``q`` (``n`` of them).
-        static_collisions: Pairs in collision whatever the chain joints do.
+        static_collisions: Pairs in collision whatever the chain joints do (empty, and
+            no warning, with ``include_static=False``).
 
     Raises:
         UsageError: Bad chains or hold values (see
@@ -149,8 +157,11 @@ class CollisionChecker:
         model: CollisionModel,
         chains: Chain | Sequence[Chain],
         hold: Mapping[str, float] | None = None,
+        *,
+        include_static: bool = True,
     ) -> None:
         self.model = model
+        self.include_static = bool(include_static)
         self._map = JointMapping(model, chains, hold)
         self.chains = self._map.chains
         self.joint_names = self._map.joint_names
@@ -168,7 +179,11 @@ class CollisionChecker:
         joints = [int(o.parentJoint) for o in objects]
         drive = [driving_coordinates(pin_model, j, varying) for j in joints]
         dynamic = [p for p, (a, b) in enumerate(model.pair_geometries) if drive[a] != drive[b]]
-        self._static = [p for p, (a, b) in enumerate(model.pair_geometries) if drive[a] == drive[b]]
+        self._static = (
+            [p for p, (a, b) in enumerate(model.pair_geometries) if drive[a] == drive[b]]
+            if self.include_static
+            else []
+        )
         used = sorted({g for p in dynamic for g in model.pair_geometries[p]})
         # Capsules of geometry objects that some chain joint moves are placed on every call;
         # the others are placed once.
@@ -207,10 +222,12 @@ class CollisionChecker:
         self._local_capsules = local
         self._local_capsules.setflags(write=False)
 
-    def _evaluate_static(self) -> None:
+    def _evaluate_static(
+        self, data: pin.Data | None = None, gdata: pin.GeometryData | None = None
+    ) -> None:
         model = self.model
-        data = model.robot.pin_model.createData()
-        gdata = model.create_geometry_data()
+        data = model.robot.pin_model.createData() if data is None else data
+        gdata = model.create_geometry_data() if gdata is None else gdata
         pin.forwardKinematics(model.robot.pin_model, data, self._map.base)
         pin.updateGeometryPlacements(model.robot.pin_model, data, model.geometry_model, gdata)
         objects = model.geometry_model.geometryObjects
@@ -250,7 +267,31 @@ class CollisionChecker:
         workspace = getattr(self._local, "workspace", None)
         if workspace is None:
             workspace = self._local.workspace = _Workspace(self)
+        elif workspace.owner is not self:  # a checker of with_hold took it last
+            workspace.capsules[len(self._moving) :] = self._fixed_capsules
+            workspace.owner = self
         return workspace
+
+    def with_hold(self, hold: Mapping[str, float] | None) -> CollisionChecker:
+        """The same checker with the joints outside the chains held at ``hold`` instead.
+
+        Shares this checker's pair sorting and per-thread scratch space, so it costs a
+        forward-kinematics pass and the static pairs instead of a construction (what
+        solving one arm against another arm's changing answers needs). ``hold`` replaces
+        the constructor's (unnamed joints at home).
+
+        Raises:
+            UsageError: Bad hold values, as for the constructor.
+        """
+        clone = copy.copy(self)
+        clone._map = JointMapping(self.model, self.chains, hold)
+        for name in ("_obstacle", "_self"):  # the static minima are the clone's own
+            category = copy.copy(getattr(self, name))
+            category.static_min, category.static_pair = math.inf, -1
+            setattr(clone, name, category)
+        ws = self._workspace()
+        clone._evaluate_static(ws.data, ws.gdata)
+        return clone
 
     # ------------------------------------------------------------------ queries
     @property

@@ -38,6 +38,8 @@ from hydrolek_ik.targets import TargetSet, parse_targets_csv, targets_csv_text
 RUN_FORMAT = "hydrolek-ik/sweep-run@2"
 #: Formats written by older versions: recognised, refused for resume with a clear line.
 OLD_RUN_FORMATS = ("hydrolek-ik/sweep-run@1",)
+#: Format of a goal sweep's ``run.json`` (:mod:`hydrolek_ik.sweep.goal_sweep`): not resumable.
+GOAL_RUN_FORMAT = "hydrolek-ik/goal-sweep-run@1"
 
 RUN_FILE = "run.json"
 TARGETS_FILE = "targets.csv"
@@ -204,8 +206,9 @@ def run_document(
     }
 
 
-def load_run_document(root: Path) -> dict[str, Any]:
-    """``run.json`` of a sweep folder, checked to be a run document of this format.
+def load_run_document(root: Path, expected: str = RUN_FORMAT) -> dict[str, Any]:
+    """``run.json`` of a sweep folder, checked to be a run document of format ``expected``
+    (:data:`RUN_FORMAT`, or :data:`GOAL_RUN_FORMAT` for goal sweeps).
 
     Raises:
         SweepMismatch: No ``run.json``, not a run document, or one of another format
@@ -227,6 +230,8 @@ def load_run_document(root: Path) -> dict[str, Any]:
     if not isinstance(doc, dict) or not isinstance(doc.get("fingerprint"), dict):
         raise SweepMismatch(f"{path} is not a sweep's run file (no fingerprint)")
     fmt = doc.get("format")
+    if fmt == expected:
+        return doc
     if fmt in OLD_RUN_FORMATS:
         raise SweepMismatch(
             f"{root} was written by an older hydrolek-ik ({fmt}: joint columns q_1..q_n, no "
@@ -234,12 +239,19 @@ def load_run_document(root: Path) -> dict[str, Any]:
             f"in {SOLUTIONS_FILE}; rerun the sweep into a new --out directory, or add "
             f"--overwrite (without --resume) to replace it"
         )
-    if fmt != RUN_FORMAT:
+    if fmt == GOAL_RUN_FORMAT:
         raise SweepMismatch(
-            f"{path} has format {fmt!r}, which this version cannot resume (it writes "
-            f"{RUN_FORMAT}); use another --out directory"
+            f"{root} holds a goal sweep (several tips per row): resume it with its command "
+            f"again (--targets FILE and the same options) and --resume"
         )
-    return doc
+    if expected == GOAL_RUN_FORMAT and fmt == RUN_FORMAT:
+        raise SweepMismatch(
+            f"{root} holds a single-chain sweep, not a goal sweep; use another --out directory"
+        )
+    raise SweepMismatch(
+        f"{path} has format {fmt!r}, which this version cannot resume (it writes "
+        f"{expected}); use another --out directory"
+    )
 
 
 # ---------------------------------------------------------------------------- the directory
@@ -250,10 +262,14 @@ class SweepDirectory:
     Args:
         root: The directory.
         joint_names: Joints of the chain (the ``q_<name>`` columns).
+        run_format: Format of its ``run.json`` (checked on resume).
     """
 
-    def __init__(self, root: Path, joint_names: Sequence[str]) -> None:
+    def __init__(
+        self, root: Path, joint_names: Sequence[str], run_format: str = RUN_FORMAT
+    ) -> None:
         self.root = root
+        self.run_format = run_format
         self.joint_names = list(joint_names)
         self.run_path = root / RUN_FILE
         self.targets_path = root / TARGETS_FILE
@@ -322,7 +338,7 @@ class SweepDirectory:
                 f"{out} has {SOLUTIONS_FILE} but no {RUN_FILE}: cannot check it is the same "
                 f"sweep; use another --out directory"
             )
-        previous = load_run_document(out)
+        previous = load_run_document(out, self.run_format)
         old, new = previous["fingerprint"], files.json_ready(run)
         if old == new:
             return previous
