@@ -1,0 +1,271 @@
+"""The compiled state-space attempt (Algorithm II), resumable in chunks of iterations.
+
+Operation for operation the Python reference of :class:`hydrolek_ik.solvers.state_space.
+StateSpaceSolver` (its docstring describes the algorithm and its options): both orders of
+the state update, ``A = 0`` or not, the gain-schedule cell look-up, saturation, and the
+stall and patience rules, on the tip pose of the shared FK kernel
+(:func:`~hydrolek_ik.solvers.kinematics.fk_pose`). The matrix-vector products round as
+the reference's ``np.dot`` does (:func:`~hydrolek_ik.solvers.blas_order.gemv`), so that
+on the kernel's FK a position target gives bit-identical joints, counts and state; pose
+targets differ in the last bits of the orientation error (Pinocchio's ``log3`` and
+numpy's matrix product in the reference, :func:`~hydrolek_ik.solvers.kinematics.log3`
+here).
+
+Inputs prepared once by the solver: ``table`` ``(K, n, dim)``, the effective ``B`` of each
+schedule cell acting on the SI error (``K = 1``, the constant ``B``, when unscheduled);
+the schedule as ``joints`` ``(J,)``, ``edges`` ``(J, E)`` (row ``s`` padded past
+``counts[s]``) and ``strides`` ``(J,)`` (``J = 0`` when unscheduled); ``a`` and ``c``
+``(n, n)`` with ``c`` already in SI output units, and flags for ``A = 0`` and for ``A``
+and ``C`` diagonal (the presets' case: the products then need no full matrix product,
+:func:`~hydrolek_ik.solvers.blas_order.diagonal_gemv`). The attempt's running values are the
+controller state ``x`` ``(n,)`` and ``counters = [best score, idle iterations,
+iterations since the best improved]``, so that the caller can run it in chunks and check
+its wall-clock budget in between. Geometry is the tuple of
+:func:`~hydrolek_ik.solvers.compiled_kernels.geometry_arrays`. Units: m, rad.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from hydrolek_ik.solvers.blas_order import diagonal_gemv, fma, gemv
+from hydrolek_ik.solvers.compiled_kernels import load_start, record_attempt
+from hydrolek_ik.solvers.kinematics import (
+    CONVERGED,
+    ITERATION_LIMIT,
+    STALLED,
+    fk_pose,
+    fk_scratch,
+    jit_inline,
+    jit_kernel,
+    jit_parallel_kernel,
+    rotation_error,
+    ticks,
+)
+
+#: ``counters`` layout.
+BEST, IDLE, SINCE_BEST = 0, 1, 2
+COUNTERS_SIZE = 3
+
+
+@jit_inline
+def task_error(  # type: ignore[no-untyped-def]
+    q, target_pos, target_rot, pose, rot, trans, axes, revolute, tip_rot, tip_trans, scratch,
+    pos, r, rel, vec, e,
+):  # fmt: skip
+    """``Problem.error`` on the kernel's FK: writes ``e`` (3 or 6), returns the two norms.
+
+    Arrays come one by one, not in tuples: unpacking a tuple of arrays inside the
+    iteration loop costs reference-count updates on every iteration.
+    """
+    fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos, r)
+    e[0] = target_pos[0] - pos[0]
+    e[1] = target_pos[1] - pos[1]
+    e[2] = target_pos[2] - pos[2]
+    pos_err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+    ori_err = 0.0
+    if pose:
+        ori_err = rotation_error(target_rot, r, rel, vec)
+        e[3] = vec[0]
+        e[4] = vec[1]
+        e[5] = vec[2]
+    return pos_err, ori_err
+
+
+@jit_inline
+def _step_general(e, a, c, flags, x, be, x_next, dq):  # type: ignore[no-untyped-def]
+    """``x(k+1) = A x + be``, ``dtheta = C x`` (either order) with full products."""
+    a_zero, a_diagonal, c_diagonal, before = flags
+    n = x.shape[0]
+    if not before:
+        diagonal_gemv(c, c_diagonal, x, dq)
+    if a_zero:
+        for j in range(n):
+            x_next[j] = be[j]
+    else:
+        diagonal_gemv(a, a_diagonal, x, x_next)
+        for j in range(n):
+            x_next[j] = x_next[j] + be[j]
+    for j in range(n):
+        x[j] = x_next[j]
+    if before:
+        diagonal_gemv(c, c_diagonal, x, dq)
+
+
+@jit_kernel
+def state_space_iterations(  # type: ignore[no-untyped-def]
+    q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
+    a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, tol_p, tol_r, x, counters,
+    first, last, max_iter, trace,
+):  # fmt: skip
+    """Iterations ``first .. last - 1`` (``q``, ``x`` and ``counters`` updated in place).
+
+    Returns ``(code, iterations, rows)``: CONVERGED at the iteration whose error is within
+    tolerance, STALLED after the iteration that exhausted ``stall_limit`` or ``patience``,
+    ITERATION_LIMIT with ``iterations = last`` when the chunk ran out (the attempt goes
+    on if ``last < max_iter``; at ``max_iter`` the final joints are checked once more
+    and may still converge). ``trace`` (``(0, 2)`` for none, else at least
+    ``last - first + 1`` rows) receives ``(position, orientation or nan)`` of every error
+    evaluation; ``rows`` is how many were written.
+
+    One long function on purpose: the schedule look-up, the products and the stall test
+    are written out in the loop because an inlined helper that takes arrays costs
+    reference-count updates on every iteration (measured: 380 -> 230 ns per iteration on
+    the HydroLek once they were gone).
+    """
+    n = q.shape[0]
+    rot, trans, axes, revolute, tip_rot, tip_trans, lower, upper = geometry
+    flags = (a_zero, a_diagonal, c_diagonal, before)
+    fused = (a_zero or a_diagonal) and c_diagonal
+    dim = table.shape[2]
+    scratch = fk_scratch(n)
+    pos, r, rel, vec = np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
+    e = np.empty(dim)
+    be = np.empty(n)
+    x_next = np.empty(n)
+    dq = np.empty(n)
+    prev = np.empty(n)
+    best, idle, since = counters[BEST], counters[IDLE], counters[SINCE_BEST]
+    record = trace.shape[0] > 0
+    rows = 0
+    code = ITERATION_LIMIT
+    k_end = last
+    for k in range(first, last):
+        pos_err, ori_err = task_error(
+            q, target_pos, target_rot, pose, rot, trans, axes, revolute, tip_rot, tip_trans,
+            scratch, pos, r, rel, vec, e,
+        )  # fmt: skip
+        if record:
+            trace[rows, 0] = pos_err
+            trace[rows, 1] = ori_err if pose else np.nan
+            rows += 1
+        if pos_err <= tol_p and (not pose or ori_err <= tol_r):
+            code, k_end = CONVERGED, k
+            break
+        score = pos_err + ori_err if pose else pos_err
+        improved = score < best
+        if improved:
+            best = score
+        # The schedule cell and the controller step written out here, not called: a helper
+        # taking arrays costs reference-count updates on every iteration (measured ~1/3 of
+        # the iteration), which the compiler cannot drop across this loop's exits.
+        cell = 0
+        for s in range(joints.shape[0]):  # Python's bisect_right, comparison for comparison
+            value = q[joints[s]]
+            lo = 0
+            hi = counts[s]
+            while lo < hi:
+                mid = (lo + hi) // 2
+                if value < edges[s, mid]:
+                    hi = mid
+                else:
+                    lo = mid + 1
+            cell += strides[s] * lo
+        if dim == 3 and n > 1:  # be = B_cell e, rounded as gemv's three-term tail
+            e0, e1, e2 = e[0], e[1], e[2]
+            for j in range(n):
+                be[j] = 0.0 + fma(
+                    table[cell, j, 2], e2, fma(table[cell, j, 0], e0, table[cell, j, 1] * e1)
+                )
+        else:
+            gemv(table[cell], e, be)
+        finite = True
+        for j in range(n):
+            finite &= x[j] - x[j] == 0.0
+        if fused and finite:  # diagonal A (or zero) and C: elementwise, as np.dot rounds
+            for j in range(n):
+                xj = x[j]
+                if not before:
+                    dq[j] = 0.0 + c[j, j] * xj
+                xj = be[j] if a_zero else (0.0 + a[j, j] * xj) + be[j]
+                x[j] = xj
+                finite &= xj - xj == 0.0
+            if before and finite:
+                for j in range(n):
+                    dq[j] = 0.0 + c[j, j] * x[j]
+            elif before:
+                gemv(c, x, dq)
+        else:
+            _step_general(e, a, c, flags, x, be, x_next, dq)
+        for j in range(n):
+            prev[j] = q[j]
+            v = q[j] + dq[j]
+            if v < lower[j]:
+                v = lower[j]
+            elif v > upper[j]:
+                v = upper[j]
+            q[j] = v
+        if improved:
+            idle = 0.0
+            since = 0.0
+            continue
+        since += 1.0
+        if since >= patience:
+            code, k_end = STALLED, k + 1
+            break
+        moved = 0.0
+        held = False
+        for j in range(n):
+            d = abs(q[j] - prev[j])
+            if d > moved or d != d:  # NaN propagates, as numpy's max does
+                moved = d
+            if dq[j] != 0.0 and q[j] == prev[j]:
+                held = True
+        if moved < 1e-12 or held:  # idle: nothing moved, or a joint held at a limit
+            idle += 1.0
+            if idle >= stall_limit:
+                code, k_end = STALLED, k + 1
+                break
+        else:
+            idle = 0.0
+    counters[BEST], counters[IDLE], counters[SINCE_BEST] = best, idle, since
+    if code == ITERATION_LIMIT and last >= max_iter:  # the reference's final check
+        pos_err, ori_err = task_error(
+            q, target_pos, target_rot, pose, rot, trans, axes, revolute, tip_rot, tip_trans,
+            scratch, pos, r, rel, vec, e,
+        )  # fmt: skip
+        if record:
+            trace[rows, 0] = pos_err
+            trace[rows, 1] = ori_err if pose else np.nan
+            rows += 1
+        if pos_err <= tol_p and (not pose or ori_err <= tol_r):
+            code = CONVERGED
+        k_end = max_iter
+    return code, k_end, rows
+
+
+@jit_parallel_kernel
+def state_space_batch_round(  # type: ignore[no-untyped-def]
+    active, attempt, starts, restarts, target_pos, target_rot, pose, geometry, tol_p, tol_r,
+    max_iter, table, joints, edges, counts, strides, a, c, a_zero, a_diagonal, c_diagonal,
+    before, stall_limit, patience, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks,
+):  # fmt: skip
+    """Attempt ``attempt`` for the targets ``active`` in parallel threads (``prange``).
+
+    Per target: :func:`~hydrolek_ik.solvers.compiled_kernels.load_start`, one whole
+    attempt of :func:`state_space_iterations`, then :func:`~hydrolek_ik.solvers.
+    compiled_kernels.record_attempt` (the bookkeeping of :meth:`Solver.solve`).
+    """
+    n = starts.shape[1]
+    no_trace = np.empty((0, 2))
+    for k in nb.prange(active.shape[0]):
+        t0 = np.int64(ticks())
+        i = active[k]
+        q = np.empty(n)
+        x = np.zeros(n)
+        counters = np.zeros(COUNTERS_SIZE)
+        counters[BEST] = np.inf
+        load_start(i, attempt, starts, restarts, q)
+        code, iterations, _ = state_space_iterations(
+            q, target_pos[i], target_rot[i], pose, geometry, table, joints, edges, counts,
+            strides, a, c, a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, tol_p,
+            tol_r, x, counters, 0, max_iter, max_iter, no_trace,
+        )  # fmt: skip
+        record_attempt(
+            i, attempt, code, iterations, t0, q, starts, restarts, target_pos[i], target_rot[i],
+            pose, geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts,
+            out_done, out_ticks,
+        )  # fmt: skip
