@@ -97,8 +97,15 @@ def plot_heatmaps(
         for r in range(rows):
             for c in range(cols):
                 v = float(shown[r, c])
-                ax.text(c, r, panel.text[r][c], ha="center", va="center", fontsize=8.5,
-                        color=_text_colour(cmap, norm, v))  # fmt: skip
+                ax.text(
+                    c,
+                    r,
+                    panel.text[r][c],
+                    ha="center",
+                    va="center",
+                    fontsize=8.5,
+                    color=_text_colour(cmap, norm, v),
+                )
         ax.set_xticks(range(cols), col_labels, rotation=25, ha="right", fontsize=9)
         ax.set_yticks(range(rows), row_labels, fontsize=9)
         ax.set_title(panel.title, fontsize=10)
@@ -182,8 +189,13 @@ def plot_scatter_panels(
     handles: dict[str, Any] = {}
     for ax, panel in zip(axes, panels, strict=False):
         for k, s in enumerate(panel.series):
-            style = {"marker": MARKERS[k % len(MARKERS)], "s": 16, "alpha": 0.75,
-                     "linewidths": 0.6, **s.style}  # fmt: skip
+            style = {
+                "marker": MARKERS[k % len(MARKERS)],
+                "s": 16,
+                "alpha": 0.75,
+                "linewidths": 0.6,
+                **s.style,
+            }
             x = _floored(s.x, panel.xlog, panel.xfloor)
             y = _floored(s.y, panel.ylog, panel.yfloor)
             handles.setdefault(s.label, ax.scatter(x, y, label=s.label, **style))
@@ -204,8 +216,13 @@ def plot_scatter_panels(
     for ax in axes[len(panels) :]:
         ax.set_visible(False)
     if handles:
-        fig.legend(list(handles.values()), list(handles), loc="outside lower center",
-                   ncols=min(len(handles), 5), fontsize=9)  # fmt: skip
+        fig.legend(
+            list(handles.values()),
+            list(handles),
+            loc="outside lower center",
+            ncols=min(len(handles), 5),
+            fontsize=9,
+        )
     return _save(fig, path)
 
 
@@ -224,6 +241,8 @@ class MapPanel:
         levels: Contour levels drawn in black (labelled), or empty.
         log: Logarithmic colours.
         cmap: Colour map name.
+        center: A value the colours diverge from (e.g. 1 for a spectral radius: blue below,
+            red above, whatever the range), or None.
     """
 
     title: str
@@ -236,12 +255,24 @@ class MapPanel:
     levels: Sequence[float] = ()
     log: bool = False
     cmap: str = "viridis"
+    center: float | None = None
+
+
+def _map_norm(p: MapPanel, lo: float, hi: float) -> Any:
+    from matplotlib.colors import LogNorm, Normalize, TwoSlopeNorm
+
+    if p.center is not None:
+        span = max(hi - lo, 1e-9)
+        return TwoSlopeNorm(
+            p.center, min(lo, p.center - 0.05 * span), max(hi, p.center + 0.05 * span)
+        )
+    if p.log:
+        return LogNorm(max(lo, 1e-12), max(hi, lo * 1.01, 1e-11))
+    return Normalize(lo, hi)
 
 
 def plot_maps(panels: Sequence[MapPanel], path: str | Path, title: str, columns: int = 3) -> Path:
     """Colour maps over two joints with labelled contours, one colour bar each."""
-    from matplotlib.colors import LogNorm, Normalize
-
     cols = max(1, min(columns, len(panels)))
     rows = math.ceil(len(panels) / cols)
     fig = _figure(4.8 * cols, 3.9 * rows + 0.5)
@@ -251,11 +282,15 @@ def plot_maps(panels: Sequence[MapPanel], path: str | Path, title: str, columns:
         z = np.asarray(p.z, dtype=float)
         finite = z[np.isfinite(z) & ((z > 0) if p.log else True)]
         lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
-        norm: Any = (
-            LogNorm(max(lo, 1e-12), max(hi, lo * 1.01, 1e-11)) if p.log else Normalize(lo, hi)
+        norm = _map_norm(p, lo, hi)
+        mesh = ax.pcolormesh(
+            p.y,
+            p.x,
+            np.where(z > 0, z, np.nan) if p.log else z,
+            cmap=p.cmap,
+            norm=norm,
+            shading="nearest",
         )
-        mesh = ax.pcolormesh(p.y, p.x, np.where(z > 0, z, np.nan) if p.log else z,
-                             cmap=p.cmap, norm=norm, shading="nearest")  # fmt: skip
         levels = sorted(v for v in p.levels if lo < v < hi)
         if levels:
             cs = ax.contour(p.y, p.x, z, levels=levels, colors="k", linewidths=1.0)
@@ -291,8 +326,14 @@ def plot_histograms(panels: Sequence[HistPanel], path: str | Path, title: str) -
         for k, (label, values) in enumerate(p.series):
             v = np.asarray(values, dtype=float)
             v = np.clip(v[np.isfinite(v)], p.bins[0], p.bins[-1])
-            ax.hist(v, bins=p.bins, histtype="step", linewidth=1.8,
-                    linestyle=LINESTYLES[k % len(LINESTYLES)], label=f"{label} (n = {v.size})")  # fmt: skip
+            ax.hist(
+                v,
+                bins=p.bins,
+                histtype="step",
+                linewidth=1.8,
+                linestyle=LINESTYLES[k % len(LINESTYLES)],
+                label=f"{label} (n = {v.size})",
+            )
         if p.vline is not None:
             ax.axvline(p.vline[0], color="k", linestyle=":", linewidth=1.2, label=p.vline[1])
         ax.set_xlabel(p.xlabel, fontsize=9)

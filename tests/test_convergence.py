@@ -8,15 +8,20 @@ the rate the solver really converges at.
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+from click.testing import CliRunner
 
+from hydrolek_ik.cli import main
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import Chain
 from hydrolek_ik.solvers import SolveOptions, create_solver
 from hydrolek_ik.solvers.state_space_convergence import (
+    ORDERS,
     LinearisedSolver,
     certify,
     closed_loop_matrix,
@@ -156,3 +161,50 @@ def test_pose_certificate_needs_a_pose_b(right_arm: Chain) -> None:
         certify(solver, right_arm.mid_configuration[None], dim=6)
     pose = create_solver("state-space", right_arm, "jacobian-pose")
     assert certify(pose, right_arm.mid_configuration[None], dim=6).rho.shape == (1,)
+
+
+def test_confusion_counts() -> None:
+    from hydrolek_ik.studies.convergence import confusion
+
+    c = confusion([True, True, False, False, True], [True, False, True, False, True])
+    assert (c["certified_solved"], c["certified_failed"]) == (2, 1)
+    assert (c["uncertified_solved"], c["uncertified_failed"]) == (1, 1)
+    assert c["solved_given_certified"] == pytest.approx(2 / 3)
+    assert c["accuracy"] == pytest.approx(3 / 5)
+
+
+def test_analyze_command(tmp_path: Path) -> None:
+    out = tmp_path / "ana"
+    res = CliRunner().invoke(
+        main,
+        ["analyze", "--solver", "state-space", "--preset", "paper", "--preset", "tuned",
+         "--out", str(out), "--n", "20", "--samples", "200", "--json"],
+    )  # fmt: skip
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.stdout)
+    orders = {(o["preset"], o["order"]): o for o in doc["orders"]}
+    assert set(orders) == {(p, o) for p in ("paper", "tuned") for o in ORDERS}
+    own = orders[("tuned", "before-output")]
+    assert own["own_order"] and own["certified_fraction"] == 1.0
+    assert orders[("tuned", "after-output")]["certified_fraction"] == 0.0
+    assert sorted(own["confusion_per_seed"]) == ["0", "1", "2"]
+    assert own["confusion"]["n"] == 60
+    json.loads((out / "analysis.json").read_text(), parse_constant=_refuse)
+    text = (out / "analysis.md").read_text()
+    assert "Confusion tables" in text and "docs/convergence.md" in text
+    for name in ("rates.png", "map.png", "confusion.png"):
+        assert (out / name).stat().st_size > 10_000
+    lines = (out / "sweeps.csv").read_text().splitlines()
+    assert lines[0] == "preset,order,seed,target,rho,certified,solved,limit_margin"
+    assert len(lines) == 1 + 2 * 2 * 3 * 20
+
+
+def test_analyze_command_errors(tmp_path: Path) -> None:
+    res = CliRunner().invoke(main, ["analyze", "--preset", "nope", "--out", str(tmp_path)])
+    assert res.exit_code == 2 and "presets:" in res.stderr
+    res = CliRunner().invoke(main, ["analyze", "--seeds", "a", "--out", str(tmp_path)])
+    assert res.exit_code == 2
+
+
+def _refuse(name: str) -> None:
+    raise ValueError(f"non-standard JSON constant {name}")

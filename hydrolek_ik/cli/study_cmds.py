@@ -99,3 +99,79 @@ def singularity(
         echo_json(study.summary)
         return
     click.echo(f"wrote {study.files['report']} in {study.elapsed_s:.1f} s")
+
+
+@click.command("analyze", cls=OneLineErrors)
+@click.option(
+    "--solver",
+    "solver_name",
+    default="state-space",
+    show_default=True,
+    type=click.Choice(["state-space"]),
+    help="Solver analysed (the certificate exists for the state-space solver).",
+)
+@click.option(
+    "--preset",
+    "presets",
+    multiple=True,
+    help="Preset to analyse (repeatable) [default: every state-space preset of the chain].",
+)
+@_out_option()
+@click.option(
+    "--samples",
+    type=click.IntRange(min=1),
+    default=2000,
+    show_default=True,
+    help="Configurations uniform within the limits for the certified fraction and rates.",
+)
+@options.target_count(300, "Targets per sweep (the certificate's prediction).")
+@click.option(
+    "--seeds",
+    default="0,1,2",
+    show_default=True,
+    help="Comma-separated seeds of the standard sweeps (at least three for the table).",
+)
+@options.position_tolerance()
+@options.progress()
+@options.as_json("the summary")
+@click.pass_context
+@handle_errors
+def analyze(
+    ctx: click.Context,
+    solver_name: str,
+    presets: tuple[str, ...],
+    out_dir: str,
+    samples: int,
+    n: int,
+    seeds: str,
+    tol: float,
+    progress: bool | None,
+    as_json: bool,
+) -> None:
+    """Local convergence of the state-space solver: certificate, rate, map, prediction.
+
+    Linearises the iteration on (x, e) at solutions inside the limits (docs/convergence.md)
+    for each preset and both state-update orders, and compares the certificate with the
+    standard sweeps. Writes analysis.md, analysis.json, sweeps.csv and figures into --out.
+    """
+    from hydrolek_ik.cli.common import parse_floats
+    from hydrolek_ik.studies.convergence import AnalyzeConfig
+    from hydrolek_ik.studies.convergence_report import run_analysis
+
+    del solver_name  # one choice today; the option names what is analysed
+    values = parse_floats(seeds, "--seeds")
+    if not values or any(v < 0 or v != int(v) for v in values):
+        raise click.BadParameter("--seeds: integers >= 0 expected")
+    config = AnalyzeConfig(
+        presets=tuple(presets),
+        samples=samples,
+        seeds=tuple(int(v) for v in values),
+        n=n,
+        tolerance=tol,
+    )
+    chain = ctx.ensure_object(CLIContext).chain()
+    study = run_analysis(out_dir, chain, config, log=_log(progress))
+    if as_json:
+        echo_json(study.summary)
+        return
+    click.echo(f"wrote {study.files['report']} in {study.elapsed_s:.1f} s")
