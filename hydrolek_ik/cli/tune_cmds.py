@@ -158,6 +158,13 @@ def _save_or_rescue(out: str, pfile: ParameterFile) -> Path:
     help="state-space plain strategy: which elements of A, B, C are searched.",
 )
 @click.option(
+    "--certified",
+    is_flag=True,
+    help="state-space: charge every training configuration whose local convergence "
+    "certificate fails (docs/convergence.md) as one more failure, so the search keeps to "
+    "locally convergent gains.",
+)
+@click.option(
     "--preset-name", default="tuned", show_default=True, help="Preset name recorded in the file."
 )
 @options.as_json("the result")
@@ -178,6 +185,7 @@ def tune(
     optimizer: str,
     strategy: str | None,
     parameterisation: str,
+    certified: bool,
     preset_name: str,
     as_json: bool,
 ) -> None:
@@ -207,6 +215,7 @@ def tune(
         tol=tol,
         cap=max_iterations,
         parameterisation=parameterisation,
+        certified=certified,
     )
     config.validate()
     files.check_output_file(out)  # before hours of tuning, not after
@@ -234,3 +243,10 @@ def tune(
         f"{_fmt(h.p95_iterations)} it) vs start {b.successes}/{b.count} (median "
         f"{_fmt(b.median_iterations)} it); {result.wall_time_s:.0f} s"
     )
+    cert = result.certificate
+    if cert is not None:
+        click.echo(
+            f"certified at the held-out solutions: tuned {cert['winner']['holdout']:.1%} vs "
+            f"start {cert['start']['holdout']:.1%}"
+            + (" (certified search)" if cert["certified_search"] else "")
+        )

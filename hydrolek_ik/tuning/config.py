@@ -58,6 +58,8 @@ class TuneConfig:
         cap: Iteration limit per training solve (and the failure weight).
         holdout_cap: Iteration limit per held-out solve (None = the solver's default).
         parameterisation: For ``state-space``/``plain``: ``diag``, ``scalar`` or ``full``.
+        certified: Charge every training configuration whose local convergence
+            certificate fails as one more failure (state-space only; ``docs/convergence.md``).
     """
 
     solver: str
@@ -73,12 +75,18 @@ class TuneConfig:
     cap: int = 300
     holdout_cap: int | None = None
     parameterisation: str = "diag"
+    certified: bool = False
 
     def validate(self) -> None:
         """Raise :class:`UsageError` for invalid settings."""
         if self.solver not in TUNABLE_SOLVERS:
             raise UsageError(
                 f"cannot tune solver {self.solver!r}; tunable solvers: {', '.join(TUNABLE_SOLVERS)}"
+            )
+        if self.certified and self.solver != "state-space":
+            raise UsageError(
+                f"--certified applies to the state-space solver only (its local convergence "
+                f"certificate); got --solver {self.solver}"
             )
         if not self.optimizers:
             raise UsageError("give at least one optimizer")
@@ -168,6 +176,9 @@ class TuneResult:
     wall_time_s: float
     train_seed: int = 0
     holdout_seed: int = 0
+    #: State-space: certified fractions of the start point and the winner on the training
+    #: and held-out configurations, and whether the search was certified (else None).
+    certificate: dict[str, Any] | None = None
 
     def tuning_section(self, command: str | None = None) -> dict[str, Any]:
         """The ``tuning`` section of the parameter file."""
@@ -187,7 +198,13 @@ class TuneResult:
             "nevergrad": nevergrad.__version__,
             "budget": c.budget,
             "time_limit_s": c.time_limit,
-            "objective": f"failures * {c.cap} + mean iterations of successes (training set)",
+            "objective": f"failures * {c.cap} + mean iterations of successes (training set)"
+            + (
+                f" + {c.cap} per training configuration whose local convergence certificate "
+                "fails (--certified, docs/convergence.md)"
+                if c.certified
+                else ""
+            ),
             "tolerance_m": c.tol,
             "start": "mid-range of the joint limits, one attempt",
             "iteration_cap_train": c.cap,
@@ -202,6 +219,7 @@ class TuneResult:
             "baseline_train": self.baseline_train.to_dict(),
             "baseline_holdout": self.baseline_holdout.to_dict(),
             "holdout": self.holdout.to_dict(),
+            "certificate": self.certificate,
             "wall_time_s": round(self.wall_time_s, 1),
             "date": time.strftime("%Y-%m-%d"),
         }

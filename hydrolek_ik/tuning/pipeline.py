@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -17,6 +18,7 @@ from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.solvers.base import Solver
 from hydrolek_ik.solvers.registry import get_solver_class
 from hydrolek_ik.targets import TargetSet
+from hydrolek_ik.tuning.certified import CertificateCheck
 from hydrolek_ik.tuning.config import OptimizerRun, Progress, TuneConfig, TuneResult
 from hydrolek_ik.tuning.objective import Score, evaluate
 from hydrolek_ik.tuning.search import SearchJob, run_optimizer
@@ -39,6 +41,9 @@ class _Tuning:
     t_start: float
     final: float
     progress: Progress | None
+    #: The certificate check (state-space): charged in the search with ``--certified``,
+    #: reported either way; None for other solvers.
+    certificate: CertificateCheck | None = None
 
     def say(self, msg: str) -> None:
         """Pass ``msg`` to ``progress``, if any."""
@@ -95,6 +100,7 @@ def tune(chain: Chain, config: TuneConfig, progress: Progress | None = None) -> 
     baseline_holdout = tuning.held_out_score(start_solver)
     _score_others(tuning, winner, completed)
     best_solver = tuning.solver(winner.best_u)
+    certificate = _certificate_report(tuning, start_solver, best_solver)
     tuning.say(
         f"winner: {winner.optimizer} (best training score); start point held-out "
         f"{baseline_holdout.successes}/{baseline_holdout.count}"
@@ -112,7 +118,25 @@ def tune(chain: Chain, config: TuneConfig, progress: Progress | None = None) -> 
         wall_time_s=time.perf_counter() - tuning.t_start,
         train_seed=config.seed,
         holdout_seed=config.seed + HOLDOUT_SEED_OFFSET,
+        certificate=certificate,
     )
+
+
+def _certificate_report(tuning: _Tuning, start: Solver, best: Solver) -> dict[str, Any] | None:
+    """Certified fractions of the start point and the winner (state-space), else None."""
+    check = tuning.certificate
+    if check is None:
+        return None
+    sets = {"train": tuning.training, "holdout": tuning.held_out}
+    out: dict[str, Any] = {"certified_search": tuning.config.certified}
+    for name, solver in (("start", start), ("winner", best)):
+        out[name] = {k: round(check.fraction(solver, t), 4) for k, t in sets.items()}
+    tuning.say(
+        f"certified at the training / held-out solutions: start "
+        f"{out['start']['train']:.1%} / {out['start']['holdout']:.1%}, winner "
+        f"{out['winner']['train']:.1%} / {out['winner']['holdout']:.1%}"
+    )
+    return out
 
 
 def _set_up(chain: Chain, config: TuneConfig, progress: Progress | None) -> _Tuning:
@@ -137,6 +161,7 @@ def _set_up(chain: Chain, config: TuneConfig, progress: Progress | None) -> _Tun
         t_start=t_start,
         final=t_start + config.time_limit,
         progress=progress,
+        certificate=CertificateCheck(chain) if config.solver == "state-space" else None,
     )
     tuning.say(
         f"tuning {config.solver} ({space.strategy}: {space.description}) on {chain.robot.name} "
@@ -182,8 +207,13 @@ def _search_all(tuning: _Tuning, deadline: float) -> list[OptimizerRun]:
     """Every optimiser's search in turn, each with an equal share of the time left."""
     config = tuning.config
     # A two-stage space searches its first stage on the uniform training targets alone.
+    configurations = tuning.training.configurations
     uniform = (
-        TargetSet(tuning.training.positions[: config.train], seed=config.seed)
+        TargetSet(
+            tuning.training.positions[: config.train],
+            configurations=None if configurations is None else configurations[: config.train],
+            seed=config.seed,
+        )
         if config.boundary_train
         else None
     )
@@ -200,6 +230,7 @@ def _search_all(tuning: _Tuning, deadline: float) -> list[OptimizerRun]:
             config,
             time.perf_counter() + share,
             tuning.progress,
+            certificate=tuning.certificate if config.certified else None,
         )
         result = run_optimizer(job, config.seed + i, first_stage_training=uniform)
         runs.append(result)

@@ -16,6 +16,7 @@ from hydrolek_ik.exceptions import UsageError
 from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.solvers.base import Solver
 from hydrolek_ik.targets import TargetSet
+from hydrolek_ik.tuning.certified import CertificateCheck
 from hydrolek_ik.tuning.config import OPTIMIZERS, OptimizerRun, Progress, TuneConfig
 from hydrolek_ik.tuning.objective import Score, evaluate
 from hydrolek_ik.tuning.space import SearchSpace, build_solver
@@ -38,6 +39,8 @@ class SearchJob:
         config: Settings of the run (budget, tolerance, iteration cap).
         deadline: ``time.perf_counter()`` value at which the search stops.
         progress: Called with one-line progress messages, or None.
+        certificate: With ``--certified``: each training configuration whose local
+            convergence certificate fails is charged as one more failure (``cap``).
     """
 
     optimizer: str
@@ -48,21 +51,40 @@ class SearchJob:
     config: TuneConfig
     deadline: float
     progress: Progress | None = None
+    certificate: CertificateCheck | None = None
 
     def score(self, u: FloatArray, abandon_above: float) -> Score | None:
-        """Training score of the point ``u`` (None when the solver refuses its parameters)."""
+        """Training score of the point ``u`` (None when the solver refuses its parameters).
+
+        With a :attr:`certificate` the score carries ``cap`` per uncertified training
+        configuration on top; a candidate whose charge alone exceeds ``abandon_above``
+        is not solved at all (an incomplete score, like an early abandon).
+        """
         try:
             solver = build_solver(self.solver_cls, self.chain, self.space, u)
-            return evaluate(
+            charge = 0.0
+            if self.certificate is not None:
+                uncertified = self.certificate.uncertified(solver, self.training)
+                charge = float(uncertified * self.config.cap)
+                if charge > abandon_above:
+                    return _charged_only(len(self.training), charge)
+            score = evaluate(
                 solver,
                 self.training,
                 self.config.tol,
                 self.config.cap,
-                abandon_above=abandon_above,
+                abandon_above=abandon_above - charge,
                 deadline=self.deadline,
             )
         except UsageError:
             return None
+        return dataclasses.replace(score, score=score.score + charge) if charge else score
+
+
+def _charged_only(count: int, charge: float) -> Score:
+    """The score of a candidate rejected on its certificate alone (nothing solved)."""
+    nan = math.nan
+    return Score(count, 0, nan, nan, nan, nan, charge, complete=False)
 
 
 def run_optimizer(
