@@ -50,6 +50,14 @@ class HeatPanel:
     log: bool = False
 
 
+def _plain_log_ticks(bar: Any) -> None:
+    """Colour bar ticks of a log scale as plain numbers (``20``, not ``2 x 10^1``)."""
+    from matplotlib.ticker import FuncFormatter, NullFormatter
+
+    bar.ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
+    bar.ax.yaxis.set_minor_formatter(NullFormatter())
+
+
 def _text_colour(cmap: Any, norm: Any, value: float) -> str:
     """Black or white, whichever reads better on the cell colour of ``value``."""
     if not np.isfinite(value):
@@ -113,6 +121,8 @@ def plot_heatmaps(
             ax.set_xlabel(xlabel, fontsize=9)
         bar = fig.colorbar(image, ax=ax, shrink=0.95, pad=0.01)
         bar.set_label(panel.label, fontsize=9)
+        if panel.log:
+            _plain_log_ticks(bar)
     for ax in axes[len(panels) :]:
         ax.set_visible(False)
     return _save(fig, path)
@@ -297,6 +307,8 @@ def plot_maps(panels: Sequence[MapPanel], path: str | Path, title: str, columns:
             ax.clabel(cs, fontsize=8, fmt="%g")
         bar = fig.colorbar(mesh, ax=ax, shrink=0.9)
         bar.set_label(p.zlabel, fontsize=9)
+        if p.log:
+            _plain_log_ticks(bar)
         ax.set_xlabel(p.ylabel, fontsize=9)
         ax.set_ylabel(p.xlabel, fontsize=9)
         ax.set_title(p.title, fontsize=10)

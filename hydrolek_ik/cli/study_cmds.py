@@ -175,3 +175,85 @@ def analyze(
         echo_json(study.summary)
         return
     click.echo(f"wrote {study.files['report']} in {study.elapsed_s:.1f} s")
+
+
+@click.command("study-robots", cls=OneLineErrors)
+@_out_option()
+@click.option(
+    "--robot",
+    "robots",
+    multiple=True,
+    help="Arm to study (repeatable) [default: panda, ur3, ur5, ur10, z1, kinova].",
+)
+@options.target_count(1000, "Targets per robot and mode (position, pose).")
+@options.target_seed()
+@options.position_tolerance()
+@options.orientation_tolerance()
+@options.timeout(2.0, "one attempt; the slowest solver's worst case fits")
+@click.option(
+    "--tune/--no-tune",
+    default=True,
+    show_default=True,
+    help="Tune ik-pid and state-space per robot (small budget) and add the tuned rows.",
+)
+@click.option(
+    "--tune-budget",
+    type=click.IntRange(min=1),
+    default=40,
+    show_default=True,
+    help="Objective evaluations per tuning (CMA-ES).",
+)
+@click.option(
+    "--tune-train",
+    type=click.IntRange(min=1),
+    default=300,
+    show_default=True,
+    help="Training targets per tuning (held-out: as many).",
+)
+@options.progress()
+@options.as_json("the summary")
+@click.pass_context
+@handle_errors
+def study_robots(
+    ctx: click.Context,
+    out_dir: str,
+    robots: tuple[str, ...],
+    n: int,
+    seed: int,
+    tol: float,
+    orientation_tol: float,
+    timeout: float,
+    tune: bool,
+    tune_budget: int,
+    tune_train: int,
+    progress: bool | None,
+    as_json: bool,
+) -> None:
+    """The paper's solvers, the baselines, lm and mink on arms from example-robot-data.
+
+    Position and full-pose targets on each arm (continuous joints are limited to one turn:
+    see robots.md), the paper's solvers with their defaults and tuned per robot. Writes
+    robots.md, robots.csv, robots.json and figures into --out. The global --robot/--urdf
+    options are not used: the arms are this command's own --robot list.
+    """
+    from hydrolek_ik.studies.robot_models import STUDY_ROBOTS
+    from hydrolek_ik.studies.robots import RobotsConfig
+    from hydrolek_ik.studies.robots_report import run_robots
+
+    config = RobotsConfig(
+        robots=tuple(robots) or tuple(STUDY_ROBOTS),
+        n=n,
+        seed=seed,
+        tolerance=tol,
+        orientation_tolerance=orientation_tol,
+        timeout=timeout,
+        tune=tune,
+        tune_budget=tune_budget,
+        tune_train=tune_train,
+        tune_holdout=tune_train,
+    )
+    summary, written, elapsed = run_robots(out_dir, config, log=_log(progress))
+    if as_json:
+        echo_json(summary)
+        return
+    click.echo(f"wrote {written['report']} in {elapsed:.1f} s")
