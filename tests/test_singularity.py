@@ -94,16 +94,27 @@ def _run(*args: str) -> tuple[int, str, str]:
 def test_singularity_command(tmp_path: Path) -> None:
     out = tmp_path / "sing"
     code, stdout, _ = _run(
-        "singularity", "--out", str(out), "--n", "10", "--quick",
-        "--family", "planar-line", "--family", "arm-pose-singular", "--json",
-    )  # fmt: skip
+        "singularity",
+        "--out",
+        str(out),
+        "--n",
+        "10",
+        "--quick",
+        "--family",
+        "planar-line",
+        "--family",
+        "arm-pose-singular",
+        "--json",
+    )
     assert code == 0, stdout
     doc = json.loads(stdout)
     assert [f["name"] for f in doc["families"]] == ["planar-line", "arm-pose-singular"]
     strict = json.loads((out / "summary.json").read_text(), parse_constant=_refuse)
     assert strict["families"][0]["verdict"]["state-space:paper-planar"]["claim"] in (
-        "holds", "holds in part", "does not hold",
-    )  # fmt: skip
+        "holds",
+        "holds in part",
+        "does not hold",
+    )
     rows = (out / "cases.csv").read_text().splitlines()
     assert rows[0].startswith("family,solver,case,group")
     assert len(rows) > 1 + 10 * 8

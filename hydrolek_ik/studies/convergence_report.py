@@ -51,15 +51,11 @@ def _label(a: OrderAnalysis) -> str:
     return f"{a.preset}, {a.order}" + (" (own)" if a.own else "")
 
 
-def _figures(
-    out: Path, runs: Sequence[OrderAnalysis], chain: Chain, config: AnalyzeConfig
-) -> tuple[dict[str, Path], list[str]]:
-    written: dict[str, Path] = {}
-    notes: list[str] = []
-    presets = list(dict.fromkeys(a.preset for a in runs))
+def _rate_panels(runs: Sequence[OrderAnalysis]) -> list[HistPanel]:
+    """One histogram of the spectral radius per preset, a series per order."""
     hi = max(1.6, *(float(np.quantile(a.rho_samples, 0.99)) for a in runs))
     bins = np.linspace(0.0, hi, 65)
-    hist = [
+    return [
         HistPanel(
             f"preset {p}: spectral radius at {runs[0].rho_samples.size} uniform q*",
             [(_label(a), a.rho_samples) for a in runs if a.preset == p],
@@ -67,77 +63,61 @@ def _figures(
             bins,
             vline=(1.0, "rho = 1 (certified to the left)"),
         )
-        for p in presets
+        for p in dict.fromkeys(a.preset for a in runs)
     ]
-    guarded(
-        written,
-        notes,
-        "rates",
-        partial(
-            plot_histograms,
-            hist,
-            out / "rates.png",
-            "Local convergence rate of the state-space solver",
-        ),
-    )
+
+
+def _map_panels(
+    runs: Sequence[OrderAnalysis], chain: Chain, config: AnalyzeConfig
+) -> list[MapPanel]:
+    """The spectral radius over the two map joints, one panel per preset and order."""
     i, j = config.map_joints
     vi = np.degrees(np.linspace(chain.lower[i], chain.upper[i], config.grid))
     vj = np.degrees(np.linspace(chain.lower[j], chain.upper[j], config.grid))
-    maps = [
+    return [
         MapPanel(
-            _label(a),
-            vi,
-            vj,
-            a.map_rho,
-            f"{chain.joint_names[i]} (deg)",
-            f"{chain.joint_names[j]} (deg)",
-            "spectral radius rho (blue < 1 < red)",
-            levels=(0.5, 0.9, 1.0),
-            cmap="coolwarm",
-            center=1.0,
+            _label(a), vi, vj, a.map_rho, f"{chain.joint_names[i]} (deg)",
+            f"{chain.joint_names[j]} (deg)", "spectral radius rho (blue < 1 < red)",
+            levels=(0.5, 0.9, 1.0), cmap="coolwarm", center=1.0,
         )
         for a in runs
-    ]
-    guarded(
-        written,
-        notes,
-        "map",
-        partial(
-            plot_maps,
-            maps,
-            out / "map.png",
-            "Spectral radius over two joints (others mid-range); contour 1 = certificate edge",
-            columns=2,
-        ),
-    )
-    rows = [_label(a) for a in runs]
-    cols = ["certified, solved", "certified, failed", "uncertified, solved", "uncertified, failed"]
+    ]  # fmt: skip
+
+
+def _confusion_panel(runs: Sequence[OrderAnalysis], config: AnalyzeConfig) -> HeatPanel:
+    """Certified/solved counts per preset and order (colour: share of the targets)."""
     keys = ["certified_solved", "certified_failed", "uncertified_solved", "uncertified_failed"]
     conf = [a.summary()["confusion"] for a in runs]
     vals = np.array([[100.0 * c[k] / max(c["n"], 1) for k in keys] for c in conf])
     text = [[str(c[k]) for k in keys] for c in conf]
-    panel = HeatPanel(
-        f"targets of the standard sweeps (seeds {', '.join(map(str, config.seeds))})",
-        vals,
-        text,
-        "share of the targets (%)",
-        "Blues",
-        0,
-        100,
-    )
-    guarded(
-        written,
-        notes,
-        "confusion",
-        partial(
-            plot_heatmaps,
-            rows,
-            cols,
-            [panel],
-            out / "confusion.png",
-            "Certificate at the target's source vs. solved from mid-range",
-        ),
-    )
+    seeds = ", ".join(map(str, config.seeds))
+    return HeatPanel(
+        f"targets of the standard sweeps (seeds {seeds})", vals, text,
+        "share of the targets (%)", "Blues", 0, 100,
+    )  # fmt: skip
+
+
+def _figures(
+    out: Path, runs: Sequence[OrderAnalysis], chain: Chain, config: AnalyzeConfig
+) -> tuple[dict[str, Path], list[str]]:
+    """``rates.png``, ``map.png``, ``confusion.png`` (each skipped with a note if it fails)."""
+    written: dict[str, Path] = {}
+    notes: list[str] = []
+    rates = partial(plot_histograms, _rate_panels(runs), out / "rates.png",
+                    "Local convergence rate of the state-space solver")  # fmt: skip
+    guarded(written, notes, "rates", rates)
+    maps = partial(
+        plot_maps, _map_panels(runs, chain, config), out / "map.png",
+        "Spectral radius over two joints (others mid-range); contour 1 = certificate edge",
+        columns=2,
+    )  # fmt: skip
+    guarded(written, notes, "map", maps)
+    cols = ["certified, solved", "certified, failed", "uncertified, solved", "uncertified, failed"]
+    conf = partial(
+        plot_heatmaps, [_label(a) for a in runs], cols, [_confusion_panel(runs, config)],
+        out / "confusion.png", "Certificate at the target's source vs. solved from mid-range",
+    )  # fmt: skip
+    guarded(written, notes, "confusion", conf)
     return written, notes
 
 

@@ -77,11 +77,13 @@ def heatmap_panels(summary: dict[str, Any]) -> tuple[list[str], list[str], list[
             t_err[r][c] = _num(None if me is None else me * 1e3, "{:.2g}")
     panels = [
         HeatPanel("solved (count of cases)", rate, t_rate, "success rate (%)", "RdYlGn", 0, 100),
-        HeatPanel("median iterations (solved cases)", its, t_its, "iterations", "viridis_r",
-                  log=True),
-        HeatPanel("median final position error", err, t_err, "position error (mm)", "magma_r",
-                  log=True),
-    ]  # fmt: skip
+        HeatPanel(
+            "median iterations (solved cases)", its, t_its, "iterations", "viridis_r", log=True
+        ),
+        HeatPanel(
+            "median final position error", err, t_err, "position error (mm)", "magma_r", log=True
+        ),
+    ]
     return solvers, cols, panels
 
 
@@ -134,19 +136,34 @@ def _map_panels(hydrolek: Chain, facts: dict[str, Any]) -> list[MapPanel]:
         centre = np.radians(facts[key]["q_deg"])
         xi, xj, z = conditioning_map(hydrolek, (2, 4), rows, grid=81, centre=centre)
         others = ", ".join(f"{v:.0f}" for k, v in enumerate(facts[key]["q_deg"]) if k not in (2, 4))
-        panels.append(MapPanel(
-            f"HydroLek {what} Jacobian; joints 1, 2, 4, 6 at ({others}) deg",
-            np.degrees(xi), np.degrees(xj), z, f"{hydrolek.joint_names[2]} (deg)",
-            f"{hydrolek.joint_names[4]} (deg)", f"sigma_min ({unit}, log scale)",
-            levels=(1e-3, 0.01, 0.05, 0.1, 0.2), log=True,
-        ))  # fmt: skip
+        panels.append(
+            MapPanel(
+                f"HydroLek {what} Jacobian; joints 1, 2, 4, 6 at ({others}) deg",
+                np.degrees(xi),
+                np.degrees(xj),
+                z,
+                f"{hydrolek.joint_names[2]} (deg)",
+                f"{hydrolek.joint_names[4]} (deg)",
+                f"sigma_min ({unit}, log scale)",
+                levels=(1e-3, 0.01, 0.05, 0.1, 0.2),
+                log=True,
+            )
+        )
     planar = planar_chain()
     xi, xj, z = conditioning_map(planar, (1, 2), 3, grid=81)
-    panels.append(MapPanel(
-        "planar arm (any joint_1); sigma = 0 at (0, 0): stretched", np.degrees(xi),
-        np.degrees(xj), z, "joint_2 (deg)", "joint_3 (deg)", "sigma_2 (m/rad, log scale)",
-        levels=(0.1, 0.5, 1.0), log=True,
-    ))  # fmt: skip
+    panels.append(
+        MapPanel(
+            "planar arm (any joint_1); sigma = 0 at (0, 0): stretched",
+            np.degrees(xi),
+            np.degrees(xj),
+            z,
+            "joint_2 (deg)",
+            "joint_3 (deg)",
+            "sigma_2 (m/rad, log scale)",
+            levels=(0.1, 0.5, 1.0),
+            log=True,
+        )
+    )
     return panels
 
 

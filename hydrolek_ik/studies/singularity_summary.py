@@ -123,8 +123,11 @@ def family_summary(run: FamilyRun) -> dict[str, Any]:
     return {
         "name": fam.name,
         "description": fam.description,
-        "chain": {"robot": fam.chain.robot.name, "base": fam.chain.base_frame,
-                  "tip": fam.chain.tip_frame},
+        "chain": {
+            "robot": fam.chain.robot.name,
+            "base": fam.chain.base_frame,
+            "tip": fam.chain.tip_frame,
+        },
         "rows": fam.rows,
         "singular": fam.singular,
         "n": len(fam.cases),
@@ -132,13 +135,16 @@ def family_summary(run: FamilyRun) -> dict[str, Any]:
         "sigma_start_range": [float(run.sigma_start.min()), float(run.sigma_start.max())],
         "sigma_source_range": [float(run.sigma_source.min()), float(run.sigma_source.max())],
         "bins": [
-            {"label": lab, "median_sigma_start": _median(run.sigma_start[index == k]),
-             "median_sigma_source": _median(run.sigma_source[index == k]),
-             "solvers": stats[k]}
+            {
+                "label": lab,
+                "median_sigma_start": _median(run.sigma_start[index == k]),
+                "median_sigma_source": _median(run.sigma_source[index == k]),
+                "solvers": stats[k],
+            }
             for k, lab in enumerate(labels)
         ],
         "verdict": _verdicts(run, stats),
-    }  # fmt: skip
+    }
 
 
 def _rates(rates: dict[str, float]) -> str:
