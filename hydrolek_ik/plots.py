@@ -81,12 +81,77 @@ class TracePanel:
     xlabel: str = "iteration"
 
 
+#: Marker shapes cycled over series: coinciding traces stay visible as distinct
+#: (hollow, shrinking) markers on top of each other.
+_MARKERS = "osD^v<>pPX*h"
+_LINESTYLES = ("-", "--", "-.", ":")
+
+
+def _series_style(k: int, count: int, given: dict[str, Any]) -> dict[str, Any]:
+    """Default look of series ``k`` of ``count`` (marker, hollow, size, line style, order),
+    then the caller's own ``given`` keywords on top."""
+    style: dict[str, Any] = {
+        "color": f"C{k % 10}",
+        "marker": _MARKERS[k % len(_MARKERS)],
+        "markersize": max(4.0, 10.0 - 0.7 * k),
+        "fillstyle": "none",
+        "markeredgewidth": 1.2,
+        "linestyle": _LINESTYLES[k % len(_LINESTYLES)],
+        "linewidth": 1.4,
+        "zorder": 2 + count - k,
+    }
+    style.update(given)
+    return style
+
+
+def _markevery(k: int, samples: int) -> Any:
+    """Markers on at most ~12 points per series, staggered between series."""
+    step = max(1, samples // 12)
+    return (min(k % step, max(samples - 1, 0)), step) if step > 1 else 1
+
+
+def _same_as(series: Sequence[TraceSeries], k: int, column: int) -> int | None:
+    """Index of an earlier series whose trace coincides with series ``k``'s in ``column``
+    (same length, every sample within 3 %: indistinguishable on the log axis), or None."""
+    mine = np.asarray(series[k].trace[:, column], dtype=float)
+    for j in range(k):
+        other = np.asarray(series[j].trace[:, column], dtype=float)
+        if other.shape == mine.shape and np.allclose(other, mine, rtol=0.03, atol=1e-12, equal_nan=True):
+            return j
+    return None
+
+
+def _draw_series(ax: Axes, panel: TracePanel, column: int) -> None:
+    """Position (``column`` 0, mm) or orientation (1, deg) errors of every series.
+
+    A series that coincides with an earlier one says so in the legend and is drawn on top
+    with larger hollow markers, so that both stay visible.
+    """
+    count = len(panel.series)
+    for k, s in enumerate(panel.series):
+        raw = np.asarray(s.trace[:, column], dtype=float)
+        if column == 1 and not np.isfinite(raw).any():
+            continue
+        values = raw * 1e3 if column == 0 else np.degrees(raw)
+        err = np.maximum(values, _FLOOR_MM)
+        style = _series_style(k, count, s.style)
+        style.setdefault("markevery", _markevery(k, len(err)))
+        label = f"{s.label} ({len(err)} samples)" if column == 0 else s.label
+        twin = _same_as(panel.series, k, column)
+        if twin is not None:
+            label += f"; within 3 % of {panel.series[twin].label}"
+            style.update(markersize=14.0, zorder=4 + count, linewidth=2.6, alpha=0.9)
+        ax.plot(np.arange(len(err)), err, label=label, **style)
+
+
 def plot_traces(
     panels: Sequence[TracePanel], path: str | Path, title: str, log: bool = True
 ) -> Path:
     """Tip position error [mm] against iteration, one subplot per panel (Figs. 4, 5).
 
     Orientation errors, when any series has them, are drawn in a second column [deg].
+    Each series has its own marker shape (hollow, staggered) and line style, so traces
+    that coincide stay distinguishable; the legend sits to the right of the axes.
     """
     with_ori = any(
         s.trace.size and np.isfinite(s.trace[:, 1]).any() for p in panels for s in p.series
@@ -94,47 +159,50 @@ def plot_traces(
     from matplotlib.ticker import MaxNLocator
 
     cols = 2 if with_ori else 1
-    fig = _figure(7.5 * cols if with_ori else 8.0, 3.4 * len(panels) + 0.6)
+    fig = _figure(12.5 if not with_ori else 17.0, 3.6 * len(panels) + 0.7)
     axes = np.atleast_2d(np.asarray(fig.subplots(len(panels), cols, squeeze=False)))
     fig.suptitle(title)
     for row, panel in enumerate(panels):
-        ax: Axes = axes[row, 0]
-        for s in panel.series:
-            err = np.maximum(np.asarray(s.trace[:, 0], dtype=float) * 1e3, _FLOOR_MM)
-            ax.plot(np.arange(len(err)), err, label=f"{s.label} ({len(err)} samples)", **s.style)
-        if panel.tolerance_m is not None:
-            ax.axhline(
-                panel.tolerance_m * 1e3,
-                color="0.3",
-                linestyle=":",
-                linewidth=1,
-                label=f"tolerance {panel.tolerance_m * 1e3:g} mm",
-            )
-        if log:
-            ax.set_yscale("log")
-        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-        ax.set_xlabel(panel.xlabel)
-        ax.set_ylabel("position error (mm)")
-        ax.set_title(panel.title)
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize="small", loc="best")
-        if with_ori:
-            ax2: Axes = axes[row, 1]
-            for s in panel.series:
-                ori = np.degrees(np.asarray(s.trace[:, 1], dtype=float))
-                if np.isfinite(ori).any():
-                    ax2.plot(
-                        np.arange(len(ori)), np.maximum(ori, _FLOOR_MM), label=s.label, **s.style
-                    )
-            ax2.set_yscale("log")
-            ax2.set_xlabel(panel.xlabel)
-            ax2.set_ylabel("orientation error (deg)")
-            ax2.set_title(panel.title + ": orientation")
-            ax2.grid(True, which="both", alpha=0.3)
+        for col in range(cols):
+            ax: Axes = axes[row, col]
+            _draw_series(ax, panel, col)
+            if panel.tolerance_m is not None and col == 0:
+                ax.axhline(
+                    panel.tolerance_m * 1e3,
+                    color="0.3",
+                    linestyle=":",
+                    linewidth=1.2,
+                    label=f"tolerance {panel.tolerance_m * 1e3:g} mm",
+                )
+            if log:
+                ax.set_yscale("log")
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+            ax.set_xlabel(panel.xlabel)
+            ax.set_ylabel("position error (mm)" if col == 0 else "orientation error (deg)")
+            ax.set_title(panel.title if col == 0 else panel.title + ": orientation")
+            ax.grid(True, which="major", alpha=0.35)
+            ax.grid(True, which="minor", alpha=0.12)
+            if col == cols - 1 or col == 0:
+                ax.legend(fontsize="small", loc="center left", bbox_to_anchor=(1.01, 0.5))
     return _save(fig, path)
 
 
 # ---------------------------------------------------------------------------- workspace
+def _scatter_view(
+    ax: Any, p: np.ndarray, bad: np.ndarray, cloud: np.ndarray | None, dims: tuple[int, ...]
+) -> None:
+    """Targets (solved, failed circled) over the reachable cloud, on axes ``dims``."""
+    if cloud is not None:
+        ax.scatter(*(cloud[:, d] for d in dims), s=3, c="0.62", alpha=0.35, linewidths=0,
+                   label="reachable (FK samples)", rasterized=True)  # fmt: skip
+    good = ~bad
+    ax.scatter(*(p[good, d] for d in dims), s=9, c="tab:blue", alpha=0.8, linewidths=0,
+               label=f"solved targets ({int(good.sum())})")  # fmt: skip
+    if bad.any():
+        ax.scatter(*(p[bad, d] for d in dims), s=70, facecolors="none", edgecolors="tab:red",
+                   linewidths=1.6, label="failed targets")  # fmt: skip
+
+
 def plot_workspace(
     positions: npt.ArrayLike,
     failed: npt.ArrayLike,
@@ -144,14 +212,16 @@ def plot_workspace(
     start: npt.ArrayLike | None = None,
     failed_label: str = "failed targets",
 ) -> Path:
-    """Targets in 3-D with the failed ones circled (Fig. 6); positions in metres, drawn in mm.
+    """Targets with the failed ones circled (Fig. 6): a 3-D view, the top (x-y) and side
+    (x-z) projections; positions in metres, drawn in mm on equal axes.
 
     Args:
         positions: Target positions ``(N, 3)`` [m] in the chain's base frame.
         failed: ``(N,)`` bool, True where the solver failed.
         path: PNG to write.
         title: Figure title.
-        cloud: Optional extra reachable points ``(M, 3)`` [m] (FK of random configurations).
+        cloud: Optional extra reachable points ``(M, 3)`` [m] (FK of random configurations),
+            drawn as a grey background.
         start: Optional tip position of the start configuration ``(3,)`` [m].
         failed_label: Legend entry of the failed targets.
 
@@ -168,44 +238,35 @@ def plot_workspace(
             f"target coordinates beyond {_MAX_DRAWABLE_MM:g} mm cannot be drawn in 3-D"
         )
     bad = np.asarray(failed, dtype=bool)
-    fig = _figure(8.5, 7.0)
-    ax: Any = fig.add_subplot(projection="3d")
-    if cloud is not None:
-        c = np.asarray(cloud, dtype=float) * 1e3
-        ax.scatter(
-            c[:, 0], c[:, 1], c[:, 2], s=1, c="0.75", alpha=0.25, label="reachable (FK samples)"
-        )
-    good = ~bad
-    ax.scatter(
-        p[good, 0],
-        p[good, 1],
-        p[good, 2],
-        s=6,
-        c="tab:blue",
-        alpha=0.7,
-        label=f"solved targets ({int(good.sum())})",
-    )
-    if bad.any():
-        ax.scatter(
-            p[bad, 0],
-            p[bad, 1],
-            p[bad, 2],
-            s=60,
-            facecolors="none",
-            edgecolors="tab:red",
-            linewidths=1.5,
-            label=f"{failed_label} ({int(bad.sum())})",
-        )
-    if start is not None:
-        s = np.asarray(start, dtype=float) * 1e3
-        ax.scatter([s[0]], [s[1]], [s[2]], s=90, marker="*", c="k", label="tip at start")
-    ax.set_xlabel("x (mm)")
-    ax.set_ylabel("y (mm)")
-    ax.set_zlabel("z (mm)")
-    ax.set_title(title)
-    ax.legend(loc="upper left", fontsize="small")
-    ax.set_box_aspect(tuple(np.maximum(extent, 1e-9)))  # equal scale on x, y, z
-    ax.view_init(elev=22, azim=-60)
+    c = None if cloud is None else np.asarray(cloud, dtype=float) * 1e3
+    s = None if start is None else np.asarray(start, dtype=float) * 1e3
+    fig = _figure(16.0, 6.2)
+    ax3: Any = fig.add_subplot(1, 3, 1, projection="3d")
+    _scatter_view(ax3, p, bad, c, (0, 1, 2))
+    ax3.set_box_aspect(tuple(np.maximum(extent, 1e-9)))  # equal scale on x, y, z
+    ax3.view_init(elev=22, azim=-60)
+    ax3.set_xlabel("x (mm)")
+    ax3.set_ylabel("y (mm)")
+    ax3.set_zlabel("z (mm)")
+    ax3.set_title("3-D view")
+    views = ((0, 1, "top view (x-y)"), (0, 2, "side view (x-z)"))
+    for k, (i, j, name) in enumerate(views):
+        ax = fig.add_subplot(1, 3, k + 2)
+        _scatter_view(ax, p, bad, c, (i, j))
+        if s is not None:
+            ax.scatter([s[i]], [s[j]], s=110, marker="*", c="k", label="tip at start", zorder=5)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("xyz"[i] + " (mm)")
+        ax.set_ylabel("xyz"[j] + " (mm)")
+        ax.set_title(name)
+        ax.grid(True, alpha=0.3)
+    if s is not None:
+        ax3.scatter([s[0]], [s[1]], [s[2]], s=110, marker="*", c="k", label="tip at start")
+    handles, labels = ax.get_legend_handles_labels()
+    labels = [failed_label + f" ({int(bad.sum())})" if lab == "failed targets" else lab
+              for lab in labels]  # fmt: skip
+    fig.legend(handles, labels, loc="outside lower center", ncols=len(labels), fontsize="small")
+    fig.suptitle(title)
     return _save(fig, path)
 
 
@@ -218,34 +279,48 @@ def plot_success(
     path: str | Path,
     title: str,
 ) -> Path:
-    """Successes per solver, one bar per tolerance (grouped bar chart).
+    """Failures per solver and tolerance on a log axis, each bar labelled ``solved/n``.
+
+    Counts near ``n`` (987 and 1000 of 1000) look the same on a 0-``n`` axis; their
+    failures (13 and 0) do not. The axis is symmetric-log (linear below 1), so 0 failures
+    is a visible zero-length bar with its label.
 
     Args:
-        labels: Solver labels (x axis).
+        labels: Solver labels (one row each).
         tolerances_m: Tolerances [m], one bar per solver each.
         successes: ``(len(labels), len(tolerances_m))`` targets solved; NaN = not run.
-        n_max: Targets per solver (the y axis reaches a little above it).
+        n_max: Targets per solver.
         path: PNG to write.
         title: Figure title.
     """
     vals = np.asarray(successes, dtype=float)
     tols = list(tolerances_m)
-    fig = _figure(max(7.0, 1.1 * len(labels) + 3), 4.6)
+    failures = n_max - vals
+    fig = _figure(10.0, max(3.6, 0.42 * len(labels) * max(len(tols), 1) ** 0.5 + 1.8))
     ax = fig.add_subplot()
-    width = 0.8 / max(len(tols), 1)
-    x = np.arange(len(labels))
+    height = 0.8 / max(len(tols), 1)
+    y = np.arange(len(labels))
+    top = float(np.nanmax(failures)) if np.isfinite(failures).any() else 1.0
     for k, tol in enumerate(tols):
-        bars = ax.bar(
-            x + (k - (len(tols) - 1) / 2) * width, vals[:, k], width, label=f"{tol * 1e3:g} mm"
-        )
-        ax.bar_label(bars, fmt="%g", fontsize=6, rotation=90, padding=2)
-    ax.set_xticks(x, labels, rotation=25, ha="right")
-    ax.set_ylabel(f"targets solved (of {n_max})")
-    ax.set_ylim(0, n_max * 1.15 if n_max else 1)
-    ax.set_xlabel("solver")
+        pos = y + (k - (len(tols) - 1) / 2) * height
+        f = failures[:, k]
+        ax.barh(pos, np.where(np.isfinite(f), f, 0.0), height * 0.92, color=f"C{k % 10}",
+                label=f"{tol * 1e3:g} mm")  # fmt: skip
+        for yy, fv, sv in zip(pos, f, vals[:, k], strict=True):
+            text = "not run" if not np.isfinite(sv) else f"{sv:g}/{n_max} solved"
+            ax.text(max(fv, 0.0) if np.isfinite(fv) else 0.0, yy, "  " + text, va="center",
+                    fontsize=8.5)  # fmt: skip
+    from matplotlib.ticker import FuncFormatter
+
+    ax.set_xscale("symlog", linthresh=1.0)
+    ax.set_xlim(0, max(top, 1.0) * 6)
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
+    ax.set_yticks(y, labels, fontsize=10)
+    ax.invert_yaxis()
+    ax.set_xlabel(f"failures = {n_max} targets - solved (symmetric log axis)")
     ax.set_title(title)
-    ax.legend(title="tolerance", fontsize="small", loc="lower right")
-    ax.grid(True, axis="y", alpha=0.3)
+    ax.legend(title="tolerance", fontsize="small", loc="center left", bbox_to_anchor=(1.01, 0.5))
+    ax.grid(True, axis="x", alpha=0.3)
     return _save(fig, path)
 
 
