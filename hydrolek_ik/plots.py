@@ -116,7 +116,9 @@ def _same_as(series: Sequence[TraceSeries], k: int, column: int) -> int | None:
     mine = np.asarray(series[k].trace[:, column], dtype=float)
     for j in range(k):
         other = np.asarray(series[j].trace[:, column], dtype=float)
-        if other.shape == mine.shape and np.allclose(other, mine, rtol=0.03, atol=1e-12, equal_nan=True):
+        if other.shape == mine.shape and np.allclose(
+            other, mine, rtol=0.03, atol=1e-12, equal_nan=True
+        ):
             return j
     return None
 
@@ -139,7 +141,7 @@ def _draw_series(ax: Axes, panel: TracePanel, column: int) -> None:
         label = f"{s.label} ({len(err)} samples)" if column == 0 else s.label
         twin = _same_as(panel.series, k, column)
         if twin is not None:
-            label += f"; within 3 % of {panel.series[twin].label}"
+            label += f"; within 3 % of {panel.series[twin].label.split(':')[0]}"
             style.update(markersize=14.0, zorder=4 + count, linewidth=2.6, alpha=0.9)
         ax.plot(np.arange(len(err)), err, label=label, **style)
 
@@ -349,7 +351,7 @@ def plot_times(
     markers = "osD^v<>pPX*h"
     grids = (np.asarray(median_s, dtype=float), np.asarray(p95_s, dtype=float))
     for k, label in enumerate(labels):
-        style = {"color": f"C{k % 10}", "marker": markers[k % len(markers)]}
+        style = _series_style(k, len(labels), {"marker": markers[k % len(markers)]})
         for ax, grid in zip(axes, grids, strict=True):
             ax.plot(x, grid[k] * 1e3, label=label, **style)
     for ax, what in zip(axes, ("median", "95th percentile"), strict=True):

@@ -68,6 +68,34 @@ def test_quick_reproduce_writes_the_report(quick_run: tuple[Path, dict, float]) 
     assert ("state-space:tuned" in data["missing"]) != ("state-space:tuned" in data["solvers"])
 
 
+def test_quick_report_labels_its_sources(quick_run: tuple[Path, dict, float]) -> None:
+    """Every paper number with its place in the paper; ours and inferences said so."""
+    out, data, _ = quick_run
+    report = (out / "report.md").read_text()
+    assert "**[paper: X]**" in report and "**[inference: from Y]**" in report
+    for tag in (
+        "960 [paper: sec. 6.1]",
+        "665 [paper: sec. 6.2]",
+        "[paper: Table II]",
+        "[paper: sec. 6.3]",
+        "[paper: Fig. 4 caption]",
+        "[inference: 1000 - 993, sec. 6.2]",
+        "[inference: the paper states no tolerance",
+        "[inference: from that FK; the paper states no tolerance]",
+        "**different method**",
+        "Not printed in the paper",
+        "chosen in this project, by trial",
+        "substitute goal** [ours: not in the paper]",
+    ):
+        assert tag in report, tag
+    # the tuned row stands beside the paper's 993 as ours, by another method
+    tuned = next(line for line in report.splitlines() if "993 [paper" in line)
+    assert "different method" in tuned and "PSO" in tuned
+    for section in ("Singularity study", "Other robots"):
+        assert section in report, section
+    assert data["singularity_study"]["families"] and data["robots_study"]["robots"]
+
+
 def test_quick_report_summary_matches_the_sweep_rows(quick_run: tuple[Path, dict, float]) -> None:
     out, data, _ = quick_run
     summary = json.loads((out / "sweep" / "summary.json").read_text())

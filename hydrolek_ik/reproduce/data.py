@@ -83,6 +83,8 @@ class ReproduceData:
         fig5: What :func:`~hydrolek_ik.reproduce.figures.figure5` returned.
         fig6: ``label -> PNG`` of the workspace figures.
         singularity: What :func:`~hydrolek_ik.reproduce.singularity_case` returned.
+        singularity_study: The singularity study's summary (``singularity/summary.json``).
+        robots_study: The cross-robot study's summary (``robots/robots.json``).
         files: ``success`` and ``time`` chart PNGs.
         environment: :func:`~hydrolek_ik.environment.environment_info`.
         sweep_s: Wall time of the sweep [s].
@@ -106,6 +108,8 @@ class ReproduceData:
     fig5: Mapping[str, Any]
     fig6: Mapping[str, str]
     singularity: Mapping[str, Any]
+    singularity_study: Mapping[str, Any]
+    robots_study: Mapping[str, Any]
     files: Mapping[str, str]
     environment: Mapping[str, Any]
     sweep_s: float
@@ -137,6 +141,8 @@ class ReproduceData:
             "fig5": self.fig5,
             "fig6": dict(self.fig6),
             "singularity": self.singularity,
+            "singularity_study": self.singularity_study,
+            "robots_study": self.robots_study,
             "files": dict(self.files),
             "environment": self.environment,
             "sweep_s": self.sweep_s,

@@ -98,7 +98,8 @@ def figure4(
     path = plots.plot_traces(
         panels,
         out / "fig4_ik_pid_gains.png",
-        "Fig. 4 counterpart: IK-PID end-effector error (start: mid-range)",
+        "Fig. 4 counterpart (ours): IK-PID error on a substitute goal and sweep target 0 "
+        "(the paper's (-10, 50, -20) is unreachable); start: mid-range",
     )
     scan = []
     goal = goals[0][1]
@@ -160,7 +161,7 @@ def figure5(
     if optimised is not None:
         preset = optimised.partition(":")[2]
         what = (
-            "optimised (preset tuned)"
+            "preset tuned (ours, different method: gain-scheduled B refined by CMA-ES)"
             if preset == "tuned"
             else (f"preset {preset}: model-derived stand-in, PSO-tuned preset pending")
         )
@@ -182,7 +183,8 @@ def figure5(
     path = plots.plot_traces(
         panels,
         out / "fig5_state_space.png",
-        "Fig. 5 counterpart: state-space end-effector error (start: mid-range)",
+        "Fig. 5 counterpart (ours): state-space error on a substitute goal and sweep target 0 "
+        "(the paper's (-10, 50, -20) is unreachable); start: mid-range",
     )
     return {"figure": path.name, "runs": runs}
 
@@ -222,7 +224,7 @@ def figure6(
             targets.positions,
             failed_mask(summary.rows_for(label, tol), len(targets)),
             out / name,
-            f"Fig. 6 counterpart: {label}, {tol * 1e3:g} mm, O = failed",
+            f"Fig. 6 counterpart (ours): {label}, {tol * 1e3:g} mm, O = failed",
             cloud=points,
             start=tip0,
             failed_label=f"failed ({label})",

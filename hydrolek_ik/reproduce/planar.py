@@ -37,7 +37,9 @@ def singularity_case(out: Path, tolerances: Sequence[float] = (1e-3, 0.02)) -> d
 
     Returns:
         ``runs`` (one entry per solver and tolerance), ``figure`` (the traces at the first
-        tolerance, or None), ``jacobian_at_start`` (x, y rows), ``exact_branch_deg``,
+        tolerance, or None), ``matrices`` (A, B, C, error_rows of ``paper-planar``: chosen
+        in this project, not printed in the paper), ``jacobian_at_start`` (x, y rows),
+        ``exact_branch_deg``,
         ``paper_answer_deg`` and ``paper_answer_tip_m``; or ``{"pending": why}``.
     """
     try:
@@ -53,7 +55,7 @@ def singularity_case(out: Path, tolerances: Sequence[float] = (1e-3, 0.02)) -> d
         fig = plots.plot_traces(
             [
                 plots.TracePanel(
-                    "planar 3-DOF arm, q0 = 0 (tip at (6, 0)), goal (5, 0)",
+                    "planar 3-DOF arm, q0 = 0 (tip at (6, 0)), goal (5, 0) as in the paper",
                     series,
                     tolerances[0],
                     "iteration",
@@ -63,7 +65,9 @@ def singularity_case(out: Path, tolerances: Sequence[float] = (1e-3, 0.02)) -> d
             "Section 6.4: a singular start (links in line with the goal)",
         ).name
     j0 = chain.jacobian(q0)[:2]
+    params = create_solver("state-space", chain, "paper-planar").parameters_dict()
     return {
+        "matrices": {k: params[k] for k in ("A", "B", "C", "error_rows")},
         "runs": runs,
         "figure": fig,
         "jacobian_at_start": np.round(j0, 12).tolist(),

@@ -1,7 +1,10 @@
 """``report.md``: one function per section, each reading the typed :class:`ReproduceData`.
 
 Every number comes from the run; the paper's numbers are the constants of
-:mod:`hydrolek_ik.reproduce.paper`, quoted beside ours.
+:mod:`hydrolek_ik.reproduce.paper`, quoted beside ours. Each is labelled by its source:
+``[paper: <table, figure, section or equation>]``, ``[inference: <from what>]`` (not
+printed in the paper; derived from it or from the shared paper notes) or ``[ours]``
+(measured or chosen by this project); see :data:`SOURCES`.
 """
 
 from __future__ import annotations
@@ -14,17 +17,42 @@ from typing import Any
 from hydrolek_ik.reproduce.data import ReproduceData
 from hydrolek_ik.reproduce.markdown import mm, ms, row, section, table, xyz
 from hydrolek_ik.reproduce.paper import PAPER_COUNTS, PAPER_TABLE2, PAPER_TOLERANCES
+from hydrolek_ik.reproduce.report_studies import other_robots, planar_case, singularity_study
 from hydrolek_ik.solvers.base import Solver
 
-#: Rows of the success-count table: (what the paper ran, our label).
+#: How the report labels where a number comes from.
+SOURCES = (
+    "Sources: **[paper: X]** = printed in the paper (X: its table, figure, section or "
+    "equation); **[inference: from Y]** = not printed in the paper, derived from Y (the paper's "
+    "own numbers, or the shared notes on reading it, `shared/paper/NOTES.md`); **[ours]** = "
+    "measured or chosen by this project. Table columns carry their source in the header; "
+    "every count, time and figure of this run is ours."
+)
+
+#: Rows of the success-count table: (what was run, our label, source of the paper's count).
 COUNT_ROWS = (
-    ("IK-PID, Kp = 0.02 alone", "ik-pid:paper-p"),
-    ("IK-PID, tuned Kp 0.012, Ki 1e-7, Kd 0.08", "ik-pid:paper"),
-    ("state-space, hand-tuned A, B, C", "state-space:paper"),
-    ("state-space, optimised (paper: PSO; ours: preset `tuned`)", "state-space:tuned"),
+    ("IK-PID, Kp = 0.02 alone [paper: sec. 6.1]", "ik-pid:paper-p", "[paper: sec. 6.1]"),
     (
-        "state-space, model-derived B (preset `jacobian`, not in the paper)",
+        "IK-PID, tuned Kp 0.012, Ki 1e-7, Kd 0.08 [paper: sec. 6.1]",
+        "ik-pid:paper",
+        "[paper: sec. 6.1]",
+    ),
+    (
+        "state-space, hand-tuned A, B, C [paper: sec. 6.2]",
+        "state-space:paper",
+        "[paper: sec. 6.2]",
+    ),
+    (
+        "state-space, optimised. Paper: particle-swarm tuning of constant A, B, C. Ours, "
+        "**different method**: preset `tuned`, a Jacobian-derived gain-scheduled B table "
+        "refined by CMA-ES [ours]",
+        "state-space:tuned",
+        "[paper: sec. 6.2; PSO of constant matrices, not our method]",
+    ),
+    (
+        "state-space, model-derived B (preset `jacobian`) [ours: not in the paper]",
         "state-space:jacobian",
+        "",
     ),
 )
 
@@ -38,7 +66,9 @@ def render_report(data: ReproduceData, solvers: Mapping[str, Solver]) -> str:
         *goal_search(data),
         *figures_4_5(data),
         *figure6(data),
-        *singularity(data),
+        *planar_case(data.singularity),
+        *singularity_study(data.singularity_study),
+        *other_robots(data.robots_study),
         *deviations(data, solvers),
         *solver_settings(solvers),
         *environment(data),
@@ -62,7 +92,11 @@ def header(data: ReproduceData) -> list[str]:
         f"limits, re-checked by Pinocchio FK. Times are wall-clock per solve, measured by "
         f"each solve (`Result.time_s`), after one untimed warm-up solve per solver and "
         f"tolerance. Raw rows: `sweep/solutions.csv`; statistics: `sweep/summary.json`; all "
-        f"numbers of this page: `data.json`.",
+        f"numbers of this page: `data.json`. The target sampling and the start are ours: the "
+        f"paper says only 'randomly distributed within the workspace' and gives no start "
+        f"[paper: sec. 6.1].",
+        "",
+        SOURCES,
     ]
     if data.quick:
         lines += [
@@ -80,9 +114,9 @@ def success_counts(data: ReproduceData) -> list[str]:
     """Sections 6.1-6.2: successes at 1 mm beside the paper's, and the Jacobian failures."""
     tol, n = data.tolerance_1mm, data.n
     rows = []
-    for what, label in COUNT_ROWS:
+    for what, label, source in COUNT_ROWS:
         paper = PAPER_COUNTS.get(label)
-        paper_cell = paper if paper is not None else "-"
+        paper_cell = f"{paper} {source}" if paper is not None else "-"
         r = data.results.get(label, tol)
         if r is None:
             why = data.missing.get(label, "not run")
@@ -90,21 +124,24 @@ def success_counts(data: ReproduceData) -> list[str]:
             continue
         its = r.median_iterations_success
         its_cell = "-" if its is None else f"{its:g}"
-        rows.append(
-            [what, paper_cell, r.successes, its_cell, ms(r.median_time_s), ms(r.p95_time_s)]
+        ours = f"{r.successes}" + (
+            " (ours, different method)" if "different method" in what else ""
         )
+        rows.append([what, paper_cell, ours, its_cell, ms(r.median_time_s), ms(r.p95_time_s)])
     head = [
         "configuration",
         "paper (of 1000)",
-        f"ours (of {n})",
-        "median iterations (solved)",
-        "median ms",
-        "p95 ms",
+        f"ours (of {n}) [ours]",
+        "median iterations (solved) [ours]",
+        "median ms [ours]",
+        "p95 ms [ours]",
     ]
     lines = [*section("Sections 6.1-6.2: success counts at 1 mm"), *table(head, rows)]
     lines += [
         "",
-        f"Tolerance {mm(tol)}. IK-PID iterations are passes over the six joints (the paper's k counts joint moves: 6 per pass).",
+        f"Tolerance {mm(tol)} [inference: the paper states no tolerance for its counts; the shared "
+        "notes read them at 1 mm, the middle of Table II's tolerances]. IK-PID iterations are "
+        "passes over the six joints (the paper's k counts joint moves: 6 per pass [paper: sec. 4]).",
     ]
     jacobian = [
         r for r in data.results if r.tolerance_m == tol and r.solver in ("pinv", "transpose", "dls")
@@ -112,7 +149,8 @@ def success_counts(data: ReproduceData) -> list[str]:
     if jacobian:
         fails = ", ".join(f"{r.solver} {r.failures}" for r in jacobian)
         lines.append(
-            f"Jacobian methods' failures at {mm(tol)} (paper: 1 to 8 of 1000): {fails} of {n}."
+            f"Jacobian methods' failures at {mm(tol)} (paper: 1 to 8 of 1000 [paper: sec. 6.1]): "
+            f"{fails} of {n} [ours]."
         )
     return lines
 
@@ -144,12 +182,19 @@ def table2(data: ReproduceData) -> list[str]:
     common = ", ".join(f"`{x}`" for x in data.common_over)
     lines = [
         *section("Section 6.3: Table II, time per solve (ms)"),
-        "Paper: MATLAB on a desktop PC, average per solve. Ours: Python + Pinocchio on the machine below; "
-        "mean over all targets, then over the targets that every method in the common set solved "
-        f"(common set: {common}, as the paper removed positions any method failed).",
+        "Paper: MATLAB on a desktop PC [paper: sec. 6.3], average per solve [inference: the "
+        "shared notes; 1000 solves cannot take 0.8 ms]; which state-space matrices it timed is "
+        "not stated, so its row is quoted beside both of ours. Ours: Python + Pinocchio on the "
+        "machine below; mean over all targets, then over the targets that every method in the "
+        f"common set solved (common set: {common}, as the paper removed positions any method "
+        "failed [paper: sec. 6.3]).",
         "",
     ]
-    head = ["method", *(f"paper {mm(t)}" for t in tols), *(f"ours mean {mm(t)}" for t in tols)]
+    head = [
+        "method",
+        *(f"paper {mm(t)} [paper: Table II]" for t in tols),
+        *(f"ours mean {mm(t)} [ours]" for t in tols),
+    ]
     rows = []
     for label in data.solvers:
         paper = [_paper_time(label, optimised, t) for t in tols]
@@ -229,8 +274,8 @@ def _table2_ratios(data: ReproduceData) -> list[str]:
         return []
     return [
         "",
-        "Paper: state-space takes about 65 % of the pseudo-inverse's time. Ours, mean time "
-        "over all targets: " + "; ".join(ratios) + ".",
+        "Paper: state-space takes about 65 % of the pseudo-inverse's time [paper: sec. 6.3]. "
+        "Ours, mean time over all targets [ours]: " + "; ".join(ratios) + ".",
     ]
 
 
@@ -260,7 +305,8 @@ def goal_search(data: ReproduceData) -> list[str]:
     sp = sub.position_m
     return [
         *section("Figs. 4 and 5: the single goal (-10, 50, -20)"),
-        f"**Not reachable.** Dense search: FK of {gs.samples:,} configurations uniform within the "
+        "The goal (-10, 50, -20) [paper: secs. 6.1-6.2; units not stated]. "
+        f"**Not reachable** [ours]. Dense search: FK of {gs.samples:,} configurations uniform within the "
         f"limits, then bounded least squares from the {gs.refine_starts} nearest samples, for "
         f"each of the 48 signed axis permutations of (a, b, c) = (-10, 50, -20) read in mm and in cm "
         f"({gs.elapsed_s:.1f} s). Closest readings:",
@@ -268,11 +314,13 @@ def goal_search(data: ReproduceData) -> list[str]:
         *table(head, rows),
         "",
         f"No reading is within 1 mm (the nearest is {best['distance_m'] * 1e3:.3f} mm away, with joints on "
-        f"their limits), so the figures use a **substitute goal**: q = q* + {sub.fraction} (q_mid - q*), "
+        f"their limits), so the figures use a **substitute goal** [ours: not in the paper]: "
+        f"q = q* + {sub.fraction} (q_mid - q*) (the fraction chosen here), "
         f"where q* is the configuration nearest the closest reading; its tip is "
         f"({sp[0] * 1e3:.1f}, {sp[1] * 1e3:.1f}, {sp[2] * 1e3:.1f}) mm, strictly inside the limits "
         f"(q = ({', '.join(f'{math.degrees(v):.2f}' for v in sub.q_rad)}) deg). "
-        f"Each figure also shows sweep target 0, chosen before looking at the outcome. Tolerance 1 mm.",
+        f"Each figure also shows sweep target 0, chosen before looking at the outcome. Tolerance "
+        f"1 mm [ours]. Neither goal is the paper's: our Figs. 4 and 5 say so in every caption.",
     ]
 
 
@@ -286,17 +334,18 @@ def figures_4_5(data: ReproduceData) -> list[str]:
     lines = [
         "",
         *table(
-            ["paper", "ours"],
+            ["paper", "ours, on the substitute goal and sweep target 0 (not the paper's goal)"],
             [
                 [
                     "Fig. 4: end-effector error, Ki = Kd = 0, Kp = 0.0848 (dashed), 0.0847 (thin), 0.02 "
-                    "(thick); the text: higher gains drive joints to their limits and stall, 0.0847 is the "
-                    "highest that reaches the goal, lower gains need more iterations",
+                    "(thick) [paper: Fig. 4 caption]; the text: higher gains drive joints to their "
+                    "limits and stall, 0.0847 is the highest that reaches the goal, lower gains need "
+                    "more iterations [paper: sec. 6.1]",
                     _figure_cell("fig4", f4),
                 ],
                 [
                     "Fig. 5: state-space error, hand-tuned (upper, ~100 iterations) and PSO-optimised "
-                    "(lower, ~350 iterations)",
+                    "(lower, ~350 iterations) [paper: Fig. 5, sec. 6.2]",
                     _figure_cell("fig5", f5),
                 ],
             ],
@@ -317,7 +366,7 @@ def figures_4_5(data: ReproduceData) -> list[str]:
         ]
         lines += [
             "",
-            "State-space runs of Fig. 5:",
+            "State-space runs of our Fig. 5 (substitute goal and sweep target 0) [ours]:",
             "",
             *table(["goal", "preset", "status", "iterations", "final error (mm)"], rows),
         ]
@@ -336,12 +385,12 @@ def _figure4_runs(f4: Mapping[str, Any]) -> list[str]:
     bad = ", ".join(f"{s['kp']:g}" for s in f4["kp_scan"] if not s["success"]) or "none"
     return [
         "",
-        "IK-PID runs of Fig. 4:",
+        "IK-PID runs of our Fig. 4 (substitute goal and sweep target 0) [ours]:",
         "",
         *table(["goal", "gains", "status", "passes", "final error (mm)"], rows),
         "",
-        f"Kp scan (Ki = Kd = 0) on the substitute: converges for Kp in {{{ok}}}; "
-        f"fails for {{{bad}}}. The paper's 0.0847/0.0848 threshold "
+        f"Kp scan (Ki = Kd = 0) on the substitute goal [ours]: converges for Kp in {{{ok}}}; "
+        f"fails for {{{bad}}}. The paper's 0.0847/0.0848 threshold [paper: sec. 6.1, Fig. 4] "
         f"belongs to its own goal and does not transfer to a different one.",
     ]
 
@@ -353,13 +402,19 @@ def figure6(data: ReproduceData) -> list[str]:
     for label, name in data.fig6.items():
         r = data.results.get(label, data.tolerance_1mm)
         what = (
-            "PSO-optimised system, 7 failures of 1000"
+            "PSO-optimised system [paper: Fig. 6], 7 failures of 1000 [inference: 1000 - 993, "
+            "sec. 6.2]"
             if label == data.optimised_stand_in
-            else "(the paper shows only the optimised system; hand-tuned: 335 failures)"
+            else "(the paper shows only the optimised system [paper: Fig. 6]; hand-tuned: 335 "
+            "failures [inference: 1000 - 665, sec. 6.2])"
         )
         failures = r.failures if r else "?"
+        method = " (ours, different method)" if label == "state-space:tuned" else ""
         rows.append(
-            [f"Fig. 6, {what}", f"`{label}`: {failures} failures of {data.n} ![fig6]({name})"]
+            [
+                f"Fig. 6, {what}",
+                f"`{label}`{method}: {failures} failures of {data.n} [ours] ![fig6]({name})",
+            ]
         )
     if not rows:
         rows.append(["Fig. 6", "pending: state-space unavailable"])
@@ -367,58 +422,6 @@ def figure6(data: ReproduceData) -> list[str]:
         *section("Fig. 6: reachable workspace with the state-space solver's failures"),
         *table(["paper", "ours"], rows),
     ]
-
-
-# ---------------------------------------------------------------------------- 6.4
-def singularity(data: ReproduceData) -> list[str]:
-    """Section 6.4: the planar arm's singular start."""
-    sing = data.singularity
-    lines = section("Section 6.4: singularity of the planar arm")
-    if "pending" in sing:
-        return [*lines, f"pending: {sing['pending']}"]
-    rows = []
-    for r in sing["runs"]:
-        if "pending" in r:
-            rows.append([f"`{r['solver']}`", "", f"pending: {r['pending']}", "", "", ""])
-            continue
-        q = ", ".join(f"{v:.1f}" for v in r["q_deg"])
-        rows.append(
-            [
-                f"`{r['solver']}`",
-                f"{r['tolerance_m']:g}",
-                r["status"],
-                r["iterations"],
-                f"({q})",
-                f"({xyz(r['tip_m'][:2])})",
-            ]
-        )
-    exact = ", ".join(f"{v:.2f}" for v in sing["exact_branch_deg"])
-    lines += [
-        f"Bundled `planar_3dof` (`base_link` -> `tool0`, three 2 m links, +-60 deg), start q = 0 "
-        f"(tip (6, 0, 0) m), goal (5, 0, 0) m. Jacobian at the start (x, y rows): {sing['jacobian_at_start']}; "
-        f"the error (-1, 0) is orthogonal to its column space, so J^T e = 0 and eq. (12) is 0/0 "
-        f"(the pseudo-inverse and DLS steps are zero too).",
-        "",
-        *table(["solver", "tolerance (m)", "status", "iterations", "q (deg)", "tip (m)"], rows),
-        "",
-        f"Paper: state-space answer (47.6, -60.0, -18.8) deg, whose tip is "
-        f"({xyz(sing['paper_answer_tip_m'][:2])}) m: a loose stop "
-        f"(about 0.02 m) on the branch of the exact solution ({exact}) deg.",
-    ]
-    if sing.get("figure"):
-        lines += [
-            "",
-            *table(
-                ["paper", "ours"],
-                [
-                    [
-                        "Fig. 7: the arm reaching (5, 0)",
-                        f"![singularity]({sing['figure']}) (error against iteration)",
-                    ]
-                ],
-            ),
-        ]
-    return lines
 
 
 # ---------------------------------------------------------------------------- deviations
@@ -459,16 +462,19 @@ def deviations(data: ReproduceData, solvers: Mapping[str, Solver]) -> list[str]:
     nearest = data.goal_search.best["distance_m"] * 1e3
     devs = [
         f"**Single goal.** (-10, 50, -20) is not reachable by the standard-DH arm within its limits in mm or cm under any signed axis permutation (nearest {nearest:.3f} mm, table above); Figs. 4 and 5 use the documented substitute and sweep target 0 instead.",
-        "**Units.** The library is SI (m, rad); the report shows mm, ms and deg. The paper's gains are unit-dependent: IK-PID's gains act on errors in mm with steps in degrees, the hand-tuned state-space matrices on errors in the preset's length unit (below); these unit scales are solver parameters with the paper's values as preset defaults. "
+        "**Units.** The library is SI (m, rad); the report shows mm, ms and deg. The paper's gains are unit-dependent and it states no units: IK-PID's gains act on errors in mm with steps in degrees [inference: shared notes, the published counts are met there], the hand-tuned state-space matrices on errors in decimetres and radians [inference: measured here, shared notes 'Units and frames'] (below); these unit scales are solver parameters with those values as preset defaults. "
         + _units_text(solvers),
-        "**Frames.** The printed state-space B only fits an error in a y-up frame: the `paper` preset maps the position error to paper axes = (x, z, -y) of the DH base frame (`error_frame` above). Targets and results are in the chain's base frame (`right_base` = DH frame 0).",
+        "**Frames.** The printed state-space B [paper: sec. 6.2] only fits an error in a y-up frame [inference: shared notes]: the `paper` preset maps the position error to paper axes = (x, z, -y) of the DH base frame (`error_frame` above). Targets and results are in the chain's base frame (`right_base` = DH frame 0).",
         "**Start configuration.** Not given in the paper; every HydroLek solve starts at mid-range of the joint limits (the zero configuration violates joint 5's range). It changes the counts by a few per cent. The planar case starts at q = 0 as in the paper.",
         f"**Machine and language.** Python {env['python']} + Pinocchio {env['packages'].get('pin')} on {env['cpu']}, vs MATLAB on a desktop PC: absolute times are not comparable, ratios between methods are more meaningful. Times here are per solve, including the solver's Python overhead.",
         f"**Targets and seed.** The paper's 1000 points are not published: ours are FK of uniform joint-space samples, seed {data.seed} (`numpy.random.default_rng`). Success counts near the boundary are sensitive to the 1 mm tolerance.",
         "**Table II statistic.** The paper's values are read as average ms per solve (1000 solves cannot take 0.8 ms). We give the mean over all targets and over the common set, plus median and p95.",
         "**Optimised state-space.** " + _optimised_text(data.optimised_stand_in),
         "**Iterations.** Each solver uses its own default iteration limit (below); IK-PID counts passes over the joints. The paper does not give its limits.",
-        "**Section 6.4 tolerance.** The paper stopped at about 0.02; we report 1 mm and 0.02 m.",
+        "**Section 6.4 tolerance.** The paper states none; its answer's FK misses (5, 0) by "
+        "about 0.013 m, so it stopped at about 0.02 [inference: from that FK]; we report 1 mm "
+        "and 0.02 m. The planar state-space matrices are not printed in the paper; ours were "
+        "chosen here by trial (section 6.4 above).",
     ]
     return [
         *section("Deviations from the paper, and why"),

@@ -24,7 +24,10 @@ from hydrolek_ik.reproduce.goal import search_goal_readings, substitute_goal
 from hydrolek_ik.reproduce.paper import PAPER_TOLERANCES, SUBSTITUTE_FRACTION
 from hydrolek_ik.reproduce.planar import singularity_case
 from hydrolek_ik.reproduce.report import render_report
+from hydrolek_ik.reproduce.studies import robots_study, singularity_study
 from hydrolek_ik.solvers.registry import create_solver
+from hydrolek_ik.studies.families import FAMILIES
+from hydrolek_ik.studies.robot_models import STUDY_ROBOTS
 from hydrolek_ik.sweep import SolverSpec, SweepSummary, run_sweep
 from hydrolek_ik.sweep.figures import success_chart, time_chart
 from hydrolek_ik.targets import TargetSet, sample_targets
@@ -40,6 +43,13 @@ class Budget:
     refine_starts: int
     kp_scan: tuple[float, ...]
     cloud: int
+    #: The singularity study: cases per family and the families.
+    singularity_n: int = 120
+    singularity_families: tuple[str, ...] = FAMILIES
+    #: The cross-robot study: arms, targets per arm and mode, per-robot tuning.
+    robots: tuple[str, ...] = tuple(STUDY_ROBOTS)
+    robots_n: int = 1000
+    robots_tune: bool = True
 
 
 FULL = Budget(
@@ -57,6 +67,11 @@ QUICK = Budget(
     refine_starts=2,
     kp_scan=(0.01, 0.02, 0.0847, 0.0848, 0.3),
     cloud=1500,
+    singularity_n=5,
+    singularity_families=("planar-line", "arm-pose-singular"),
+    robots=("ur5",),
+    robots_n=5,
+    robots_tune=False,
 )
 
 
@@ -118,6 +133,12 @@ def reproduce(
     fig5 = figure5(chain, goals, start, out, 1e-3, optimised)
     say("section 6.4 (planar arm)")
     sing = singularity_case(out)
+    say("singularity study")
+    sing_study = singularity_study(
+        chain, out, budget.singularity_n, budget.singularity_families, quick, log
+    )
+    say("other robots")
+    robots = robots_study(out, budget.robots, budget.robots_n, budget.robots_tune, log)
     data = ReproduceData(
         quick=quick,
         n=n_targets,
@@ -136,6 +157,8 @@ def reproduce(
         fig5=fig5,
         fig6=fig6,
         singularity=sing,
+        singularity_study=sing_study,
+        robots_study=robots,
         files=files,
         environment=environment_info(),
         sweep_s=sweep_s,

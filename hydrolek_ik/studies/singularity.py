@@ -58,6 +58,7 @@ class SingularityConfig:
         timeout: Wall-clock limit per solve [s].
         quick: Smaller searches for the conditioning facts and the set points (tests,
             ``reproduce --quick``).
+        figures: Draw the figures (``reproduce --quick`` leaves them out).
     """
 
     n: int = 120
@@ -67,6 +68,7 @@ class SingularityConfig:
     families: tuple[str, ...] = FAMILIES
     timeout: float = 10.0
     quick: bool = False
+    figures: bool = True
 
     def validate(self) -> None:
         """Raise :class:`InvalidOption` for out-of-range settings."""

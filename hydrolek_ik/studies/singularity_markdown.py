@@ -19,8 +19,8 @@ def _deg(q: Sequence[float]) -> str:
 
 
 def facts_lines(facts: Mapping[str, Any]) -> list[str]:
-    """The arm's conditioning within its limits, one bullet each (HydroLek: beside the
-    earlier first check's numbers, 0.09 m and 0.26 m)."""
+    """The arm's conditioning within its limits, one bullet each (HydroLek: beside this
+    project's first estimates, about 0.09 m and >= 0.26 m)."""
     pos = facts["position_sigma_min"]
     axis = facts["tool_axis_distance_min"]
     wrist = facts.get("wrist_alignment")
@@ -30,11 +30,11 @@ def facts_lines(facts: Mapping[str, Any]) -> list[str]:
         f"- **Position Jacobian {'singular' if singular else 'never singular'} inside the "
         f"limits**: its smallest singular value reaches {pos['sigma']:.4f} m/rad (at "
         f"{_deg(pos['q_deg'])}, on {', '.join(pos['at_limit']) or 'no limit'})"
-        + ("; the earlier first check's ~0.09 m is confirmed." if hydrolek else "."),
+        + ("; this project's first estimate, about 0.09 m, is confirmed." if hydrolek else "."),
         f"- **Tool distance from the first joint's axis** (yaw) stays >= {axis['sigma']:.3f} m "
         f"(at {_deg(axis['q_deg'])}, on {', '.join(axis['at_limit']) or 'no limit'})"
         + (
-            ": no shoulder singularity. The earlier first check's 0.26 m is **not** "
+            ": no shoulder singularity. This project's first estimate, >= 0.26 m, is **not** "
             "confirmed: the minimum is lower, though far from 0."
             if hydrolek
             else "."
@@ -75,6 +75,10 @@ def verdict_table(families: Sequence[Mapping[str, Any]], everyone: bool = False)
             if not everyone and label.split(":")[0] not in PAPER_SOLVERS:
                 continue
             jac = ", ".join(f"{m} {r:.0f}" for m, r in v["jacobian_near_rates"].items())
+            jac_close = ", ".join(
+                f"{m} {r:.0f}" for m, r in v.get("jacobian_close_rates", {}).items()
+            )
+            close = v.get("close_rate")
             paper = label.split(":")[0] in PAPER_SOLVERS
             rows.append(
                 [
@@ -83,6 +87,7 @@ def verdict_table(families: Sequence[Mapping[str, Any]], everyone: bool = False)
                     f"{v['near_rate']:.0f} % (n = {v['near_n']})",
                     f"{v['away_rate']:.0f} %",
                     jac,
+                    "-" if close is None else f"{close:.0f} % ({jac_close})",
                     "yes" if v["robust"] else "no",
                     ", ".join(v["beats"]) or "none",
                     f"**{v['claim']}**" if paper else "-",
@@ -94,6 +99,7 @@ def verdict_table(families: Sequence[Mapping[str, Any]], everyone: bool = False)
         "solved from the singular set",
         "solved from the farthest starts",
         "Jacobian methods from the set (%)",
+        "solved one offset step off the set (Jacobian methods, %)",
         f"robust (drop <= {ROBUST_DROP:g} points)",
         "better than (from the set)",
         "paper's claim",

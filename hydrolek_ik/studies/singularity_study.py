@@ -97,7 +97,11 @@ def write_study(
 ) -> dict[str, Path]:
     """``cases.csv``, the figures, ``summary.json`` and ``singularity.md``."""
     written = {"cases": files.atomic_write_text(out / "cases.csv", _csv_text(runs))}
-    figures, notes = write_figures(out, runs, hydrolek, summary["facts"])
+    figures, notes = (
+        write_figures(out, runs, hydrolek, summary["facts"])
+        if summary["settings"].get("figures", True)
+        else ({}, ["figures not drawn (a quick run)"])
+    )
     written.update(figures)
     summary["figures"] = {k: p.name for k, p in figures.items()}
     summary["figure_notes"] = notes

@@ -96,18 +96,22 @@ def _claim(
 def _verdicts(run: FamilyRun, stats: list[list[dict[str, Any]]]) -> dict[str, dict[str, Any]]:
     """Per solver: near and away rates, the Jacobian methods' near rates, the verdict."""
     near, away = stats[0], stats[-1]
+    close = stats[1] if len(stats) > 2 else away  # the smallest non-zero offset
     jac_near = {s["solver"]: s["rate"] for s in near if s["solver"] in JACOBIAN_METHODS}
+    jac_close = {s["solver"]: s["rate"] for s in close if s["solver"] in JACOBIAN_METHODS}
     out = {}
-    for s_near, s_away in zip(near, away, strict=True):
+    for s_near, s_close, s_away in zip(near, close, away, strict=True):
         label = s_near["solver"]
         r_near, r_away = s_near["rate"], s_away["rate"]
         robust = r_near is not None and r_away is not None and r_near >= r_away - ROBUST_DROP
         claim, beaten = _claim(run.family.singular, r_near, jac_near)
         out[label] = {
             "near_rate": r_near,
+            "close_rate": s_close["rate"],
             "away_rate": r_away,
             "near_n": s_near["n"],
             "jacobian_near_rates": jac_near,
+            "jacobian_close_rates": jac_close,
             "beats": beaten,
             "robust": bool(robust),
             "claim": claim,
@@ -163,10 +167,18 @@ def claim_statement(families: Sequence[dict[str, Any]]) -> dict[str, str]:
             if v is None or v["near_rate"] is None:
                 continue
             verdicts.append(v["claim"])
+            close = v.get("close_rate")
             parts.append(
                 f"{f['name']}: {v['claim']} (solved {v['near_rate']:.0f} % from starts on the "
                 f"singular set, {v['away_rate']:.0f} % from the farthest starts; Jacobian "
-                f"methods from the set: {_rates(v['jacobian_near_rates'])})"
+                f"methods from the set: {_rates(v['jacobian_near_rates'])}"
+                + (
+                    f"; from starts one offset step off the set: {close:.0f} % against "
+                    f"{_rates(v['jacobian_close_rates'])}"
+                    if close is not None and v.get("jacobian_close_rates")
+                    else ""
+                )
+                + ")"
             )
         if verdicts and all(v == "holds" for v in verdicts):
             overall = "holds"
@@ -191,6 +203,8 @@ def summarise(
             "tolerance_m": config.tolerance,
             "orientation_tolerance_rad": config.orientation_tolerance,
             "timeout_s": config.timeout,
+            "quick": config.quick,
+            "figures": config.figures,
             "start": "each case's own start (see the family descriptions)",
             "attempts": 1,
         },
