@@ -290,14 +290,21 @@ class Solver(ABC):
         opts: SolveOptions,
         kinematics: TipKinematics | None = None,
         run: AttemptFunction | None = None,
+        lower: FloatArray | None = None,
+        upper: FloatArray | None = None,
     ) -> Result:
-        """:meth:`solve`'s loop, attempts ``run`` (None: _solve_once) on ``kinematics``."""
+        """:meth:`solve`'s loop, attempts ``run`` (None: _solve_once) on ``kinematics``.
+
+        ``lower``/``upper`` (``(n,)``, within the chain's limits, ``start`` inside them;
+        None: the chain's limits) are the joint box of :class:`Problem`: the answer lies
+        in it and the random restarts are drawn from it.
+        """
         run = self._solve_once if run is None else run
         chain = self.chain
         t0 = time.perf_counter()
         deadline = t0 + opts.timeout
         max_iter = opts.max_iterations or self.default_max_iterations
-        problem = Problem(chain, target, opts, max_iter, deadline, kinematics)
+        problem = Problem(chain, target, opts, max_iter, deadline, kinematics, lower, upper)
         rng: np.random.Generator | None = None
         best: _Checked | None = None
         total_iterations = 0
@@ -308,7 +315,7 @@ class Solver(ABC):
             else:
                 if rng is None:
                     rng = np.random.default_rng(opts.seed)
-                attempt_start = chain.random_configurations(1, rng)[0]
+                attempt_start = _random_start(problem, rng)
             checked = self._run_attempt(problem, attempt_start, opts.record_trace, run)
             total_iterations += checked.iterations
             if best is None or checked.ok or _better(checked, best):
@@ -342,7 +349,6 @@ class Solver(ABC):
         self, problem: Problem, start: FloatArray, record_trace: bool, run: AttemptFunction
     ) -> _Checked:
         """One attempt from ``start`` (not modified), then the independent FK re-check."""
-        chain = self.chain
         q = start.copy()
         problem.trace = [] if record_trace else None
         try:
@@ -350,8 +356,8 @@ class Solver(ABC):
         except (FloatingPointError, np.linalg.LinAlgError, ArithmeticError):
             outcome = Attempt(Status.NUMERICAL_ERROR, 0)
         status = outcome.status
-        np.maximum(q, chain.lower, out=q)  # q is this attempt's own array
-        np.minimum(q, chain.upper, out=q)
+        np.maximum(q, problem.lower, out=q)  # q is this attempt's own array
+        np.minimum(q, problem.upper, out=q)
         trace = problem.trace
         problem.trace = None
         _, pos_err, ori_err = problem.error(q)  # independent re-check by FK
@@ -440,6 +446,14 @@ class Solver(ABC):
         if arr.shape != (count, chain.n) or not np.all(np.isfinite(arr)):
             raise InvalidOption(f"q0 must have shape ({chain.n},) or ({count}, {chain.n})")
         return np.clip(arr, chain.lower, chain.upper)
+
+
+def _random_start(problem: Problem, rng: np.random.Generator) -> FloatArray:
+    """A seeded random restart within the problem's joint box (the chain's limits by default)."""
+    if not problem.bounded:
+        return problem.chain.random_configurations(1, rng)[0]
+    lower, upper = problem.lower, problem.upper
+    return np.asarray(lower + (upper - lower) * rng.random(lower.shape[0]), dtype=np.float64)
 
 
 def as_target(target: Target | npt.ArrayLike) -> Target:

@@ -9,6 +9,8 @@ solves::
                                                                      the activation distance
          max(lower - q, -max_step) <= dq <= min(upper - q, max_step)
 
+(``lower``/``upper``: the problem's joint box, the chain's limits unless tracking bounds it)
+
 with daqp (the dense QP solver mink uses here too; it takes simple bounds directly).
 ``d_i`` are the signed clearances of :meth:`CollisionChecker.constraints` (minus the
 scene margin for obstacle pairs), ``W`` weights orientation rows. The constraint is a
@@ -99,7 +101,6 @@ def clear_attempt(
     Extras: ``clearance_steps``.
     """
     s = settings or ClearanceSettings()
-    chain = problem.chain
     weights = np.ones(problem.dim)
     weights[3:] = s.orientation_weight
     best = (math.inf, -math.inf)
@@ -122,11 +123,11 @@ def clear_attempt(
                 return Attempt(Status.STALLED, k, {"clearance_steps": k})
         jac = problem.kinematics.jacobian(q)[: problem.dim] * weights[:, None]
         rows = checker.constraints(q, s.activation_distance)
-        lower = np.maximum(chain.lower - q, -s.max_step)
-        upper = np.minimum(chain.upper - q, s.max_step)
+        lower = np.maximum(problem.lower - q, -s.max_step)
+        upper = np.minimum(problem.upper - q, s.max_step)
         dq = _qp_step(jac, err * weights, rows.distances, rows.gradients, lower, upper, s)
         if dq is None:
             return Attempt(Status.STALLED, k, {"clearance_steps": k})
         q += dq
-        np.clip(q, chain.lower, chain.upper, out=q)
+        np.clip(q, problem.lower, problem.upper, out=q)
     return Attempt(Status.ITERATION_LIMIT, s.max_iterations, {"clearance_steps": s.max_iterations})

@@ -2,8 +2,9 @@
 
 Each iteration evaluates the error, stops on convergence or the wall-clock budget, asks
 the method for a step from the (row-weighted) tip Jacobian, caps the step at
-``max_step``, saturates the joints at their limits as the paper does, and ends the
-attempt as stalled after ``stall_steps`` iterations without joint movement.
+``max_step``, saturates the joints at their limits (or the problem's joint box) as the
+paper does, and ends the attempt as stalled after ``stall_steps`` iterations without
+joint movement.
 
 The attempt runs compiled (:mod:`hydrolek_ik.solvers.jacobian_kernels`, in chunks of
 iterations with the budget checked between them); the same loop in Python on the
@@ -31,6 +32,7 @@ from hydrolek_ik.solvers.base import (
     check_integer,
     check_positive,
 )
+from hydrolek_ik.solvers.box import box_geometry
 from hydrolek_ik.solvers.compiled import BatchRound, CompiledSolver, kernel_status
 from hydrolek_ik.solvers.compiled_kernels import geometry_arrays
 from hydrolek_ik.targets import TargetSet
@@ -123,13 +125,14 @@ class JacobianStepSolver(CompiledSolver):
             return self._reference_attempt(problem, q)
         pose = problem.rotation is not None
         target_rot = problem.rotation if pose else _NO_ROTATION
+        geometry = box_geometry(self._geometry, problem)
         done = still = 0
         while True:
             chunk = min(_CHUNK, problem.max_iterations - done)
             final = done + chunk >= problem.max_iterations
             trace = np.empty((chunk + 1, 2)) if problem.trace is not None else _NO_TRACE
             code, iterations, still, rows = jacobian_kernels.jacobian_attempt(
-                q, problem.position, target_rot, pose, self._geometry,
+                q, problem.position, target_rot, pose, geometry,
                 problem.position_tolerance, problem.orientation_tolerance, chunk, final, still,
                 self._tuning, trace,
             )  # fmt: skip
@@ -162,7 +165,7 @@ class JacobianStepSolver(CompiledSolver):
 
     def _reference_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
         p = self.params
-        lower, upper = self.chain.lower, self.chain.upper
+        lower, upper = problem.lower, problem.upper
         weights = np.ones(problem.dim)
         weights[3:] = p.orientation_weight
         row_weights = weights[:, None]

@@ -3,11 +3,12 @@
 Each iteration takes the step ``dq = J^T (J J^T + lambda I)^-1 e`` with the damping
 ``lambda = w_err * E + w_bias`` growing with the squared error ``E = 1/2 |e|^2`` (the
 Sugihara (2011) choice: large steps far away stay damped, the last steps are nearly
-Gauss-Newton), then saturates at the joint limits; joints that a limit blocks are
-dropped from the step and the step is re-solved, so the others take up the motion. An
-attempt that stops making progress (error not reduced by ``progress_ratio`` within
-``patience`` iterations) ends early as ``STALLED``, so the seeded random restarts of
-:class:`~hydrolek_ik.solvers.base.Solver` start sooner than an iteration limit would.
+Gauss-Newton), then saturates at the joint limits (or the problem's joint box); joints
+that a limit blocks are dropped from the step and the step is re-solved, so the others
+take up the motion. An attempt that stops making progress (error not reduced by
+``progress_ratio`` within ``patience`` iterations) ends early as ``STALLED``, so the
+seeded random restarts of :class:`~hydrolek_ik.solvers.base.Solver` start sooner than an
+iteration limit would.
 
 The attempt runs in compiled code (Numba: :mod:`hydrolek_ik.solvers.lm_kernels` on the
 shared kernel of :mod:`hydrolek_ik.solvers.kinematics`) on the chain's joint geometry;
@@ -28,6 +29,7 @@ from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
 from hydrolek_ik.solvers import kinematics, lm_kernels
 from hydrolek_ik.solvers.base import Attempt, Problem, check_integer, check_positive
+from hydrolek_ik.solvers.box import box_geometry
 from hydrolek_ik.solvers.clearance import clear_attempt
 from hydrolek_ik.solvers.compiled import BatchRound, CompiledSolver, kernel_status
 from hydrolek_ik.solvers.compiled_kernels import geometry_arrays
@@ -131,12 +133,13 @@ class LMSolver(CompiledSolver):
     def _kernel_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
         pose = problem.rotation is not None
         target_rot = problem.rotation if pose else self._no_rotation
+        geometry = box_geometry(self._geometry, problem)
         done, checkpoint, since = 0, math.inf, 0
         while True:
             chunk = min(_CHUNK, problem.max_iterations - done)
             trace = np.empty((chunk, 2)) if problem.trace is not None else self._no_trace
             code, iterations, checkpoint, since = lm_kernels.lm_attempt(
-                q, problem.position, target_rot, pose, self._geometry,
+                q, problem.position, target_rot, pose, geometry,
                 problem.position_tolerance, problem.orientation_tolerance, chunk,
                 self._tuning[pose], trace, checkpoint, since,
             )  # fmt: skip
@@ -153,7 +156,7 @@ class LMSolver(CompiledSolver):
     def _reference_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
         """The compiled attempt as a numpy loop (for tests and speed comparisons)."""
         p = self.params
-        lower, upper = self.chain.lower, self.chain.upper
+        lower, upper = problem.lower, problem.upper
         w_err = p.error_damping if problem.rotation is None else p.pose_error_damping
         weights = np.ones(problem.dim)
         weights[3:] = p.orientation_weight

@@ -16,9 +16,10 @@ The solver compiles the chain's URDF (``chain.robot.urdf_xml``) into MuJoCo once
 
 A self-check at mid-range compares MuJoCo's tip pose with the chain's Pinocchio FK, so a
 URDF that the two parsers read differently is refused at construction. Each iteration
-solves mink's QP (a ``FrameTask`` on the tip site, a ``ConfigurationLimit``) and
-integrates the step; convergence is judged by Pinocchio (``problem.error``), and joint
-vectors map between the two models by joint name.
+solves mink's QP (a ``FrameTask`` on the tip site, a ``ConfigurationLimit``, and the
+problem's joint box when tracking bounds it) and integrates the step; convergence is
+judged by Pinocchio (``problem.error``), and joint vectors map between the two models by
+joint name.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import pinocchio as pin
 
 from hydrolek_ik.exceptions import InvalidOption, ModelError
@@ -205,6 +207,10 @@ class MinkSolver(Solver):
         self.qpos_index = np.array(
             [model.jnt_qposadr[model.joint(name).id] for name in chain.joint_names], dtype=int
         )
+        #: Velocity (dof) address of each chain joint, in chain order.
+        self.dof_index = np.array(
+            [model.jnt_dofadr[model.joint(name).id] for name in chain.joint_names], dtype=int
+        )
         self._local = threading.local()
         data = self.configuration.data
         # Non-chain joints are gone, so the base body's world pose is constant.
@@ -270,10 +276,13 @@ class MinkSolver(Solver):
         import mujoco
 
         p = self.params
-        lower, upper = self.chain.lower, self.chain.upper
+        lower, upper = problem.lower, problem.upper
         ws = self._workspace()
         model, conf, qpos, idx = self.mj_model, ws.configuration, ws.qpos, self.qpos_index
         tasks = [self._set_target(problem, ws)]
+        limits: list[Any] = list(self._limits)
+        if problem.bounded:  # the box as QP constraints too, not only a clip afterwards
+            limits = [*limits, _JointBox(self.qpos_index, self.dof_index, lower, upper, p)]
         previous = np.empty_like(q)
         still = 0
         for k in range(problem.max_iterations):
@@ -286,7 +295,7 @@ class MinkSolver(Solver):
             conf.update(qpos)
             try:
                 velocity = mink.solve_ik(
-                    conf, tasks, p.dt, p.qp_solver, damping=p.damping, limits=self._limits
+                    conf, tasks, p.dt, p.qp_solver, damping=p.damping, limits=limits
                 )
             except mink.NoSolutionFound:
                 return Attempt(Status.NUMERICAL_ERROR, k)
@@ -304,6 +313,40 @@ class MinkSolver(Solver):
         if problem.converged(pos_err, ori_err):
             return Attempt(Status.CONVERGED, problem.max_iterations)
         return Attempt(Status.ITERATION_LIMIT, problem.max_iterations)
+
+
+class _JointBox:
+    """A solve's joint box (tracking's speed bound) as mink QP inequalities.
+
+    Like mink's ``ConfigurationLimit`` on the chain's limits: one step may cover the
+    fraction ``limit_gain`` of the remaining distance to each side of the box. Duck-typed
+    as a ``mink.Limit`` (``compute_qp_inequalities``), so that mink is imported only when
+    the solver is used.
+    """
+
+    def __init__(
+        self,
+        qpos_index: npt.NDArray[np.int_],
+        dof_index: npt.NDArray[np.int_],
+        lower: FloatArray,
+        upper: FloatArray,
+        p: MinkParams,
+    ) -> None:
+        self._qpos, self._lower, self._upper, self._gain = qpos_index, lower, upper, p.limit_gain
+        self._dof = dof_index
+
+    def compute_qp_inequalities(self, configuration: Any, dt: float) -> Any:
+        """``G dq <= h``: ``dq_i <= gain (upper_i - q_i)`` and ``-dq_i <= gain (q_i - lower_i)``."""
+        from mink.limits import Constraint
+
+        del dt  # displacements, as ConfigurationLimit
+        q = configuration.q[self._qpos]
+        n = q.shape[0]
+        g = np.zeros((2 * n, configuration.model.nv))
+        g[np.arange(n), self._dof] = 1.0
+        g[n + np.arange(n), self._dof] = -1.0
+        h = np.concatenate((self._upper - q, q - self._lower)) * self._gain
+        return Constraint(G=g, h=np.maximum(h, 0.0))
 
 
 @dataclass

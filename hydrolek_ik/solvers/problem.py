@@ -63,6 +63,10 @@ class Problem:
         trace: List the attempt appends ``(position_error, orientation_error)`` to, or None.
         kinematics: Tip pose and Jacobian the attempt evaluates (``placement(q)``,
             ``jacobian(q)``): Pinocchio unless another backend was given.
+        lower, upper: This solve's joint box ``(n,)`` [rad or m]: the chain's limits by
+            default, or a box inside them (tracking bounds each joint's step by its speed
+            limit times the time step). Attempts keep ``q`` within it, and the base class
+            clips every answer to it.
     """
 
     __slots__ = (
@@ -71,12 +75,14 @@ class Problem:
         "deadline",
         "dim",
         "kinematics",
+        "lower",
         "max_iterations",
         "orientation_tolerance",
         "position",
         "position_tolerance",
         "rotation",
         "trace",
+        "upper",
     )
 
     def __init__(
@@ -87,8 +93,12 @@ class Problem:
         max_iterations: int,
         deadline: float,
         kinematics: TipKinematics | None = None,
+        lower: FloatArray | None = None,
+        upper: FloatArray | None = None,
     ) -> None:
         self.chain = chain
+        self.lower = chain.lower if lower is None else lower
+        self.upper = chain.upper if upper is None else upper
         self.kinematics = kinematics if kinematics is not None else PinocchioKinematics(chain)
         self.position = target.position
         self.rotation = target.rotation
@@ -126,6 +136,11 @@ class Problem:
         return position_error <= self.position_tolerance and (
             self.rotation is None or orientation_error <= self.orientation_tolerance
         )
+
+    @property
+    def bounded(self) -> bool:
+        """True when the joint box is not the chain's limits (the same array objects)."""
+        return self.lower is not self.chain.lower or self.upper is not self.chain.upper
 
     def timed_out(self) -> bool:
         """True once the attempt's wall-clock budget is spent."""
