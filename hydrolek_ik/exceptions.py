@@ -179,3 +179,11 @@ class SceneError(UsageError):
 
 class SRDFError(ModelError):
     """An SRDF (semantic robot description) is malformed or does not match the robot."""
+
+
+class JointLimitsError(UsageError):
+    """Joint speed limits are missing or a joint-limits file (MoveIt format) is invalid."""
+
+
+class PathError(UsageError):
+    """A tracking path (timed targets) is invalid: its file, times or targets."""
