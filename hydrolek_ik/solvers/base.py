@@ -68,6 +68,9 @@ from hydrolek_ik.targets import Target, TargetSet
 
 if TYPE_CHECKING:
     from hydrolek_ik.collision import Clearance, CollisionChecker
+    from hydrolek_ik.tracking.limits import JointSpeedLimits
+    from hydrolek_ik.tracking.path import Path as TrackPath
+    from hydrolek_ik.tracking.trajectory import Trajectory
 
 
 @dataclass
@@ -386,6 +389,66 @@ class Solver(ABC):
             extras=outcome.extras,
             clearance=clearance,
         )
+
+    # ------------------------------------------------------------------ tracking
+    def track(
+        self,
+        path: TrackPath,
+        q0: npt.ArrayLike | None = None,
+        options: SolveOptions | None = None,
+        *,
+        limits: JointSpeedLimits | None = None,
+        iterations_per_tick: int | None = None,
+        retime: bool = True,
+        anticipation_s: float | None = None,
+    ) -> Trajectory:
+        """Track a moving target within the joints' speed limits.
+
+        Each waypoint is solved warm-started from the previous answer with every joint's
+        step bounded by its velocity limit times the time step, so the trajectory never
+        jumps; waypoints not reachable within the bound get a status instead. See
+        :func:`hydrolek_ik.tracking.track` (this method delegates to it).
+
+        Args:
+            path: A :class:`hydrolek_ik.tracking.Path` (times and targets).
+            q0: Start of the first waypoint's (unbounded) solve; None = mid-range.
+            options: Tolerances and budgets per waypoint; None = :class:`SolveOptions`.
+            limits: Joint speed limits; None = the chain's defaults
+                (:func:`hydrolek_ik.tracking.default_limits`).
+            iterations_per_tick: None: solve each waypoint. An integer (``ik-pid`` and
+                ``state-space`` only): run that many controller iterations per waypoint
+                (one control tick), the controller's state carried between ticks.
+            retime: Compute the fastest feasible timing of the joint path (toppra).
+            anticipation_s: Horizon [s] of the anticipated warm start (None: the
+                default of :func:`hydrolek_ik.tracking.track`; 0: none).
+        """
+        from hydrolek_ik.tracking.run import track
+
+        extra = {} if anticipation_s is None else {"anticipation_s": anticipation_s}
+        return track(
+            self, path, q0, options,
+            limits=limits, iterations_per_tick=iterations_per_tick, retime=retime, **extra,
+        )  # fmt: skip
+
+    def _track_waypoints(
+        self,
+        targets: TargetSet,
+        start: FloatArray,
+        bounds: FloatArray,
+        horizons: npt.NDArray[np.int64],
+        options: SolveOptions,
+    ) -> tuple[FloatArray, npt.NDArray[np.int64], FloatArray] | None:
+        """A solver's own loop over bounded waypoints, or None for the generic one.
+
+        Waypoint ``k >= 1`` is solved from answer ``k - 1`` within
+        ``[max(lower, q - bounds[k]), min(upper, q + bounds[k])]``; ``start`` is waypoint
+        0's answer; ``horizons[k] > 0`` asks for the anticipated warm start of
+        :mod:`hydrolek_ik.tracking.anticipation` with that many steps. Returns ``(q (N, n), iterations (N,), seconds (N,))``; the tracking
+        package re-checks every answer (Pinocchio FK, the step bound) and assigns the
+        statuses. The default (None) lets :mod:`hydrolek_ik.tracking` call
+        :meth:`_solve_checked` per waypoint.
+        """
+        return None
 
     def orientation_unsupported_reason(self) -> str | None:
         """Why pose targets cannot be solved with the current parameters; None if they can.

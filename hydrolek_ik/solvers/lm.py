@@ -23,16 +23,24 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
 from hydrolek_ik.solvers import kinematics, lm_kernels
-from hydrolek_ik.solvers.base import Attempt, Problem, check_integer, check_positive
-from hydrolek_ik.solvers.box import box_geometry
+from hydrolek_ik.solvers.base import (
+    Attempt,
+    Problem,
+    SolveOptions,
+    check_integer,
+    check_positive,
+)
+from hydrolek_ik.solvers.box import box_geometry, kernel_array
 from hydrolek_ik.solvers.clearance import clear_attempt
 from hydrolek_ik.solvers.compiled import BatchRound, CompiledSolver, kernel_status
 from hydrolek_ik.solvers.compiled_kernels import geometry_arrays
+from hydrolek_ik.targets import TargetSet
 
 #: Iterations per kernel call: the wall-clock budget is checked between chunks.
 _CHUNK = 256
@@ -191,6 +199,53 @@ class LMSolver(CompiledSolver):
                 return Attempt(Status.NUMERICAL_ERROR, k)
             q[:] = q_new
         return Attempt(Status.ITERATION_LIMIT, problem.max_iterations)
+
+    def _track_waypoints(
+        self,
+        targets: TargetSet,
+        start: FloatArray,
+        bounds: FloatArray,
+        horizons: npt.NDArray[np.int64],
+        options: SolveOptions,
+    ) -> tuple[FloatArray, npt.NDArray[np.int64], FloatArray] | None:
+        """Bounded tracking in one compiled loop (:mod:`hydrolek_ik.tracking.lm_kernel`).
+
+        The same attempt per waypoint as a bounded :meth:`solve` (one start, no trace).
+        With a collision checker, restarts or a trace, None: the generic loop then runs.
+        Per-waypoint seconds come from the kernel's tick counter (the wall time shared
+        equally if the counter is unusable); the re-check is the caller's.
+        """
+        if self.collision is not None or options.attempts != 1 or options.record_trace:
+            return None
+        from hydrolek_ik.tracking.lm_kernel import lm_track
+
+        count, n = len(targets), self.chain.n
+        pose = targets.rotations is not None
+        rotations = (
+            np.ascontiguousarray(targets.rotations, dtype=np.float64)
+            if targets.rotations is not None
+            else np.broadcast_to(self._no_rotation, (count, 3, 3)).copy()
+        )
+        out_q = np.empty((count, n))
+        codes = np.zeros(count, dtype=np.int64)
+        iterations = np.zeros(count, dtype=np.int64)
+        ticks = np.zeros(count, dtype=np.int64)
+        clock = kinematics.TickClock()
+        lm_track(
+            kernel_array(start), np.ascontiguousarray(targets.positions, dtype=np.float64),
+            rotations, pose, self._geometry, kernel_array(bounds),
+            np.ascontiguousarray(horizons, dtype=np.int64),
+            float(options.position_tolerance), float(options.orientation_tolerance),
+            int(options.max_iterations or self.default_max_iterations), self._tuning[pose],
+            out_q, codes, iterations, ticks,
+        )  # fmt: skip
+        clock.stop()
+        if clock.usable:
+            seconds = clock.seconds(ticks.astype(np.float64))
+        else:
+            seconds = np.full(count, clock.elapsed / max(1, count - 1))
+        seconds[0] = 0.0
+        return out_q, iterations, seconds
 
     def _batch_round(self, r: BatchRound) -> None:
         lm_kernels.lm_batch_round(

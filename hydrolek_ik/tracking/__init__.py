@@ -1,0 +1,51 @@
+"""Tracking a moving target within the joints' speed limits.
+
+An operator moves a target; each control tick the IK turns it into joint references.
+:func:`track` (also :meth:`hydrolek_ik.solvers.base.Solver.track`) takes a :class:`Path`
+(times and targets) and returns a :class:`Trajectory`: every waypoint solved warm-started
+from the previous answer with each joint's step bounded by its velocity limit times the
+time step (the trajectory never jumps), a status per waypoint (``tracked``, ``lagging``,
+``not_reached``, ``in_collision``), and the fastest feasible timing of the joint path
+within velocity and acceleration limits (toppra) beside the requested one. The paper's
+solvers also run as controllers with a fixed number of iterations per tick
+(``iterations_per_tick``).
+
+Modules: :mod:`~.path` (the Path type and CSV), :mod:`~.paths` (line, circle, joint-space
+motion), :mod:`~.limits` (speed limits, MoveIt joint_limits.yaml), :mod:`~.bounded`
+(bounded tracking), :mod:`~.lm_kernel` (lm's compiled loop), :mod:`~.ticks` (per-tick
+controllers), :mod:`~.timing` (toppra), :mod:`~.trajectory` (the result),
+:mod:`~.output` (the output folder), :mod:`~.run` (the entry point).
+"""
+
+from hydrolek_ik.tracking.limits import (
+    JointSpeedLimits,
+    bundled_joint_limits_file,
+    default_limits,
+    read_joint_limits,
+    urdf_limits,
+)
+from hydrolek_ik.tracking.path import Path, read_path, write_path
+from hydrolek_ik.tracking.paths import circle_path, joint_motion_path, joint_space_path, line_path
+from hydrolek_ik.tracking.run import track
+from hydrolek_ik.tracking.timing import Timing, fastest_timing
+from hydrolek_ik.tracking.trajectory import Trajectory, WaypointStatus
+
+__all__ = [
+    "JointSpeedLimits",
+    "Path",
+    "Timing",
+    "Trajectory",
+    "WaypointStatus",
+    "bundled_joint_limits_file",
+    "circle_path",
+    "default_limits",
+    "fastest_timing",
+    "joint_motion_path",
+    "joint_space_path",
+    "line_path",
+    "read_joint_limits",
+    "read_path",
+    "track",
+    "urdf_limits",
+    "write_path",
+]

@@ -1,0 +1,257 @@
+"""Bounded tracking: each waypoint solved from the last answer within the joints' speeds.
+
+Waypoint 0 is solved without a bound (from ``q0``, with the options' restarts): the arm is
+taken to be at rest there when the path starts. Every later waypoint ``k`` is solved
+warm-started from answer ``k - 1`` on the joint box
+
+    ``[max(lower, q_{k-1} - v dt_k), min(upper, q_{k-1} + v dt_k)]``
+
+(``v``: the velocity limits, ``dt_k = t_k - t_{k-1}``), passed to the solver as the
+:class:`~hydrolek_ik.solvers.problem.Problem`'s ``lower``/``upper``. Warm starts alone
+are not enough next to joint limits: a clamped step lets a solver escape to another
+branch in one waypoint. With the box, no answer can leave the neighbourhood the joints
+can reach in one time step, so the trajectory never jumps; a waypoint that cannot be
+reached within it gets a status (:class:`~hydrolek_ik.tracking.trajectory.WaypointStatus`)
+and the box-bounded best effort, which moves towards the target at the joints' speed.
+
+``ik-pid`` and ``state-space`` keep to the chain's limits in their own attempts; their
+waypoints are solved with :func:`~hydrolek_ik.tracking.paper_steps.bounded_attempt`, the
+same attempt saturated at the box (other solvers read the box from the problem).
+
+A waypoint not reached within the box is classified by a second, unbounded solve from
+the previous answer (reporting only; the trajectory keeps the bounded answer): reached
+then means ``lagging``, not reached ``not_reached``. A solver may run the whole loop
+itself (``Solver._track_waypoints``, e.g. ``lm``'s compiled loop); its answers are then
+re-checked here with Pinocchio and against the box.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import pinocchio as pin
+
+from hydrolek_ik.model import Chain, FloatArray
+from hydrolek_ik.results import Result, Status
+from hydrolek_ik.solvers.options import SolveOptions
+from hydrolek_ik.solvers.problem import AttemptFunction
+from hydrolek_ik.targets import Target
+from hydrolek_ik.tracking.anticipation import anticipated_start, horizons
+from hydrolek_ik.tracking.paper_steps import bounded_attempt
+from hydrolek_ik.tracking.path import Path
+from hydrolek_ik.tracking.trajectory import SPEED_SLACK, WaypointStatus
+
+
+@dataclass
+class Waypoints:
+    """Per-waypoint outcome of a tracking run (the arrays of a Trajectory).
+
+    Attributes:
+        q: ``(N, n)``; status: ``N`` statuses; position_error ``(N,)`` [m];
+        orientation_error ``(N,)`` [rad] (zeros for position-only paths);
+        solve_time_s ``(N,)`` [s]; iterations ``(N,)``.
+    """
+
+    q: FloatArray
+    status: list[WaypointStatus]
+    position_error: FloatArray
+    orientation_error: FloatArray
+    solve_time_s: FloatArray
+    iterations: npt.NDArray[np.int64]
+
+    @classmethod
+    def empty(cls, count: int, n: int) -> Waypoints:
+        """Arrays for ``count`` waypoints, statuses ``not_reached`` until set."""
+        return cls(
+            q=np.zeros((count, n)),
+            status=[WaypointStatus.NOT_REACHED] * count,
+            position_error=np.zeros(count),
+            orientation_error=np.zeros(count),
+            solve_time_s=np.zeros(count),
+            iterations=np.zeros(count, dtype=np.int64),
+        )
+
+    def record(
+        self, k: int, q: FloatArray, status: WaypointStatus, errors: tuple[float, float]
+    ) -> None:
+        """Waypoint ``k``'s configuration, status and (position, orientation) errors."""
+        self.q[k] = q
+        self.status[k] = status
+        self.position_error[k], self.orientation_error[k] = errors
+
+
+def step_bounds(path: Path, velocity: FloatArray) -> FloatArray:
+    """Largest step of each joint into each waypoint ``(N, n)``: ``v * dt`` (row 0: zeros)."""
+    dt = np.concatenate(([0.0], np.diff(path.times)))
+    return np.ascontiguousarray(dt[:, None] * velocity[None, :])
+
+
+def pose_errors(chain: Chain, target: Target, q: FloatArray) -> tuple[float, float]:
+    """``(position error [m], orientation error [rad] or 0)`` of ``q`` by Pinocchio FK."""
+    return position_errors(chain, target.position, target.rotation, q)
+
+
+def position_errors(
+    chain: Chain, position: FloatArray, rotation: FloatArray | None, q: FloatArray
+) -> tuple[float, float]:
+    """:func:`pose_errors` of a target given as arrays (position ``(3,)``, rotation or None)."""
+    pin.forwardKinematics(chain.model, chain.data, q)
+    placement = pin.updateFramePlacement(chain.model, chain.data, chain.tip_id)
+    d = position - placement.translation
+    pos = math.sqrt(float(d @ d))
+    if rotation is None:
+        return pos, 0.0
+    return pos, float(np.linalg.norm(pin.log3(rotation @ placement.rotation.T)))
+
+
+def solve_first(
+    solver: Any, path: Path, start: FloatArray, opts: SolveOptions, out: Waypoints
+) -> None:
+    """Waypoint 0: an unbounded solve from ``start`` (the arm starts at rest there)."""
+    result = solver._solve_checked(path.targets[0], start, opts)
+    out.solve_time_s[0] = result.time_s
+    out.iterations[0] = result.iterations
+    status = _result_status(result)
+    q = result.q if status is not WaypointStatus.IN_COLLISION else start
+    out.record(0, q, status, pose_errors(solver.chain, path.targets[0], q))
+
+
+def track_bounded(
+    solver: Any,
+    path: Path,
+    start: FloatArray,
+    opts: SolveOptions,
+    velocity: FloatArray,
+    anticipation_s: float = 0.0,
+) -> Waypoints:
+    """Bounded tracking of ``path`` (see the module docstring); ``start`` seeds waypoint 0.
+
+    ``solver`` is a :class:`~hydrolek_ik.solvers.base.Solver` (duck-typed here: the
+    solvers package depends on this one, not the other way round). ``anticipation_s``:
+    the horizon of the anticipated warm start (:mod:`~hydrolek_ik.tracking.anticipation`;
+    0 = start from the previous answer).
+    """
+    chain = solver.chain
+    out = Waypoints.empty(len(path), chain.n)
+    solve_first(solver, path, start, opts, out)
+    bounds = step_bounds(path, velocity)
+    ahead = horizons(path, anticipation_s)
+    fast = solver._track_waypoints(path.targets, out.q[0].copy(), bounds, ahead, opts)
+    if fast is None:
+        run = bounded_attempt(solver)  # ik-pid, state-space: their attempt within the box
+        for k in range(1, len(path)):
+            _bounded_waypoint(solver, path, k, bounds[k], int(ahead[k]), opts, run, out)
+    else:
+        _recheck(solver, path, bounds, opts, fast, out)
+    return out
+
+
+def _bounded_waypoint(
+    solver: Any,
+    path: Path,
+    k: int,
+    bound: FloatArray,
+    h: int,
+    opts: SolveOptions,
+    run: AttemptFunction | None,
+    out: Waypoints,
+) -> None:
+    """Waypoint ``k`` by the solver's own (bounded) solve, anticipating ``h`` steps."""
+    chain = solver.chain
+    previous = out.q[k - 1]
+    lower = np.maximum(chain.lower, previous - bound)
+    upper = np.minimum(chain.upper, previous + bound)
+    target = path.targets[k]
+    start, spent = previous.copy(), 0.0
+    if h > 0:
+        start, spent = anticipated_start(solver, path, k, h, previous, bound, opts, run)
+    result = solver._solve_checked(target, start, opts, None, run, lower, upper)
+    out.solve_time_s[k] = result.time_s + spent
+    out.iterations[k] = result.iterations
+    status = _result_status(result)
+    q = result.q
+    if status is WaypointStatus.IN_COLLISION or (
+        status is not WaypointStatus.TRACKED and _collides(solver, q)
+    ):
+        q = previous.copy()  # never command a colliding configuration: hold
+    if status is WaypointStatus.NOT_REACHED:
+        status = classify_unreached(solver, target, previous, opts)
+    if q is result.q:
+        errors = (result.position_error, result.orientation_error or 0.0)
+    else:
+        errors = pose_errors(chain, target, q)
+    out.record(k, q, status, errors)
+
+
+def _recheck(
+    solver: Any,
+    path: Path,
+    bounds: FloatArray,
+    opts: SolveOptions,
+    fast: tuple[FloatArray, npt.NDArray[np.int64], FloatArray],
+    out: Waypoints,
+) -> None:
+    """Statuses of a solver's own loop: Pinocchio FK and the step bound, independently."""
+    chain = solver.chain
+    q_all, iterations, seconds = fast
+    steps = np.abs(np.diff(q_all, axis=0))
+    over = steps > bounds[1:] * (1.0 + SPEED_SLACK) + 1e-15
+    outside = (q_all < chain.lower) | (q_all > chain.upper)
+    if over.any() or outside[1:].any() or not np.array_equal(q_all[0], out.q[0]):
+        k = int(np.argmax(over.any(axis=1) | outside[1:].any(axis=1))) + 1
+        raise RuntimeError(
+            f"{solver.name}: its tracking loop left the step bound or the limits at waypoint {k}"
+        )
+    positions, rotations = path.targets.positions, path.targets.rotations
+    tol_p, tol_r = opts.position_tolerance, opts.orientation_tolerance
+    for k in range(1, len(path)):
+        t0 = time.perf_counter()
+        rotation = None if rotations is None else rotations[k]
+        errors = position_errors(chain, positions[k], rotation, q_all[k])
+        ok = errors[0] <= tol_p and (rotation is None or errors[1] <= tol_r)
+        out.solve_time_s[k] = seconds[k] + (time.perf_counter() - t0)
+        out.iterations[k] = iterations[k]
+        if ok:
+            status = WaypointStatus.TRACKED
+        else:
+            status = classify_unreached(solver, path.targets[k], q_all[k - 1], opts)
+        out.record(k, q_all[k], status, errors)
+
+
+def classify_unreached(
+    solver: Any, target: Target, previous: FloatArray, opts: SolveOptions
+) -> WaypointStatus:
+    """``lagging`` if an unbounded solve from ``previous`` reaches ``target``, else
+    ``not_reached`` (a colliding answer counts as not reached)."""
+    free = solver._solve_checked(target, previous.copy(), dataclasses.replace(opts))
+    return WaypointStatus.LAGGING if free.success else WaypointStatus.NOT_REACHED
+
+
+def _result_status(result: Result) -> WaypointStatus:
+    if result.success:
+        return WaypointStatus.TRACKED
+    if result.status is Status.IN_COLLISION:
+        return WaypointStatus.IN_COLLISION
+    return WaypointStatus.NOT_REACHED
+
+
+def _collides(solver: Any, q: FloatArray) -> bool:
+    checker = solver.collision
+    return checker is not None and bool(checker.check(q).in_collision)
+
+
+__all__ = [
+    "Waypoints",
+    "classify_unreached",
+    "pose_errors",
+    "position_errors",
+    "solve_first",
+    "step_bounds",
+    "track_bounded",
+]

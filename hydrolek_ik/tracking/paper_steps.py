@@ -1,0 +1,250 @@
+"""The paper's two iterations (IK-PID, state-space) as steps with state, within a joint box.
+
+Tracking needs what ``ik-pid`` and ``state-space`` do per iteration in two places:
+
+* the per-tick controller mode (:mod:`hydrolek_ik.tracking.ticks`): a fixed number of
+  iterations per control tick, the state (``ik-pid``: the PID sum and previous error;
+  ``state-space``: ``x``) carried from tick to tick;
+* bounded tracking: each waypoint solved within its speed box. The solvers' own attempts
+  (``IKPIDSolver._solve_once``, ``StateSpaceSolver._solve_once``) keep to the chain's
+  limits, not to a problem's box, and may not be edited here; :func:`bounded_attempt`
+  gives the same attempt with every move saturated at ``problem.lower``/``upper``. With
+  the box equal to the chain's limits it computes exactly what the solvers' attempts do
+  (tests compare them bit for bit); it is a stand-in until the solvers' attempts read the
+  problem's box themselves.
+
+Both run in Python on Pinocchio FK (the reference steps; see the README for the compiled
+hooks that would make them fast). Units as the solvers': errors in their length and angle
+units internally, joint values in rad (m for prismatic joints).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from hydrolek_ik.model import Chain, FloatArray
+from hydrolek_ik.results import Status
+from hydrolek_ik.solvers.paper_support import joint_unit_scales
+from hydrolek_ik.solvers.problem import Attempt, AttemptFunction, Problem
+
+#: Solvers with these steps (registered names).
+PAPER_SOLVERS = ("ik-pid", "state-space")
+#: A joint move below this counts as none for the state-space stall test [rad or m].
+_STILL = 1e-12
+
+
+class _Tip:
+    """Tip placement by Pinocchio."""
+
+    def __init__(self, chain: Chain) -> None:
+        self._model, self._data, self._tip = chain.model, chain.data, chain.tip_id
+
+    def placement(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+        pin.forwardKinematics(self._model, self._data, q)
+        m = pin.updateFramePlacement(self._model, self._data, self._tip)
+        return m.translation, m.rotation
+
+
+class IKPIDStep:
+    """``ik-pid``'s pass over the joints (Algorithm I), its PID state kept on the object.
+
+    ``sigma`` is the PID sum and ``previous`` the error ``|e(k-1)|`` of the last joint move
+    (None before the first); errors are in the solver's units (``length_unit``; pose
+    targets combine the angle with ``orientation_scale``, as the solver does).
+    """
+
+    def __init__(self, solver: Any) -> None:
+        p, chain = solver.params, solver.chain
+        self.gains = (float(p.kp), float(p.ki), float(p.kd))
+        self.scale = joint_unit_scales(chain, p.length_unit, p.angle_unit).tolist()
+        self.inv_len = 1.0 / float(p.length_unit)
+        self.ori_w = float(p.orientation_scale) / float(p.angle_unit)
+        self.order = list(range(chain.n - 1, -1, -1))  # the last joint first
+        self.tip = _Tip(chain)
+        self.sigma = 0.0
+        self.previous: float | None = None
+
+    def measure(
+        self, q: FloatArray, position: FloatArray, rotation: FloatArray | None
+    ) -> tuple[float, float, float]:
+        """``(|e| in solver units, position error [m], orientation error [rad])`` of ``q``."""
+        t, r = self.tip.placement(q)
+        dx, dy, dz = position[0] - t[0], position[1] - t[1], position[2] - t[2]
+        pos = math.sqrt(dx * dx + dy * dy + dz * dz)
+        if rotation is None:
+            return pos * self.inv_len, pos, 0.0
+        ori = float(np.linalg.norm(pin.log3(rotation @ r.T)))
+        a, b = pos * self.inv_len, ori * self.ori_w
+        return math.sqrt(a * a + b * b), pos, ori
+
+    def run_pass(
+        self,
+        q: FloatArray,
+        position: FloatArray,
+        rotation: FloatArray | None,
+        lower: FloatArray,
+        upper: FloatArray,
+        tolerances: tuple[float, float] | None = None,
+    ) -> tuple[bool, bool]:
+        """One pass over the joints, moves saturated at ``[lower, upper]``.
+
+        With ``tolerances`` ``(position [m], orientation [rad])`` the pass stops after the
+        move that reaches them (the solver's success test after every move).
+
+        Returns:
+            ``(moved, reached)``: whether any joint moved, and whether the tolerances
+            were reached (False without ``tolerances``).
+        """
+        kp, ki, kd = self.gains
+        err, pos, ori = self.measure(q, position, rotation)
+        prev = err if self.previous is None else self.previous
+        sigma, moved, reached = self.sigma, False, False
+        for i in self.order:
+            sigma += err
+            step = abs(kp * err + ki * sigma + kd * (err - prev)) * self.scale[i]
+            prev = err
+            old = float(q[i])
+            best = (old, err, pos, ori)
+            for value in (min(old + step, float(upper[i])), max(old - step, float(lower[i]))):
+                if value != old:
+                    q[i] = value
+                    trial = self.measure(q, position, rotation)
+                    if trial[0] < best[1]:
+                        best = (value, *trial)
+            q[i] = best[0]
+            if best[0] != old:
+                moved = True
+                err, pos, ori = best[1], best[2], best[3]
+                if tolerances is not None and _within(pos, ori, rotation, tolerances):
+                    reached = True
+                    break
+        self.sigma, self.previous = sigma, prev
+        return moved, reached
+
+
+class StateSpaceStep:
+    """``state-space``'s ``x+ = A x + B e``, ``dtheta = C x`` (Algorithm II), ``x`` kept."""
+
+    def __init__(self, solver: Any, dim: int) -> None:
+        p, chain = solver.params, solver.chain
+        self.solver = solver
+        self.a = np.ascontiguousarray(p.A, dtype=float)
+        self.a_zero = not np.any(self.a)
+        self.c = joint_unit_scales(chain, p.length_unit, p.angle_unit)[:, None] * p.C
+        self.b = solver.effective_input_matrix(dim)
+        self.table = solver.effective_input_table(dim)
+        self.before = p.state_update == "before-output"
+        self.tip = _Tip(chain)
+        self.e = np.zeros(dim)
+        #: The controller state (solver units).
+        self.x = np.zeros(chain.n)
+
+    def error(self, q: FloatArray, position: FloatArray, rotation: FloatArray | None) -> FloatArray:
+        """The task error of ``q`` (m, then the rotation vector in rad), reused buffer."""
+        t, r = self.tip.placement(q)
+        self.e[:3] = position - t
+        if rotation is not None:
+            self.e[3:] = pin.log3(rotation @ r.T)
+        return self.e
+
+    def step(
+        self, q: FloatArray, e: FloatArray, lower: FloatArray, upper: FloatArray
+    ) -> FloatArray:
+        """One iteration on the error ``e`` of ``q``: ``q`` moves (saturated), returns ``dq``."""
+        b = self.b if self.table is None else self.table[self.solver.schedule_cell(q)]
+        be = b @ e
+        if self.before:
+            self.x = be if self.a_zero else self.a @ self.x + be
+            dq = self.c @ self.x
+        else:
+            dq = self.c @ self.x
+            self.x = be if self.a_zero else self.a @ self.x + be
+        q += dq
+        np.clip(q, lower, upper, out=q)
+        return np.asarray(dq)
+
+
+def _within(pos: float, ori: float, rotation: FloatArray | None, tol: tuple[float, float]) -> bool:
+    return pos <= tol[0] and (rotation is None or ori <= tol[1])
+
+
+def bounded_attempt(solver: Any) -> AttemptFunction | None:
+    """The box-respecting attempt of ``ik-pid`` or ``state-space`` (None for others)."""
+    if solver.name == "ik-pid":
+        return functools.partial(_ik_pid_attempt, solver)
+    if solver.name == "state-space":
+        return functools.partial(_state_space_attempt, solver)
+    return None
+
+
+def _ik_pid_attempt(solver: Any, problem: Problem, q: FloatArray) -> Attempt:
+    """``IKPIDSolver._solve_once`` with the moves saturated at the problem's box."""
+    pid = IKPIDStep(solver)
+    tol = (problem.position_tolerance, problem.orientation_tolerance)
+    rotation = problem.rotation
+    _, pos, ori = problem.error(q)  # start: trace point 0
+    if _within(pos, ori, rotation, tol):
+        return Attempt(Status.CONVERGED, 0, {"joint_moves": 0, "passes": 0})
+    moves = 0
+    for it in range(problem.max_iterations):
+        if it > 0:
+            if problem.timed_out():
+                return Attempt(Status.TIMEOUT, it, {"passes": it})
+            if problem.trace is not None:
+                problem.error(q)
+        moved, reached = pid.run_pass(
+            q, problem.position, rotation, problem.lower, problem.upper, tol
+        )
+        moves += len(pid.order)
+        if reached:
+            if problem.trace is not None:
+                problem.error(q)
+            return Attempt(Status.CONVERGED, it + 1, {"passes": it + 1})
+        if not moved:
+            return Attempt(Status.STALLED, it + 1, {"passes": it + 1})
+    return Attempt(
+        Status.ITERATION_LIMIT, problem.max_iterations, {"passes": problem.max_iterations}
+    )
+
+
+def _state_space_attempt(solver: Any, problem: Problem, q: FloatArray) -> Attempt:
+    """``StateSpaceSolver._solve_once`` with the joints saturated at the problem's box."""
+    ss = StateSpaceStep(solver, problem.dim)
+    stall_limit, patience = solver.params.stall_iterations, solver.params.patience
+    best, idle, since_best = math.inf, 0, 0
+    pose = problem.dim == 6
+    for k in range(problem.max_iterations):
+        e, pos_err, ori_err = problem.error(q)
+        if problem.converged(pos_err, ori_err):
+            return Attempt(Status.CONVERGED, k, {"state": ss.x.tolist()})
+        if problem.timed_out():
+            return Attempt(Status.TIMEOUT, k, {"state": ss.x.tolist()})
+        score = pos_err + ori_err if pose else pos_err
+        improved = score < best
+        best = min(best, score)
+        prev = q.copy()
+        dq = ss.step(q, e, problem.lower, problem.upper)
+        if improved:
+            idle = since_best = 0
+            continue
+        since_best += 1
+        if since_best >= patience:
+            return Attempt(Status.STALLED, k + 1, {"state": ss.x.tolist()})
+        moved = float(np.abs(q - prev).max()) if q.size else 0.0
+        if moved < _STILL or bool(np.any((dq != 0.0) & (q == prev))):
+            idle += 1
+            if idle >= stall_limit:
+                return Attempt(Status.STALLED, k + 1, {"state": ss.x.tolist()})
+        else:
+            idle = 0
+    _, pos_err, ori_err = problem.error(q)
+    status = Status.CONVERGED if problem.converged(pos_err, ori_err) else Status.ITERATION_LIMIT
+    return Attempt(status, problem.max_iterations, {"state": ss.x.tolist()})
+
+
+__all__ = ["PAPER_SOLVERS", "IKPIDStep", "StateSpaceStep", "bounded_attempt"]

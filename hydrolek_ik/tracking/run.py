@@ -1,0 +1,213 @@
+"""``track``: a path through a solver into a trajectory, with its feasible timing.
+
+The entry point behind :meth:`hydrolek_ik.solvers.base.Solver.track`. It validates the
+inputs, runs bounded tracking (:mod:`~hydrolek_ik.tracking.bounded`) or the per-tick
+controller mode (:mod:`~hydrolek_ik.tracking.ticks`), and computes the fastest feasible
+timing of the solved joint path (:mod:`~hydrolek_ik.tracking.timing`). When the tracked
+trajectory lagged, the joint path retimed is that of a re-tracking with the path's times
+stretched by 2, 4, ... 64 until nothing lags: a continuous in-limit joint path through
+every reachable waypoint, whose fastest timing within velocity and acceleration limits
+toppra then gives (the requested timing is reported beside it).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from hydrolek_ik.exceptions import InvalidOption, JointLimitsError, PathError
+from hydrolek_ik.solvers.options import SolveOptions
+from hydrolek_ik.tracking.anticipation import DEFAULT_ANTICIPATION_S, check_anticipation
+from hydrolek_ik.tracking.bounded import Waypoints, track_bounded
+from hydrolek_ik.tracking.limits import JointSpeedLimits, default_limits
+from hydrolek_ik.tracking.path import Path
+from hydrolek_ik.tracking.ticks import track_ticks
+from hydrolek_ik.tracking.timing import Timing, fastest_timing
+from hydrolek_ik.tracking.trajectory import Trajectory, WaypointStatus
+
+#: Time stretches tried when the tracked trajectory lags (see the module docstring).
+STRETCHES = (2, 4, 8, 16, 32, 64)
+
+
+def track(
+    solver: Any,
+    path: Path,
+    q0: npt.ArrayLike | None = None,
+    options: SolveOptions | None = None,
+    *,
+    limits: JointSpeedLimits | None = None,
+    iterations_per_tick: int | None = None,
+    retime: bool = True,
+    anticipation_s: float = DEFAULT_ANTICIPATION_S,
+) -> Trajectory:
+    """Track ``path`` with ``solver`` within the joints' speed limits.
+
+    Args:
+        solver: A :class:`~hydrolek_ik.solvers.base.Solver`.
+        path: The timed targets.
+        q0: Start of waypoint 0's unbounded solve ``(n,)``; None = mid-range.
+        options: Tolerances, iteration limit, budget and restarts of each solve.
+        limits: Speed limits of the chain's joints; None = :func:`default_limits`.
+        iterations_per_tick: None = bounded tracking; an integer >= 1 = the per-tick
+            controller mode (``ik-pid``, ``state-space``).
+        retime: Compute :attr:`Trajectory.timing` (toppra; the bounded mode may re-track
+            the path at slower speeds for it).
+        anticipation_s: Bounded mode: horizon [s] of the anticipated warm start
+            (:mod:`~hydrolek_ik.tracking.anticipation`); 0 = warm start from the previous
+            answer alone.
+
+    Raises:
+        PathError: ``path`` is not a :class:`Path`.
+        InvalidOption: Bad options, ``q0``, ``iterations_per_tick``, a solver without a
+            per-tick mode, or pose targets for a position-only solver.
+        JointLimitsError: ``limits`` for other joints than the chain's.
+    """
+    if not isinstance(path, Path):
+        raise PathError(f"path must be a hydrolek_ik.tracking.Path; got {type(path).__name__}")
+    opts = options if options is not None else SolveOptions()
+    if not isinstance(opts, SolveOptions):
+        raise InvalidOption(f"options must be SolveOptions; got {type(opts).__name__}")
+    solver.require_target_kind(path.has_orientation)
+    chain = solver.chain
+    limits = _checked_limits(limits, chain)
+    start = (
+        chain.mid_configuration.copy()
+        if q0 is None
+        else chain.clip(chain.check_configuration(q0, "q0"))
+    )
+    anticipation_s = check_anticipation(anticipation_s)
+    if iterations_per_tick is None:
+        waypoints = track_bounded(solver, path, start, opts, limits.velocity, anticipation_s)
+        mode = "bounded"
+    else:
+        if (
+            isinstance(iterations_per_tick, bool)
+            or not isinstance(iterations_per_tick, (int, np.integer))
+            or iterations_per_tick < 1
+        ):
+            raise InvalidOption(
+                f"iterations_per_tick must be an integer >= 1; got {iterations_per_tick!r}"
+            )
+        iterations_per_tick = int(iterations_per_tick)
+        waypoints = track_ticks(solver, path, start, opts, limits.velocity, iterations_per_tick)
+        mode = "per-tick"
+    trajectory = _trajectory(solver, path, waypoints, limits, opts, mode, iterations_per_tick)
+    if mode == "bounded":
+        trajectory.metadata["anticipation_s"] = anticipation_s
+    if retime:
+        trajectory.timing = feasible_timing(solver, path, trajectory, start, opts, anticipation_s)
+    return trajectory
+
+
+def feasible_timing(
+    solver: Any,
+    path: Path,
+    trajectory: Trajectory,
+    start: Any,
+    opts: SolveOptions,
+    anticipation_s: float = 0.0,
+) -> Timing:
+    """The fastest timing of ``trajectory``'s joint path, or of a slower re-tracking of
+    ``path`` when the trajectory lagged (bounded mode; see the module docstring)."""
+    limits = trajectory.limits
+    lagging = trajectory.count(WaypointStatus.LAGGING)
+    q, joint_path, note = trajectory.q, "the tracked trajectory", ""
+    if trajectory.mode == "per-tick":
+        joint_path = "the controller's output"
+    elif lagging:
+        q, joint_path, note = _slower_joint_path(
+            solver, path, start, opts, limits, lagging, anticipation_s
+        )
+    missed = trajectory.count(WaypointStatus.NOT_REACHED)
+    if missed:
+        note = (note + "; " if note else "") + (
+            f"{missed} waypoint(s) not reached: the joint path passes as close as the joints "
+            f"allow there"
+        )
+    timing = fastest_timing(q, limits, path.duration, joint_path)
+    if note:
+        timing = _with_note(timing, note)
+    return timing
+
+
+def _slower_joint_path(
+    solver: Any,
+    path: Path,
+    start: Any,
+    opts: SolveOptions,
+    limits: JointSpeedLimits,
+    lagging: int,
+    anticipation_s: float,
+) -> tuple[Any, str, str]:
+    """The joint path of the first re-tracking with stretched times that does not lag."""
+    t0 = path.times[0]
+    q = None
+    for factor in STRETCHES:
+        slow = Path(t0 + (path.times - t0) * factor, path.targets, path.metadata)
+        waypoints = track_bounded(solver, slow, start, opts, limits.velocity, anticipation_s)
+        q = waypoints.q
+        lagging = sum(1 for s in waypoints.status if s is WaypointStatus.LAGGING)
+        if lagging == 0:
+            return q, f"re-tracked at 1/{factor} of the requested speed", ""
+    return (
+        q,
+        f"re-tracked at 1/{STRETCHES[-1]} of the requested speed",
+        f"{lagging} waypoint(s) still lagging at 1/{STRETCHES[-1]} of the speed",
+    )
+
+
+def _with_note(timing: Timing, note: str) -> Timing:
+    import dataclasses
+
+    return dataclasses.replace(timing, note="; ".join(x for x in (timing.note, note) if x))
+
+
+def _checked_limits(limits: JointSpeedLimits | None, chain: Any) -> JointSpeedLimits:
+    if limits is None:
+        return default_limits(chain)
+    if not isinstance(limits, JointSpeedLimits):
+        raise JointLimitsError(
+            f"limits must be hydrolek_ik.tracking.JointSpeedLimits; got {type(limits).__name__}"
+        )
+    if list(limits.joint_names) != list(chain.joint_names):
+        raise JointLimitsError(
+            f"the limits are for joints {list(limits.joint_names)}, not this chain's "
+            f"{list(chain.joint_names)}"
+        )
+    return limits
+
+
+def _trajectory(
+    solver: Any,
+    path: Path,
+    w: Waypoints,
+    limits: JointSpeedLimits,
+    opts: SolveOptions,
+    mode: str,
+    iterations_per_tick: int | None,
+) -> Trajectory:
+    chain = solver.chain
+    return Trajectory(
+        times=np.array(path.times),
+        q=w.q,
+        status=w.status,
+        position_error=w.position_error,
+        orientation_error=w.orientation_error if path.has_orientation else None,
+        solve_time_s=w.solve_time_s,
+        iterations=w.iterations,
+        joint_names=tuple(chain.joint_names),
+        lower=np.array(chain.lower),
+        upper=np.array(chain.upper),
+        limits=limits,
+        solver=solver.name,
+        mode=mode,
+        position_tolerance=float(opts.position_tolerance),
+        orientation_tolerance=float(opts.orientation_tolerance),
+        iterations_per_tick=iterations_per_tick,
+        metadata=dict(path.metadata),
+    )
+
+
+__all__ = ["STRETCHES", "feasible_timing", "track"]
