@@ -289,12 +289,97 @@ def plot_times(
     return _save(fig, path)
 
 
+# ---------------------------------------------------------------------------- tracking
+def plot_joint_trajectory(
+    times_s: npt.ArrayLike,
+    q: npt.ArrayLike,
+    lower: npt.ArrayLike,
+    upper: npt.ArrayLike,
+    names: Sequence[str],
+    revolute: Sequence[bool],
+    path: str | Path,
+    title: str,
+) -> Path:
+    """Each joint against time with its limits: one panel per joint.
+
+    Args:
+        times_s: Waypoint times ``(N,)`` [s].
+        q: Joint positions ``(N, n)`` [rad or m] (revolute joints drawn in degrees,
+            prismatic ones in mm).
+        lower, upper: Joint limits ``(n,)`` [rad or m], drawn as dashed lines.
+        names: Joint names; revolute: per joint, True for a revolute joint.
+        path: PNG to write. title: Figure title.
+    """
+    t = np.asarray(times_s, dtype=float)
+    values = np.asarray(q, dtype=float)
+    n = values.shape[1]
+    cols = 2 if n > 3 else 1
+    rows = (n + cols - 1) // cols
+    fig = _figure(6.0 * cols, 2.2 * rows + 0.8)
+    axes = np.atleast_1d(np.asarray(fig.subplots(rows, cols, squeeze=False))).ravel()
+    for i in range(n):
+        ax: Axes = axes[i]
+        scale, unit = (180.0 / np.pi, "deg") if revolute[i] else (1e3, "mm")
+        ax.plot(t, values[:, i] * scale, color="C0", linewidth=1.2, label="joint")
+        for limit in (np.asarray(lower)[i], np.asarray(upper)[i]):
+            ax.axhline(limit * scale, color="C3", linestyle="--", linewidth=1)
+        ax.set_title(names[i], fontsize="small")
+        ax.set_ylabel(f"position ({unit})")
+        ax.grid(True, alpha=0.3)
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    for ax in axes[max(0, n - cols) : n]:
+        ax.set_xlabel("time (s)")
+    fig.suptitle(title + " (dashed: joint limits)")
+    return _save(fig, path)
+
+
+def plot_tracking_error(
+    times_s: npt.ArrayLike,
+    position_error_m: npt.ArrayLike,
+    tracked: npt.ArrayLike,
+    tolerance_m: float,
+    path: str | Path,
+    title: str,
+) -> Path:
+    """Tip position error [mm] against time, waypoints not tracked marked in red.
+
+    Args:
+        times_s: Waypoint times ``(N,)`` [s].
+        position_error_m: Tip-to-target distance per waypoint [m] (log axis; exact zeros
+            are drawn at a floor).
+        tracked: Per waypoint, True when tracked.
+        tolerance_m: Drawn as a dotted line [m].
+        path: PNG to write. title: Figure title.
+    """
+    t = np.asarray(times_s, dtype=float)
+    err = np.maximum(np.asarray(position_error_m, dtype=float) * 1e3, _FLOOR_MM)
+    ok = np.asarray(tracked, dtype=bool)
+    fig = _figure(8.0, 3.8)
+    ax: Axes = fig.add_subplot()
+    ax.plot(t, err, color="C0", linewidth=1.0, label="position error")
+    if (~ok).any():
+        ax.scatter(t[~ok], err[~ok], s=6, color="C3", zorder=3, label="not tracked")
+    ax.axhline(
+        tolerance_m * 1e3, color="0.3", linestyle=":", label=f"tolerance {tolerance_m * 1e3:g} mm"
+    )
+    ax.set_yscale("log")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("position error (mm)")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize="small", loc="best")
+    return _save(fig, path)
+
+
 __all__ = [
     "TracePanel",
     "TraceSeries",
+    "plot_joint_trajectory",
     "plot_success",
     "plot_times",
     "plot_traces",
+    "plot_tracking_error",
     "plot_workspace",
     "safe_name",
 ]

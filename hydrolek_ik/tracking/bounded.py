@@ -47,6 +47,13 @@ from hydrolek_ik.tracking.paper_steps import bounded_attempt
 from hydrolek_ik.tracking.path import Path
 from hydrolek_ik.tracking.trajectory import SPEED_SLACK, WaypointStatus
 
+#: Each waypoint is solved to this fraction of the tolerances. A solve that stops right at
+#: the tolerance leaves the answer trailing the target by nearly the tolerance, and the
+#: next waypoint then often needs no move at all: the joints would stop and go every
+#: other tick (a stair-step reference that a hydraulic joint controller sees as velocity
+#: jumps). Waypoints count as tracked within the tolerances themselves.
+AIM = 0.1
+
 
 @dataclass
 class Waypoints:
@@ -110,16 +117,30 @@ def position_errors(
     return pos, float(np.linalg.norm(pin.log3(rotation @ placement.rotation.T)))
 
 
+def aimed(opts: SolveOptions) -> SolveOptions:
+    """The options each waypoint is solved with: the tolerances times :data:`AIM`."""
+    return dataclasses.replace(
+        opts,
+        position_tolerance=opts.position_tolerance * AIM,
+        orientation_tolerance=opts.orientation_tolerance * AIM,
+    )
+
+
+def within(errors: tuple[float, float], pose: bool, opts: SolveOptions) -> bool:
+    """``errors`` (position [m], orientation [rad]) within the options' tolerances."""
+    return errors[0] <= opts.position_tolerance and (
+        not pose or errors[1] <= opts.orientation_tolerance
+    )
+
+
 def solve_first(
     solver: Any, path: Path, start: FloatArray, opts: SolveOptions, out: Waypoints
 ) -> None:
     """Waypoint 0: an unbounded solve from ``start`` (the arm starts at rest there)."""
-    result = solver._solve_checked(path.targets[0], start, opts)
+    result = solver._solve_checked(path.targets[0], start, aimed(opts))
     out.solve_time_s[0] = result.time_s
     out.iterations[0] = result.iterations
-    status = _result_status(result)
-    q = result.q if status is not WaypointStatus.IN_COLLISION else start
-    out.record(0, q, status, pose_errors(solver.chain, path.targets[0], q))
+    _settle(solver, path, 0, result, start, opts, out)
 
 
 def track_bounded(
@@ -142,7 +163,8 @@ def track_bounded(
     solve_first(solver, path, start, opts, out)
     bounds = step_bounds(path, velocity)
     ahead = horizons(path, anticipation_s)
-    fast = solver._track_waypoints(path.targets, out.q[0].copy(), bounds, ahead, opts)
+    aim = aimed(opts)
+    fast = solver._track_waypoints(path.targets, out.q[0].copy(), bounds, ahead, aim)
     if fast is None:
         run = bounded_attempt(solver)  # ik-pid, state-space: their attempt within the box
         for k in range(1, len(path)):
@@ -167,25 +189,48 @@ def _bounded_waypoint(
     previous = out.q[k - 1]
     lower = np.maximum(chain.lower, previous - bound)
     upper = np.minimum(chain.upper, previous + bound)
-    target = path.targets[k]
+    aim = aimed(opts)
     start, spent = previous.copy(), 0.0
     if h > 0:
-        start, spent = anticipated_start(solver, path, k, h, previous, bound, opts, run)
-    result = solver._solve_checked(target, start, opts, None, run, lower, upper)
+        start, spent = anticipated_start(solver, path, k, h, previous, bound, aim, run)
+    result = solver._solve_checked(path.targets[k], start, aim, None, run, lower, upper)
     out.solve_time_s[k] = result.time_s + spent
     out.iterations[k] = result.iterations
-    status = _result_status(result)
-    q = result.q
-    if status is WaypointStatus.IN_COLLISION or (
-        status is not WaypointStatus.TRACKED and _collides(solver, q)
-    ):
-        q = previous.copy()  # never command a colliding configuration: hold
-    if status is WaypointStatus.NOT_REACHED:
-        status = classify_unreached(solver, target, previous, opts)
-    if q is result.q:
-        errors = (result.position_error, result.orientation_error or 0.0)
+    _settle(solver, path, k, result, previous, opts, out)
+
+
+def _settle(
+    solver: Any,
+    path: Path,
+    k: int,
+    result: Result,
+    previous: FloatArray,
+    opts: SolveOptions,
+    out: Waypoints,
+) -> None:
+    """Status and configuration of waypoint ``k`` from its solve (see the module doc).
+
+    A colliding answer is never commanded: the previous configuration is held.
+    """
+    target = path.targets[k]
+    errors = (result.position_error, result.orientation_error or 0.0)
+    reached = within(errors, target.rotation is not None, opts)
+    collides = result.status is Status.IN_COLLISION or (
+        not result.success and _collides(solver, result.q)
+    )
+    if collides:
+        q = previous.copy()
+        errors = pose_errors(solver.chain, target, q)
+        status = WaypointStatus.IN_COLLISION
+        if not reached and result.status is not Status.IN_COLLISION:
+            status = classify_unreached(solver, target, previous, opts)
     else:
-        errors = pose_errors(chain, target, q)
+        q = result.q
+        status = (
+            WaypointStatus.TRACKED
+            if reached
+            else classify_unreached(solver, target, previous, opts)
+        )
     out.record(k, q, status, errors)
 
 
@@ -233,25 +278,20 @@ def classify_unreached(
     return WaypointStatus.LAGGING if free.success else WaypointStatus.NOT_REACHED
 
 
-def _result_status(result: Result) -> WaypointStatus:
-    if result.success:
-        return WaypointStatus.TRACKED
-    if result.status is Status.IN_COLLISION:
-        return WaypointStatus.IN_COLLISION
-    return WaypointStatus.NOT_REACHED
-
-
 def _collides(solver: Any, q: FloatArray) -> bool:
     checker = solver.collision
     return checker is not None and bool(checker.check(q).in_collision)
 
 
 __all__ = [
+    "AIM",
     "Waypoints",
+    "aimed",
     "classify_unreached",
     "pose_errors",
     "position_errors",
     "solve_first",
     "step_bounds",
     "track_bounded",
+    "within",
 ]
