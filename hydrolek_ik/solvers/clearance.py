@@ -29,7 +29,7 @@ import numpy as np
 
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers.base import Attempt, Problem
+from hydrolek_ik.solvers.problem import Attempt, Problem
 
 if TYPE_CHECKING:
     from hydrolek_ik.collision import CollisionChecker

@@ -14,7 +14,9 @@ Modules: :mod:`~.path` (the Path type and CSV), :mod:`~.paths` (line, circle, jo
 motion), :mod:`~.limits` (speed limits, MoveIt joint_limits.yaml), :mod:`~.bounded`
 (bounded tracking), :mod:`~.lm_kernel` (lm's compiled loop), :mod:`~.ticks` (per-tick
 controllers), :mod:`~.timing` (toppra), :mod:`~.trajectory` (the result),
-:mod:`~.output` (the output folder), :mod:`~.run` (the entry point).
+:mod:`~.output` (the output folder), :mod:`~.anticipation` (the anticipated warm start),
+:mod:`~.paper_steps` (ik-pid and state-space steps within a box), :mod:`~.run` (the entry
+point).
 """
 
 from hydrolek_ik.tracking.limits import (
@@ -24,7 +26,7 @@ from hydrolek_ik.tracking.limits import (
     read_joint_limits,
     urdf_limits,
 )
-from hydrolek_ik.tracking.path import Path, read_path, write_path
+from hydrolek_ik.tracking.path import Path, parse_path_csv, path_csv_text, read_path, write_path
 from hydrolek_ik.tracking.paths import circle_path, joint_motion_path, joint_space_path, line_path
 from hydrolek_ik.tracking.run import track
 from hydrolek_ik.tracking.timing import Timing, fastest_timing
@@ -43,6 +45,8 @@ __all__ = [
     "joint_motion_path",
     "joint_space_path",
     "line_path",
+    "parse_path_csv",
+    "path_csv_text",
     "read_joint_limits",
     "read_path",
     "track",

@@ -1,6 +1,6 @@
 """Bounded tracking: each waypoint solved from the last answer within the joints' speeds.
 
-Waypoint 0 is solved without a bound (from ``q0``, with the options' restarts): the arm is
+Waypoint 0 is solved without a bound (from ``q0``, with seeded restarts): the arm is
 taken to be at rest there when the path starts. Every later waypoint ``k`` is solved
 warm-started from answer ``k - 1`` on the joint box
 
@@ -39,8 +39,9 @@ import pinocchio as pin
 
 from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.results import Result, Status
+from hydrolek_ik.solvers.clearance import clear_attempt
 from hydrolek_ik.solvers.options import SolveOptions
-from hydrolek_ik.solvers.problem import AttemptFunction
+from hydrolek_ik.solvers.problem import AttemptFunction, Problem
 from hydrolek_ik.targets import Target
 from hydrolek_ik.tracking.anticipation import anticipated_start, horizons
 from hydrolek_ik.tracking.paper_steps import bounded_attempt
@@ -51,8 +52,14 @@ from hydrolek_ik.tracking.trajectory import SPEED_SLACK, WaypointStatus
 #: the tolerance leaves the answer trailing the target by nearly the tolerance, and the
 #: next waypoint then often needs no move at all: the joints would stop and go every
 #: other tick (a stair-step reference that a hydraulic joint controller sees as velocity
-#: jumps). Waypoints count as tracked within the tolerances themselves.
-AIM = 0.1
+#: jumps); and answers anywhere within the tolerance ball make the reference jitter by
+#: about tolerance / dt^2 in acceleration (measured on the circle at 100 Hz: 1.7x the
+#: acceleration limits at 0.1, 0.16x at 0.01). Waypoints count as tracked within the
+#: tolerances themselves.
+AIM = 0.01
+#: Starts of waypoint 0's solve at least: the arm is brought to the path's start before
+#: the path begins, so it may take a start other than ``q0`` (mid-range by default).
+FIRST_ATTEMPTS = 20
 
 
 @dataclass
@@ -136,8 +143,10 @@ def within(errors: tuple[float, float], pose: bool, opts: SolveOptions) -> bool:
 def solve_first(
     solver: Any, path: Path, start: FloatArray, opts: SolveOptions, out: Waypoints
 ) -> None:
-    """Waypoint 0: an unbounded solve from ``start`` (the arm starts at rest there)."""
-    result = solver._solve_checked(path.targets[0], start, aimed(opts))
+    """Waypoint 0: an unbounded solve from ``start`` (the arm starts at rest there), with
+    at least :data:`FIRST_ATTEMPTS` starts (``start``, then seeded random restarts)."""
+    first = dataclasses.replace(aimed(opts), attempts=max(opts.attempts, FIRST_ATTEMPTS))
+    result = solver._solve_checked(path.targets[0], start, first)
     out.solve_time_s[0] = result.time_s
     out.iterations[0] = result.iterations
     _settle(solver, path, 0, result, start, opts, out)
@@ -196,7 +205,7 @@ def _bounded_waypoint(
     result = solver._solve_checked(path.targets[k], start, aim, None, run, lower, upper)
     out.solve_time_s[k] = result.time_s + spent
     out.iterations[k] = result.iterations
-    _settle(solver, path, k, result, previous, opts, out)
+    _settle(solver, path, k, result, previous, opts, out, (lower, upper))
 
 
 def _settle(
@@ -207,31 +216,48 @@ def _settle(
     previous: FloatArray,
     opts: SolveOptions,
     out: Waypoints,
+    box: tuple[FloatArray, FloatArray] | None = None,
 ) -> None:
     """Status and configuration of waypoint ``k`` from its solve (see the module doc).
 
-    A colliding answer is never commanded: the previous configuration is held.
+    A colliding answer is never commanded: clearance-constrained steps from the previous
+    configuration within the box (:func:`~hydrolek_ik.solvers.clearance.clear_attempt`)
+    move it as close to the target as they can without collision, else it is held.
     """
     target = path.targets[k]
-    errors = (result.position_error, result.orientation_error or 0.0)
-    reached = within(errors, target.rotation is not None, opts)
-    collides = result.status is Status.IN_COLLISION or (
+    pose = target.rotation is not None
+    q, errors = result.q, (result.position_error, result.orientation_error or 0.0)
+    collided = result.status is Status.IN_COLLISION or (
         not result.success and _collides(solver, result.q)
     )
-    if collides:
-        q = previous.copy()
+    if collided:
+        q = _steer_clear(solver, target, previous, opts, box)
         errors = pose_errors(solver.chain, target, q)
+    if within(errors, pose, opts):
+        status = WaypointStatus.TRACKED
+    elif collided:
         status = WaypointStatus.IN_COLLISION
-        if not reached and result.status is not Status.IN_COLLISION:
-            status = classify_unreached(solver, target, previous, opts)
     else:
-        q = result.q
-        status = (
-            WaypointStatus.TRACKED
-            if reached
-            else classify_unreached(solver, target, previous, opts)
-        )
+        status = classify_unreached(solver, target, previous, opts)
     out.record(k, q, status, errors)
+
+
+def _steer_clear(
+    solver: Any,
+    target: Target,
+    previous: FloatArray,
+    opts: SolveOptions,
+    box: tuple[FloatArray, FloatArray] | None,
+) -> FloatArray:
+    """A collision-free configuration in the box towards ``target``, or ``previous``."""
+    chain = solver.chain
+    lower, upper = box if box is not None else (chain.lower, chain.upper)
+    deadline = time.perf_counter() + opts.timeout
+    problem = Problem(chain, target, aimed(opts), 1, deadline, None, lower, upper)
+    q = previous.copy()
+    clear_attempt(problem, q, solver.collision)
+    np.clip(q, lower, upper, out=q)
+    return q if not _collides(solver, q) else previous.copy()
 
 
 def _recheck(
@@ -272,10 +298,14 @@ def _recheck(
 def classify_unreached(
     solver: Any, target: Target, previous: FloatArray, opts: SolveOptions
 ) -> WaypointStatus:
-    """``lagging`` if an unbounded solve from ``previous`` reaches ``target``, else
-    ``not_reached`` (a colliding answer counts as not reached)."""
+    """``lagging`` if an unbounded solve from ``previous`` reaches ``target``,
+    ``in_collision`` if it reaches it only in collision, else ``not_reached``."""
     free = solver._solve_checked(target, previous.copy(), dataclasses.replace(opts))
-    return WaypointStatus.LAGGING if free.success else WaypointStatus.NOT_REACHED
+    if free.success:
+        return WaypointStatus.LAGGING
+    if free.status is Status.IN_COLLISION:
+        return WaypointStatus.IN_COLLISION
+    return WaypointStatus.NOT_REACHED
 
 
 def _collides(solver: Any, q: FloatArray) -> bool:

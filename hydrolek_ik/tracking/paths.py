@@ -229,13 +229,15 @@ def _smooth(
     alpha = 1.0
     for _ in range(50):
         value, rate = shape(alpha * fine)
-        scale = (hi - lo) / float(value.max() - value.min())
+        scale = (hi - lo) / max(float(value.max() - value.min()), 1e-12)
         peak = float(np.abs(rate).max()) * scale * alpha
-        if abs(peak - speed) <= 1e-9 * speed:
+        if peak <= 0 or abs(peak - speed) <= 1e-9 * speed:
             break
-        alpha *= math.sqrt(speed / peak)  # damped: the span moves with alpha too
+        # Damped (the span moves with alpha too) and bounded: on a path too short to sweep
+        # the range at that speed, alpha grows to its bound and the shrink below applies.
+        alpha = min(max(alpha * math.sqrt(speed / peak), 1e-3), 1e3)
     value, _ = shape(alpha * fine)
-    low, scale = float(value.min()), (hi - lo) / float(value.max() - value.min())
+    low, scale = float(value.min()), (hi - lo) / max(float(value.max() - value.min()), 1e-12)
     dense = lo + scale * (value - low)
     peak = float(np.abs(np.diff(dense)).max() / (fine[1] - fine[0]))
     shrink = min(1.0, speed / peak) if peak > 0 else 1.0  # the iteration may end above it

@@ -3,15 +3,21 @@
 The entry point behind :meth:`hydrolek_ik.solvers.base.Solver.track`. It validates the
 inputs, runs bounded tracking (:mod:`~hydrolek_ik.tracking.bounded`) or the per-tick
 controller mode (:mod:`~hydrolek_ik.tracking.ticks`), and computes the fastest feasible
-timing of the solved joint path (:mod:`~hydrolek_ik.tracking.timing`). When the tracked
-trajectory lagged, the joint path retimed is that of a re-tracking with the path's times
-stretched by 2, 4, ... 64 until nothing lags: a continuous in-limit joint path through
-every reachable waypoint, whose fastest timing within velocity and acceleration limits
-toppra then gives (the requested timing is reported beside it).
+timing of the path's joint path (:mod:`~hydrolek_ik.tracking.timing`).
+
+The joint path retimed is not the tracked trajectory itself: tracked at speed, the joints
+switch between free and speed-saturated motion, and those kinks (not the path) would set
+the acceleration-limited timing; a lagging trajectory does not even reach every waypoint.
+It is the bounded re-tracking of the same targets with the times stretched by 4, 8, ...
+64 (the first in which nothing lags) and without anticipation: a continuous in-limit
+joint path through every reachable waypoint, far from the speed bound, whose fastest
+timing within velocity and acceleration limits toppra gives. The requested duration is
+reported beside it.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -24,11 +30,11 @@ from hydrolek_ik.tracking.bounded import Waypoints, track_bounded
 from hydrolek_ik.tracking.limits import JointSpeedLimits, default_limits
 from hydrolek_ik.tracking.path import Path
 from hydrolek_ik.tracking.ticks import track_ticks
-from hydrolek_ik.tracking.timing import Timing, fastest_timing
+from hydrolek_ik.tracking.timing import SplineFit, Timing, fastest_timing
 from hydrolek_ik.tracking.trajectory import Trajectory, WaypointStatus
 
-#: Time stretches tried when the tracked trajectory lags (see the module docstring).
-STRETCHES = (2, 4, 8, 16, 32, 64)
+#: Time stretches tried for the joint path that is retimed (see the module docstring).
+STRETCHES = (4, 8, 16, 32, 64)
 
 
 def track(
@@ -97,71 +103,59 @@ def track(
     if mode == "bounded":
         trajectory.metadata["anticipation_s"] = anticipation_s
     if retime:
-        trajectory.timing = feasible_timing(solver, path, trajectory, start, opts, anticipation_s)
+        trajectory.timing = feasible_timing(solver, path, trajectory, start, opts)
     return trajectory
 
 
 def feasible_timing(
-    solver: Any,
-    path: Path,
-    trajectory: Trajectory,
-    start: Any,
-    opts: SolveOptions,
-    anticipation_s: float = 0.0,
+    solver: Any, path: Path, trajectory: Trajectory, start: Any, opts: SolveOptions
 ) -> Timing:
-    """The fastest timing of ``trajectory``'s joint path, or of a slower re-tracking of
-    ``path`` when the trajectory lagged (bounded mode; see the module docstring)."""
+    """The fastest timing of ``path``'s joint path as ``solver`` solves it (see the module
+    docstring): a bounded re-tracking with the times stretched until nothing lags."""
     limits = trajectory.limits
-    lagging = trajectory.count(WaypointStatus.LAGGING)
-    q, joint_path, note = trajectory.q, "the tracked trajectory", ""
-    if trajectory.mode == "per-tick":
-        joint_path = "the controller's output"
-    elif lagging:
-        q, joint_path, note = _slower_joint_path(
-            solver, path, start, opts, limits, lagging, anticipation_s
-        )
-    missed = trajectory.count(WaypointStatus.NOT_REACHED)
+    q, joint_path, note, missed = _geometric_joint_path(solver, path, start, opts, limits)
     if missed:
-        note = (note + "; " if note else "") + (
-            f"{missed} waypoint(s) not reached: the joint path passes as close as the joints "
-            f"allow there"
+        note = "; ".join(
+            x
+            for x in (
+                note,
+                f"{missed} waypoint(s) not reached: the joint path passes as close as the "
+                f"joints allow there",
+            )
+            if x
         )
-    timing = fastest_timing(q, limits, path.duration, joint_path)
+    fit = SplineFit(
+        solver.chain,
+        trajectory.position_tolerance,
+        trajectory.orientation_tolerance if path.has_orientation else None,
+    )
+    timing = fastest_timing(q, limits, path.duration, joint_path, fit)
     if note:
-        timing = _with_note(timing, note)
+        timing = dataclasses.replace(timing, note="; ".join(x for x in (timing.note, note) if x))
     return timing
 
 
-def _slower_joint_path(
-    solver: Any,
-    path: Path,
-    start: Any,
-    opts: SolveOptions,
-    limits: JointSpeedLimits,
-    lagging: int,
-    anticipation_s: float,
-) -> tuple[Any, str, str]:
-    """The joint path of the first re-tracking with stretched times that does not lag."""
+def _geometric_joint_path(
+    solver: Any, path: Path, start: Any, opts: SolveOptions, limits: JointSpeedLimits
+) -> tuple[Any, str, str, int]:
+    """``(q, description, note, not reached)`` of the first re-tracking with stretched
+    times (and no anticipation) in which nothing lags."""
     t0 = path.times[0]
-    q = None
+    q, lagging, missed = None, 0, 0
     for factor in STRETCHES:
         slow = Path(t0 + (path.times - t0) * factor, path.targets, path.metadata)
-        waypoints = track_bounded(solver, slow, start, opts, limits.velocity, anticipation_s)
+        waypoints = track_bounded(solver, slow, start, opts, limits.velocity, 0.0)
         q = waypoints.q
         lagging = sum(1 for s in waypoints.status if s is WaypointStatus.LAGGING)
+        missed = sum(1 for s in waypoints.status if s is WaypointStatus.NOT_REACHED)
         if lagging == 0:
-            return q, f"re-tracked at 1/{factor} of the requested speed", ""
+            return q, f"re-tracked at 1/{factor} of the requested speed", "", missed
     return (
         q,
         f"re-tracked at 1/{STRETCHES[-1]} of the requested speed",
         f"{lagging} waypoint(s) still lagging at 1/{STRETCHES[-1]} of the speed",
+        missed,
     )
-
-
-def _with_note(timing: Timing, note: str) -> Timing:
-    import dataclasses
-
-    return dataclasses.replace(timing, note="; ".join(x for x in (timing.note, note) if x))
 
 
 def _checked_limits(limits: JointSpeedLimits | None, chain: Any) -> JointSpeedLimits:

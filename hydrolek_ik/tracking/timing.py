@@ -5,14 +5,22 @@ How long the same motion needs at least is answered here: the solved joint path
 (waypoint configurations, in order) is interpolated by a cubic spline in a path
 parameter, and toppra (time-optimal path parameterisation by reachability analysis)
 finds the fastest traversal from rest to rest within the joints' velocity and, when
-given, acceleration limits. toppra enforces the limits at its grid points; the retimed
-path is then sampled densely (:data:`SAMPLES_PER_STEP` per waypoint step) and, if some
-sample exceeds a limit, uniformly slowed by the factor that brings every sample within
-its limits (velocities scale with ``1/k``, accelerations with ``1/k^2``), so the reported
-feasible duration is one whose samples respect the limits.
+given, acceleration limits.
 
-The path parameter is the velocity-normalised arc length ``sum_k max_i |dq_i| / v_i`` (the
-least time each step needs at full speed), with repeated configurations merged.
+The waypoint answers are only as exact as the solves (and, for ``ik-pid``, move one joint
+at a time): a spline through every one of them follows that scatter, and its curvature
+would dominate the acceleration limits. The spline therefore passes through every
+``M``-th waypoint (and the last), ``M`` the largest of 32, 16, ... 1 for which it stays
+within the tolerances of the tracked tip at every waypoint and within the joint limits
+(:attr:`Timing.knot_spacing`).
+
+toppra enforces the limits at its grid points; the retimed path is then sampled densely
+(:data:`SAMPLES_PER_STEP` per waypoint step) and, if some sample exceeds a limit,
+uniformly slowed by the factor that brings every sample within its limits (velocities
+scale with ``1/k``, accelerations with ``1/k^2``), so the reported feasible duration is
+one whose samples respect the limits. The path parameter is the velocity-normalised arc
+length ``sum_k max_i |dq_i| / v_i`` (the least time each step needs at full speed), with
+repeated configurations merged.
 """
 
 from __future__ import annotations
@@ -24,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from hydrolek_ik.model import FloatArray
+from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.tracking.limits import JointSpeedLimits
 
 #: Dense samples per waypoint step for the limit check of the retimed path.
@@ -33,6 +41,8 @@ SAMPLES_PER_STEP = 10
 MAX_SAMPLES = 200_000
 #: Steps shorter than this (in seconds at full speed) merge with their neighbour.
 _MERGE = 1e-12
+#: Knot spacings tried for the spline, largest first.
+KNOT_SPACINGS = (32, 16, 8, 4, 2, 1)
 
 
 @dataclass(frozen=True)
@@ -51,6 +61,7 @@ class Timing:
         joint_path: Which joint path was retimed (the trajectory, or a re-tracking at a
             slower speed when the trajectory lagged).
         note: Why the timing is missing or partial, else "".
+        knot_spacing: The spline passes through every ``knot_spacing``-th waypoint.
     """
 
     requested_duration_s: float
@@ -61,6 +72,7 @@ class Timing:
     max_acceleration_ratio: float | None
     joint_path: str
     note: str = ""
+    knot_spacing: int = 1
     _retimed: Any = None
 
     @property
@@ -94,12 +106,17 @@ class Timing:
             "max_velocity_ratio": self.max_velocity_ratio,
             "max_acceleration_ratio": self.max_acceleration_ratio,
             "joint_path": self.joint_path,
+            "knot_spacing": self.knot_spacing,
             "note": self.note,
         }
 
 
 def fastest_timing(
-    q: FloatArray, limits: JointSpeedLimits, requested_duration_s: float, joint_path: str
+    q: FloatArray,
+    limits: JointSpeedLimits,
+    requested_duration_s: float,
+    joint_path: str,
+    fit: SplineFit | None = None,
 ) -> Timing:
     """The fastest rest-to-rest timing of the joint path ``q`` ``(N, n)`` within ``limits``.
 
@@ -108,6 +125,7 @@ def fastest_timing(
         limits: Velocity and (optional) acceleration limits.
         requested_duration_s: The path's duration, reported beside the feasible one [s].
         joint_path: Description of ``q`` for the report.
+        fit: How far the spline may deviate from the waypoints (None: through all).
     """
     kept = _distinct(q, limits.velocity)
     if kept.shape[0] < 2:
@@ -115,12 +133,13 @@ def fastest_timing(
             requested_duration_s, 0.0, 0.0, 1.0, 0.0, None, joint_path, "the path does not move"
         )
     ss = _parameter(kept, limits.velocity)
-    retimed = _toppra(kept, ss, limits)
+    spacing, path = _spline(kept, ss, fit)
+    retimed = _toppra(path, limits)
     if retimed is None:
         nan = math.nan
         return Timing(
             requested_duration_s, nan, nan, 1.0, nan, None, joint_path,
-            "toppra found no feasible parameterisation",
+            "toppra found no feasible parameterisation", spacing,
         )  # fmt: skip
     count = min(MAX_SAMPLES, SAMPLES_PER_STEP * kept.shape[0] + 1)
     t = np.linspace(0.0, retimed.duration, count)
@@ -136,8 +155,53 @@ def fastest_timing(
         max_velocity_ratio=vel_ratio / stretch,
         max_acceleration_ratio=None if acc_ratio is None else acc_ratio / stretch**2,
         joint_path=joint_path,
+        knot_spacing=spacing,
         _retimed=retimed,
     )
+
+
+@dataclass(frozen=True)
+class SplineFit:
+    """How closely the timing spline must follow the waypoints (see the module docstring).
+
+    Attributes:
+        chain: The chain (forward kinematics, joint limits).
+        position_tolerance: Largest tip distance from the tracked tip at a waypoint [m].
+        orientation_tolerance: Largest rotation from the tracked tip's [rad], or None
+            (position-only paths).
+    """
+
+    chain: Chain
+    position_tolerance: float
+    orientation_tolerance: float | None = None
+
+    def accepts(self, q: FloatArray, reference: FloatArray) -> bool:
+        """True when configurations ``q`` keep the tip of ``reference`` within tolerance."""
+        chain = self.chain
+        if np.any(q < chain.lower) or np.any(q > chain.upper):
+            return False
+        a, b = chain.fk_batch(q), chain.fk_batch(reference)
+        if float(np.linalg.norm(a[:, :3, 3] - b[:, :3, 3], axis=1).max()) > self.position_tolerance:
+            return False
+        if self.orientation_tolerance is None:
+            return True
+        rel = np.einsum("nij,nkj->nik", a[:, :3, :3], b[:, :3, :3])
+        cos = np.clip((np.trace(rel, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
+        return float(np.arccos(cos).max()) <= self.orientation_tolerance
+
+
+def _spline(q: FloatArray, ss: FloatArray, fit: SplineFit | None) -> tuple[int, Any]:
+    """``(spacing, toppra spline)``: knots every ``spacing`` waypoints, the largest that fits."""
+    import toppra
+
+    for spacing in KNOT_SPACINGS if fit is not None else (1,):
+        idx = np.unique(np.concatenate((np.arange(0, q.shape[0], spacing), [q.shape[0] - 1])))
+        if spacing > 1 and idx.shape[0] < 4:
+            continue
+        path = toppra.SplineInterpolator(ss[idx], q[idx])
+        if spacing == 1 or fit is None or fit.accepts(np.asarray(path(ss)), q):
+            return spacing, path
+    return 1, toppra.SplineInterpolator(ss, q)  # unreachable: spacing 1 always returns
 
 
 def _distinct(q: FloatArray, velocity: FloatArray) -> FloatArray:
@@ -155,9 +219,8 @@ def _parameter(q: FloatArray, velocity: FloatArray) -> FloatArray:
     return np.concatenate(([0.0], np.cumsum(steps)))
 
 
-def _toppra(q: FloatArray, ss: FloatArray, limits: JointSpeedLimits) -> Any:
-    """toppra's time-optimal trajectory through ``q`` at parameters ``ss`` (None: none)."""
-    import toppra
+def _toppra(path: Any, limits: JointSpeedLimits) -> Any:
+    """toppra's time-optimal trajectory along the spline ``path`` (None: none found)."""
     import toppra.algorithm as algorithm
     import toppra.constraint as constraint
 
@@ -169,9 +232,8 @@ def _toppra(q: FloatArray, ss: FloatArray, limits: JointSpeedLimits) -> Any:
         finite = acc[np.isfinite(acc)]
         a = np.where(np.isfinite(acc), acc, 1e3 * float(finite.max()))
         constraints.append(constraint.JointAccelerationConstraint(np.stack([-a, a], axis=1)))
-    path = toppra.SplineInterpolator(ss, q)
     instance = algorithm.TOPPRA(constraints, path, parametrizer="ParametrizeConstAccel")
     return instance.compute_trajectory(0.0, 0.0)
 
 
-__all__ = ["SAMPLES_PER_STEP", "Timing", "fastest_timing"]
+__all__ = ["KNOT_SPACINGS", "SAMPLES_PER_STEP", "SplineFit", "Timing", "fastest_timing"]

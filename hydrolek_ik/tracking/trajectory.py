@@ -10,8 +10,10 @@ Statuses (:class:`WaypointStatus`):
   towards the target at their speed and catches up later;
 * ``not_reached``: no answer within the joint limits at all (outside the workspace, or
   where the solver cannot get): the trajectory again moves as far as the bound allows;
-* ``in_collision``: the answer within the step bound reaches the target but collides:
-  the trajectory holds the previous configuration.
+* ``in_collision``: the answer within the step bound (or, unbounded, the only answer
+  found) collides: the trajectory takes clearance-constrained steps from the previous
+  configuration within the bound instead (no colliding configuration is commanded), or
+  holds the previous one.
 
 A *jump* is a step between consecutive waypoints where some joint ``i`` moves more than
 ``v_i dt`` (its velocity limit times the time step); tracking never makes one, and
