@@ -69,6 +69,9 @@ from hydrolek_ik.targets import Target, TargetSet
 
 if TYPE_CHECKING:
     from hydrolek_ik.collision import Clearance, CollisionChecker
+    from hydrolek_ik.tracking.limits import JointSpeedLimits
+    from hydrolek_ik.tracking.path import Path as TrackPath
+    from hydrolek_ik.tracking.trajectory import Trajectory
 
 
 @dataclass
@@ -305,14 +308,21 @@ class Solver(ABC):
         opts: SolveOptions,
         kinematics: TipKinematics | None = None,
         run: AttemptFunction | None = None,
+        lower: FloatArray | None = None,
+        upper: FloatArray | None = None,
     ) -> Result:
-        """:meth:`solve`'s loop, attempts ``run`` (None: _solve_once) on ``kinematics``."""
+        """:meth:`solve`'s loop, attempts ``run`` (None: _solve_once) on ``kinematics``.
+
+        ``lower``/``upper`` (``(n,)``, within the chain's limits, ``start`` inside them;
+        None: the chain's limits) are the joint box of :class:`Problem`: the answer lies
+        in it and the random restarts are drawn from it.
+        """
         run = self._solve_once if run is None else run
         chain = self.chain
         t0 = time.perf_counter()
         deadline = t0 + opts.timeout
         max_iter = opts.max_iterations or self.default_max_iterations
-        problem = Problem(chain, target, opts, max_iter, deadline, kinematics)
+        problem = Problem(chain, target, opts, max_iter, deadline, kinematics, lower, upper)
         rng: np.random.Generator | None = None
         best: _Checked | None = None
         total_iterations = 0
@@ -323,7 +333,7 @@ class Solver(ABC):
             else:
                 if rng is None:
                     rng = np.random.default_rng(opts.seed)
-                attempt_start = chain.random_configurations(1, rng)[0]
+                attempt_start = _random_start(problem, rng)
             checked = self._run_attempt(problem, attempt_start, opts.record_trace, run)
             total_iterations += checked.iterations
             if best is None or checked.ok or _better(checked, best):
@@ -357,7 +367,6 @@ class Solver(ABC):
         self, problem: Problem, start: FloatArray, record_trace: bool, run: AttemptFunction
     ) -> _Checked:
         """One attempt from ``start`` (not modified), then the independent FK re-check."""
-        chain = self.chain
         q = start.copy()
         problem.trace = [] if record_trace else None
         try:
@@ -365,8 +374,8 @@ class Solver(ABC):
         except (FloatingPointError, np.linalg.LinAlgError, ArithmeticError):
             outcome = Attempt(Status.NUMERICAL_ERROR, 0)
         status = outcome.status
-        np.maximum(q, chain.lower, out=q)  # q is this attempt's own array
-        np.minimum(q, chain.upper, out=q)
+        np.maximum(q, problem.lower, out=q)  # q is this attempt's own array
+        np.minimum(q, problem.upper, out=q)
         trace = problem.trace
         problem.trace = None
         _, pos_err, ori_err = problem.error(q)  # independent re-check by FK
@@ -395,6 +404,66 @@ class Solver(ABC):
             extras=outcome.extras,
             clearance=clearance,
         )
+
+    # ------------------------------------------------------------------ tracking
+    def track(
+        self,
+        path: TrackPath,
+        q0: npt.ArrayLike | None = None,
+        options: SolveOptions | None = None,
+        *,
+        limits: JointSpeedLimits | None = None,
+        iterations_per_tick: int | None = None,
+        retime: bool = True,
+        anticipation_s: float | None = None,
+    ) -> Trajectory:
+        """Track a moving target within the joints' speed limits.
+
+        Each waypoint is solved warm-started from the previous answer with every joint's
+        step bounded by its velocity limit times the time step, so the trajectory never
+        jumps; waypoints not reachable within the bound get a status instead. See
+        :func:`hydrolek_ik.tracking.track` (this method delegates to it).
+
+        Args:
+            path: A :class:`hydrolek_ik.tracking.Path` (times and targets).
+            q0: Start of the first waypoint's (unbounded) solve; None = mid-range.
+            options: Tolerances and budgets per waypoint; None = :class:`SolveOptions`.
+            limits: Joint speed limits; None = the chain's defaults
+                (:func:`hydrolek_ik.tracking.default_limits`).
+            iterations_per_tick: None: solve each waypoint. An integer (``ik-pid`` and
+                ``state-space`` only): run that many controller iterations per waypoint
+                (one control tick), the controller's state carried between ticks.
+            retime: Compute the fastest feasible timing of the joint path (toppra).
+            anticipation_s: Horizon [s] of the anticipated warm start (None: the
+                default of :func:`hydrolek_ik.tracking.track`; 0: none).
+        """
+        from hydrolek_ik.tracking.run import track
+
+        extra = {} if anticipation_s is None else {"anticipation_s": anticipation_s}
+        return track(
+            self, path, q0, options,
+            limits=limits, iterations_per_tick=iterations_per_tick, retime=retime, **extra,
+        )  # fmt: skip
+
+    def _track_waypoints(
+        self,
+        targets: TargetSet,
+        start: FloatArray,
+        bounds: FloatArray,
+        horizons: npt.NDArray[np.int64],
+        options: SolveOptions,
+    ) -> tuple[FloatArray, npt.NDArray[np.int64], FloatArray] | None:
+        """A solver's own loop over bounded waypoints, or None for the generic one.
+
+        Waypoint ``k >= 1`` is solved from answer ``k - 1`` within
+        ``[max(lower, q - bounds[k]), min(upper, q + bounds[k])]``; ``start`` is waypoint
+        0's answer; ``horizons[k] > 0`` asks for the anticipated warm start of
+        :mod:`hydrolek_ik.tracking.anticipation` with that many steps. Returns ``(q (N, n), iterations (N,), seconds (N,))``; the tracking
+        package re-checks every answer (Pinocchio FK, the step bound) and assigns the
+        statuses. The default (None) lets :mod:`hydrolek_ik.tracking` call
+        :meth:`_solve_checked` per waypoint.
+        """
+        return None
 
     def orientation_unsupported_reason(self) -> str | None:
         """Why pose targets cannot be solved with the current parameters; None if they can.
@@ -455,6 +524,14 @@ class Solver(ABC):
         if arr.shape != (count, chain.n) or not np.all(np.isfinite(arr)):
             raise InvalidOption(f"q0 must have shape ({chain.n},) or ({count}, {chain.n})")
         return np.clip(arr, chain.lower, chain.upper)
+
+
+def _random_start(problem: Problem, rng: np.random.Generator) -> FloatArray:
+    """A seeded random restart within the problem's joint box (the chain's limits by default)."""
+    if not problem.bounded:
+        return problem.chain.random_configurations(1, rng)[0]
+    lower, upper = problem.lower, problem.upper
+    return np.asarray(lower + (upper - lower) * rng.random(lower.shape[0]), dtype=np.float64)
 
 
 def as_target(target: Target | npt.ArrayLike) -> Target:
