@@ -77,7 +77,10 @@ def main() -> None:
     print()
     n_total = args.holdout * len(args.seeds)
     for strategy, optimiser in ROWS:
-        free, cert = totals.get((strategy, optimiser, False)), totals.get((strategy, optimiser, True))
+        free, cert = (
+            totals.get((strategy, optimiser, False)),
+            totals.get((strategy, optimiser, True)),
+        )
         if free is None or cert is None:
             continue
         diff = cert - free
