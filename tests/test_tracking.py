@@ -370,3 +370,19 @@ def test_trajectory_csv_and_summary(right_arm: Chain) -> None:
     assert summary["feasible_duration_s"] > 0
     assert set(summary["joints"]) == set(right_arm.joint_names)
     assert summary["joints"]["right_joint_1"]["velocity_limit"] == 0.8
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["lm", "dls", "state-space", "ik-pid"])
+def test_hard_paths_full_length_never_jump(
+    right_arm: Chain, limits: JointSpeedLimits, name: str
+) -> None:
+    """1201-waypoint hard paths, five seeds: no jump ever, most waypoints tracked."""
+    solver = create_solver(name, right_arm)
+    tracked = 0
+    for seed in range(5):
+        path = joint_motion_path(right_arm, limits, seed=seed)
+        tr = solver.track(path, q0=path.targets.configurations[0], retime=False)
+        assert tr.jumps == 0 and tr.speed_violations == 0
+        tracked += tr.tracked
+    assert tracked >= 0.9 * 5 * 1201

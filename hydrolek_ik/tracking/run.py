@@ -11,7 +11,8 @@ the acceleration-limited timing; a lagging trajectory does not even reach every 
 It is the bounded re-tracking of the same targets with the times stretched by 4, 8, ...
 64 (the first in which nothing lags) and without anticipation: a continuous in-limit
 joint path through every reachable waypoint, far from the speed bound, whose fastest
-timing within velocity and acceleration limits toppra gives. The requested duration is
+timing within velocity and acceleration limits toppra gives (waypoints out of reach are left
+out: the spline joins the reached ones on either side). The requested duration is
 reported beside it.
 """
 
@@ -119,8 +120,7 @@ def feasible_timing(
             x
             for x in (
                 note,
-                f"{missed} waypoint(s) not reached: the joint path passes as close as the "
-                f"joints allow there",
+                f"{missed} waypoint(s) not reached are left out of the timed joint path",
             )
             if x
         )
@@ -145,9 +145,10 @@ def _geometric_joint_path(
     for factor in STRETCHES:
         slow = Path(t0 + (path.times - t0) * factor, path.targets, path.metadata)
         waypoints = track_bounded(solver, slow, start, opts, limits.velocity, 0.0)
-        q = waypoints.q
+        reached = np.array([s is not WaypointStatus.NOT_REACHED for s in waypoints.status])
+        q = waypoints.q[reached]  # a stretch out of reach has no joint path to time
         lagging = sum(1 for s in waypoints.status if s is WaypointStatus.LAGGING)
-        missed = sum(1 for s in waypoints.status if s is WaypointStatus.NOT_REACHED)
+        missed = int(np.count_nonzero(~reached))
         if lagging == 0:
             return q, f"re-tracked at 1/{factor} of the requested speed", "", missed
     return (
