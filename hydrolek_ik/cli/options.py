@@ -177,3 +177,12 @@ def target_count(default: int | None, help_text: str) -> Callable[[F], F]:
         show_default=default is not None,
         help=help_text,
     )
+
+
+def overwrite() -> Callable[[F], F]:
+    """``--overwrite``: replace the results a command already wrote in ``--out``."""
+    return click.option(
+        "--overwrite",
+        is_flag=True,
+        help="Replace the results already in --out (a sweep, a track) instead of refusing.",
+    )

@@ -135,7 +135,7 @@ def _table(results: StatsTable) -> str:
     help="Complete the interrupted sweep in --out with its recorded settings and targets "
     "(options given must agree with them).",
 )
-@click.option("--overwrite", is_flag=True, help="Replace a sweep already in --out.")
+@options.overwrite()
 @click.option("--plots/--no-plots", default=True, show_default=True, help="Write PNG plots.")
 @options.progress()
 @options.as_json("the summary")

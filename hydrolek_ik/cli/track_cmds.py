@@ -129,7 +129,7 @@ from hydrolek_ik.tracking.trajectory import WaypointStatus
     default=None,
     help="Folder for trajectory.csv, summary.json and the figures.",
 )
-@click.option("--overwrite", is_flag=True, help="Replace a track already in --out.")
+@options.overwrite()
 @options.as_json("the summary")
 @pass_context
 @handle_errors
