@@ -167,3 +167,10 @@ def test_standard_paths_load() -> None:
     assert {"line", "circle", "near_singular", "leaves_workspace", "joint_motion"} <= names
     for f in PATHS.glob("*.csv"):
         assert len(read_path(f)) > 100
+
+
+def test_track_checks_collisions_with_the_global_options() -> None:
+    result = CliRunner().invoke(main, ["--collision", "track", *SLOW_LINE, "--json", "--no-retime"])
+    doc = _strict(result.stdout)
+    assert doc["collision_checked"] is True and doc["jumps"] == 0
+    assert result.exit_code == (0 if doc["ok"] else 1)
