@@ -14,6 +14,10 @@ DEFAULT_MAY_DIFFER = {"timeout", "max_iterations", "n", "seed", "as_json", "tole
 #: Flags that name a different thing per command: the output file or folder, one solver
 #: vs a list of solver specs, one preset vs SOLVER=NAME mappings.
 COMMAND_SPECIFIC = {"--out", "-o", "--solver", "--preset"}
+#: ... and flags whose meaning is the command's own: ``--quick`` reduces a different run in
+#: each command, ``--samples`` counts robot configurations for an SRDF (``srdf -n``) but
+#: solutions for the convergence certificate (``analyze``).
+COMMAND_SPECIFIC |= {"--quick", "--samples", "-n"}
 
 #: ``solve --seed`` is the legacy alias of ``--restart-seed`` (solve samples no targets);
 #: everywhere else ``--seed`` is the target-sampling seed.
