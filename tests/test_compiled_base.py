@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numba
@@ -60,3 +61,79 @@ def test_batch_times_fall_back_to_shared_wall_time(
     wall = time.perf_counter() - t0
     assert np.all(batch.time_s > 0)
     assert batch.time_s.sum() <= wall
+
+
+@pytest.mark.parametrize("name", ["lm", "dls", "state-space", "mink"])
+def test_per_target_seeds_equal_solve(name: str, right_arm: Chain) -> None:
+    # Short attempts force restarts; each target restarts as solve() with its own seed.
+    targets = sample_targets(right_arm, 40, seed=7)
+    solver = create_solver(name, right_arm)
+    opts = SolveOptions(attempts=4, max_iterations=6, timeout=60.0)
+    seeds = [int(s) for s in np.random.default_rng(1).integers(0, 2**31, len(targets))]
+    batch = solver.solve_batch(targets, options=opts, seeds=seeds)
+    assert batch.attempts.max() > 1
+    for i in range(len(targets)):
+        single = solver.solve(targets[i], options=dataclasses.replace(opts, seed=seeds[i]))
+        assert bool(batch.success[i]) == single.success
+        assert batch[i].status is single.status
+        assert batch.attempts[i] == single.attempts
+        assert batch.iterations[i] == single.iterations
+        np.testing.assert_allclose(batch.q[i], single.q, rtol=0, atol=1e-9)
+
+
+def test_seeds_must_match_the_targets(right_arm: Chain) -> None:
+    targets = sample_targets(right_arm, 3, seed=7)
+    with pytest.raises(InvalidOption, match="one seed per target"):
+        create_solver("lm", right_arm).solve_batch(targets, seeds=[1, 2])
+    with pytest.raises(InvalidOption, match="seed"):
+        create_solver("lm", right_arm).solve_batch(targets, seeds=[1, 2, -3])
+
+
+def test_large_batch_rechecked_beside_the_kernels(right_arm: Chain) -> None:
+    # More targets than the first block: converged blocks are re-checked by the background
+    # thread while later blocks solve; answers and errors equal the single solves'.
+    solver = create_solver("lm", right_arm)
+    count = 4 * solver.batch_block + 17
+    targets = sample_targets(right_arm, count, seed=9)
+    batch = solver.solve_batch(targets)
+    assert batch.successes >= 0.98 * count
+    for i in range(0, count, 13):
+        single = solver.solve(targets[i])
+        assert bool(batch.success[i]) == single.success
+        assert batch[i].status is single.status
+        assert batch.position_error[i] == single.position_error  # same Pinocchio sum
+        np.testing.assert_allclose(batch.q[i], single.q, rtol=0, atol=1e-12)
+    pose = right_arm.fk(batch.q[5])
+    assert np.linalg.norm(pose[:3, 3] - targets.positions[5]) == pytest.approx(
+        batch.position_error[5], abs=1e-15
+    )
+    assert np.all(batch.time_s > 0)
+
+
+def test_batch_statuses_from_kernel_codes() -> None:
+    from hydrolek_ik.results import STATUS_CODES, Status
+    from hydrolek_ik.solvers.compiled import _batch_status
+
+    codes = np.array(
+        [
+            kernels.CONVERGED,
+            kernels.CONVERGED,
+            kernels.STALLED,
+            kernels.ITERATION_LIMIT,
+            kernels.NUMERICAL_ERROR,
+            kernels.STALLED,
+        ]
+    )
+    success = np.array([True, False, False, False, False, False])
+    timed_out = np.array([False, False, False, False, False, True])
+    expected = [
+        Status.CONVERGED,
+        Status.RECHECK_FAILED,
+        Status.STALLED,
+        Status.ITERATION_LIMIT,
+        Status.NUMERICAL_ERROR,
+        Status.TIMEOUT,
+    ]
+    assert _batch_status(success, timed_out, codes).tolist() == [STATUS_CODES[s] for s in expected]
+    with pytest.raises(RuntimeError, match="unknown status code 9"):
+        _batch_status(success[:1], timed_out[:1], np.array([9]))

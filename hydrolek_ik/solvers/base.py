@@ -40,7 +40,7 @@ import math
 import os
 import time
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -404,6 +404,7 @@ class Solver(ABC):
         q0: npt.ArrayLike | None = None,
         options: SolveOptions | None = None,
         progress: Callable[[int], None] | None = None,
+        seeds: Sequence[int] | None = None,
     ) -> BatchResult:
         """Solve many targets.
 
@@ -416,6 +417,8 @@ class Solver(ABC):
                 None = mid-range of the limits.
             options: As for :meth:`solve`.
             progress: Called with the number of targets finished after each one.
+            seeds: One restart seed per target (target ``i`` restarts as :meth:`solve`
+                with ``options.seed = seeds[i]``); None = ``options.seed`` for all.
         """
         tset = as_target_set(targets)
         opts = options if options is not None else SolveOptions()
@@ -423,9 +426,10 @@ class Solver(ABC):
             raise InvalidOption(f"options must be SolveOptions; got {type(opts).__name__}")
         self.require_target_kind(tset.has_orientation)
         starts = self._batch_starts(len(tset), q0)
+        per_target = _per_target_options(opts, seeds, len(tset))
         results = []
         for i in range(len(tset)):
-            results.append(self._solve_checked(tset[i], starts[i], opts))
+            results.append(self._solve_checked(tset[i], starts[i], per_target(i)))
             if progress is not None:
                 progress(i + 1)
         return BatchResult.from_results(results, self.chain.n, self.name)
@@ -440,6 +444,19 @@ class Solver(ABC):
         if arr.shape != (count, chain.n) or not np.all(np.isfinite(arr)):
             raise InvalidOption(f"q0 must have shape ({chain.n},) or ({count}, {chain.n})")
         return np.clip(arr, chain.lower, chain.upper)
+
+
+def _per_target_options(
+    opts: SolveOptions, seeds: Sequence[int] | None, count: int
+) -> Callable[[int], SolveOptions]:
+    """Options of target ``i`` of a batch: ``opts``, with ``seeds[i]`` when seeds are given."""
+    if seeds is None:
+        return lambda _i: opts
+    values = list(seeds)
+    if len(values) != count:
+        raise InvalidOption(f"seeds must have one seed per target ({count}); got {len(values)}")
+    per_target = [dataclasses.replace(opts, seed=value) for value in values]
+    return per_target.__getitem__
 
 
 def as_target(target: Target | npt.ArrayLike) -> Target:

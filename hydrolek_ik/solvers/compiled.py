@@ -6,8 +6,10 @@ A :class:`CompiledSolver` implements three things: :meth:`~CompiledSolver._kerne
 for tests and speed comparisons: :meth:`~CompiledSolver.solve_reference`), and
 :meth:`~CompiledSolver._batch_round` (one attempt for every target of a block, in
 parallel threads). :meth:`CompiledSolver.solve_batch` runs the rounds: the same starts and
-restarts as per-target solves, the wall-clock budget between blocks, per-target times from
-the kernels' tick counter, and the Pinocchio re-check of every answer.
+restarts as per-target solves (one seed for all targets, or one per target), the
+wall-clock budget between blocks, per-target times from the kernels' tick counter, and
+the Pinocchio re-check of every answer (:class:`hydrolek_ik.solvers.recheck.BatchRecheck`,
+beside the kernels on large batches).
 
 Round kernels use :func:`hydrolek_ik.solvers.compiled_kernels.load_start` and
 :func:`~hydrolek_ik.solvers.compiled_kernels.record_attempt` around the method's attempt.
@@ -16,22 +18,22 @@ Round kernels use :func:`hydrolek_ik.solvers.compiled_kernels.load_start` and
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
 from abc import abstractmethod
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
+import numba
 import numpy as np
 import numpy.typing as npt
-import pinocchio as pin
 
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import STATUS_CODES, BatchResult, Result, Status
 from hydrolek_ik.solvers import kinematics
 from hydrolek_ik.solvers.base import Attempt, Problem, SolveOptions, Solver, as_target_set
+from hydrolek_ik.solvers.recheck import BatchRecheck
 from hydrolek_ik.solvers.tip_kinematics import KernelKinematics
 from hydrolek_ik.targets import Target, TargetSet
 
@@ -56,10 +58,10 @@ class BatchRound:
 
     Attributes:
         block: Target indices of this round, int64 ``(k,)``.
-        attempt: 0 = the given start ``starts[i]``; ``a >= 1`` = ``restarts[a - 1]``.
-        starts: Given starts ``(N, n)``.
-        restarts: Seeded random restarts ``(attempts - 1, n)``, shared by all targets
-            (``chain.random_configurations(attempts - 1, default_rng(seed))``, as solve()).
+        attempt: Attempt number, 0 for the first.
+        starts: Start of this round's attempt per target ``(N, n)``: the given start for
+            attempt 0, then the target's seeded restart (written by the driver before each
+            round, as :meth:`Solver.solve` draws them).
         positions: Target positions ``(N, 3)`` [m].
         rotations: Target rotations ``(N, 3, 3)`` (identity when position-only).
         pose: True when the targets have orientations.
@@ -78,7 +80,6 @@ class BatchRound:
     block: npt.NDArray[np.int64]
     attempt: int
     starts: FloatArray
-    restarts: FloatArray
     positions: FloatArray
     rotations: FloatArray
     pose: bool
@@ -97,8 +98,16 @@ class BatchRound:
 class CompiledSolver(Solver):
     """A solver whose attempt runs in compiled code; its Python reference stays for tests."""
 
-    #: Targets per parallel block of a batch round: the budget is checked between blocks.
-    batch_block: ClassVar[int] = 1024
+    #: Targets of the first parallel block of a batch round; the budget is checked between
+    #: blocks, and later blocks are sized to about :attr:`block_seconds` of compute each.
+    batch_block: ClassVar[int] = 256
+    #: Aimed compute time of one parallel block per thread [s]: long enough that starting
+    #: the threads costs little (on a loaded machine a woken thread may wait a scheduler
+    #: tick, ~4 ms, before it runs, and the block waits for it), short enough to keep the
+    #: budget checks frequent.
+    block_seconds: ClassVar[float] = 0.05
+    #: Largest block.
+    max_block: ClassVar[int] = 1 << 16
 
     def _solve_once(self, problem: Problem, q: FloatArray) -> Attempt:
         return self._kernel_attempt(problem, q)
@@ -171,43 +180,58 @@ class CompiledSolver(Solver):
         q0: npt.ArrayLike | None = None,
         options: SolveOptions | None = None,
         progress: Callable[[int], None] | None = None,
+        seeds: Sequence[int] | None = None,
     ) -> BatchResult:
         """Solve many targets in parallel threads (compiled; no Python per iteration).
 
         Same contract and answers as :meth:`Solver.solve_batch` (per target: q, status,
         iterations and attempts of :meth:`solve`). Attempts run in rounds (attempt ``a``
-        of every unsolved target, in parallel blocks of :attr:`batch_block`); the budget
+        of every unsolved target, in parallel blocks of about :attr:`block_seconds`); the budget
         (``options.timeout`` per target, summed) is checked between blocks, and targets
         whose round did not run in time end with their best answer so far and the status
-        TIMEOUT. ``time_s`` of a target is its own compute time (kernel ticks over its
-        attempts, plus its re-check), so with T threads the times sum to about T times the
-        batch's wall time; if the tick counter is unusable, each block's wall time is
-        shared equally. No traces.
+        TIMEOUT. ``time_s`` of a target is its own compute time: kernel ticks over its
+        attempts, plus its share of the Pinocchio re-check (the time of the group it was
+        re-checked in over the group's size: one FK each). With T kernel threads these
+        times sum to about T times the batch's wall time, or T + 1 times when the
+        re-check ran beside the kernels (batches larger than :attr:`batch_block`); if
+        the tick counter is unusable, each block's wall time is shared equally. Targets
+        may come with their own restart seeds (``seeds``, as :meth:`Solver.solve_batch`).
+        No traces.
 
         With a collision checker attached, a converged answer must also be collision-free,
         which the compiled rounds cannot check: targets are then solved one by one
         (:meth:`Solver.solve_batch`), each with its restarts and its collision re-check.
         """
         if self.collision is not None:
-            return super().solve_batch(targets, q0, options, progress)
+            return super().solve_batch(targets, q0, options, progress, seeds)
         tset = as_target_set(targets)
         opts = options if options is not None else SolveOptions()
         if not isinstance(opts, SolveOptions):
             raise InvalidOption(f"options must be SolveOptions; got {type(opts).__name__}")
         self.require_target_kind(tset.has_orientation)
+        restarts = self._restart_source(len(tset), opts, seeds)
         r = self._first_round(tset, self._batch_starts(len(tset), q0), opts)
+        check = BatchRecheck(
+            self.chain, r.positions, tset.rotations, background=len(tset) > self.batch_block
+        )
         clock = kinematics.TickClock()
-        timed_out, shared = self._run_rounds(r, opts, progress)
+        timed_out, shared = self._run_rounds(r, opts, progress, restarts, check, clock)
         clock.stop()
         times = clock.seconds(r.ticks.astype(np.float64)) if clock.usable else shared
-        return self._recheck_batch(r, tset.rotations, timed_out, times, opts)
+        return self._recheck_batch(r, check, timed_out, times, opts)
+
+    def _restart_source(
+        self, count: int, opts: SolveOptions, seeds: Sequence[int] | None
+    ) -> _Restarts:
+        """Where each round's restarts come from: one seed for all targets, or one each."""
+        if seeds is None:
+            rng = np.random.default_rng(opts.seed)
+            return _SharedRestarts(self.chain.random_configurations(opts.attempts - 1, rng))
+        return _SeededRestarts(self, _checked_seeds(seeds, count))
 
     def _first_round(self, tset: TargetSet, starts: FloatArray, opts: SolveOptions) -> BatchRound:
         """The batch's arrays, for attempt 0 with no block yet."""
-        chain = self.chain
         count = len(tset)
-        rng = np.random.default_rng(opts.seed)
-        restarts = chain.random_configurations(opts.attempts - 1, rng)
         if tset.rotations is not None:
             rotations = _kernel_array(tset.rotations)
         else:
@@ -217,7 +241,6 @@ class CompiledSolver(Solver):
             block=np.empty(0, dtype=np.int64),
             attempt=0,
             starts=starts,
-            restarts=_kernel_array(restarts),
             positions=_kernel_array(tset.positions),
             rotations=rotations,
             pose=tset.rotations is not None,
@@ -234,25 +257,51 @@ class CompiledSolver(Solver):
         )
 
     def _run_rounds(
-        self, r: BatchRound, opts: SolveOptions, progress: Callable[[int], None] | None
+        self,
+        r: BatchRound,
+        opts: SolveOptions,
+        progress: Callable[[int], None] | None,
+        restarts: _Restarts,
+        check: BatchRecheck,
+        clock: kinematics.TickClock,
     ) -> tuple[npt.NDArray[np.bool_], FloatArray]:
-        """All attempt rounds; returns the timed-out flags and the block-shared wall times."""
+        """All attempt rounds; returns the timed-out flags and the block-shared wall times.
+
+        Targets that converge in a block are final: they go to ``check`` right away. The
+        next block's size comes from the last block's compute time per target (its tick
+        counts, which leave out the wait for the threads to start).
+        """
+        threads = max(1, numba.get_num_threads())
         count = r.q.shape[0]
         timed_out = np.zeros(count, dtype=np.bool_)
         shared = np.zeros(count)
         deadline = time.perf_counter() + opts.timeout * max(1, count)
+        size = self.batch_block
+        lower, upper = self.chain.lower, self.chain.upper
         for attempt in range(opts.attempts):
             active = np.flatnonzero(~r.done).astype(np.int64)
             if active.size == 0:
                 break
-            for lo in range(0, active.size, self.batch_block):
+            if attempt > 0:
+                restarts.write(r.starts, active, attempt)
+            lo = 0
+            while lo < active.size:
                 if time.perf_counter() > deadline:
                     timed_out[active[lo:]] = True  # this round never ran for them
                     break
-                block = np.ascontiguousarray(active[lo : lo + self.batch_block])
+                block = np.ascontiguousarray(active[lo : lo + size])
+                lo += block.size
                 t0 = time.perf_counter()
+                ticks_before = int(r.ticks[block].sum())
                 self._batch_round(dataclasses.replace(r, block=block, attempt=attempt))
-                shared[block] += (time.perf_counter() - t0) / block.size
+                elapsed = time.perf_counter() - t0
+                shared[block] += elapsed / block.size
+                final = block[r.done[block]]
+                check.submit(np.clip(r.q[final], lower, upper), final)
+                rate = clock.rate_so_far()
+                if rate > 0.0:  # compute per thread, without the threads' start-up
+                    elapsed = (int(r.ticks[block].sum()) - ticks_before) / rate / threads
+                size = _next_block(size, elapsed, self.block_seconds, self.max_block)
             if timed_out.any():
                 break
             if progress is not None:
@@ -264,33 +313,21 @@ class CompiledSolver(Solver):
     def _recheck_batch(
         self,
         r: BatchRound,
-        rotations: FloatArray | None,
+        check: BatchRecheck,
         timed_out: npt.NDArray[np.bool_],
         times: FloatArray,
         opts: SolveOptions,
     ) -> BatchResult:
         """Success by Pinocchio FK and the limits, independent of the compiled kernels.
 
-        The re-check's own time per target is added to ``times``.
+        Each target's ``time`` gains its share of the re-check's time.
         """
         chain = self.chain
-        count = r.q.shape[0]
         q = np.clip(r.q, chain.lower, chain.upper)
-        model, data, tip = chain.model, chain.data, chain.tip_id
-        pos_err = np.empty(count)
-        ori_err = np.full(count, np.nan)
-        times = np.array(times, dtype=np.float64)
-        for i in range(count):
-            t0 = time.perf_counter()
-            pin.forwardKinematics(model, data, q[i])
-            placement = pin.updateFramePlacement(model, data, tip)
-            d = r.positions[i] - placement.translation
-            pos_err[i] = math.sqrt(float(d.dot(d)))
-            if rotations is not None:
-                ori_err[i] = float(np.linalg.norm(pin.log3(rotations[i] @ placement.rotation.T)))
-            times[i] += time.perf_counter() - t0
+        check.finish(q)
+        pos_err, ori_err = check.position_error, check.orientation_error
         success = pos_err <= opts.position_tolerance
-        if rotations is not None:
+        if check.rotations is not None:
             success &= ori_err <= opts.orientation_tolerance
         return BatchResult(
             q=q,
@@ -300,9 +337,62 @@ class CompiledSolver(Solver):
             attempts=np.maximum(r.attempts, 1),
             position_error=pos_err,
             orientation_error=ori_err,
-            time_s=times,
+            time_s=times + check.seconds,
             solver=self.name,
         )
+
+
+def _next_block(size: int, elapsed: float, aim: float, largest: int) -> int:
+    """The next block's size: about ``aim`` seconds at the last block's rate (growing at
+    most 16-fold, at least 16 targets, at most ``largest``)."""
+    if elapsed <= 0.0:
+        return min(largest, 16 * size)
+    return max(16, min(largest, 16 * size, int(size * aim / elapsed)))
+
+
+class _Restarts:
+    """Writes the starts of round ``attempt >= 1`` into ``starts[active]``."""
+
+    def write(self, starts: FloatArray, active: npt.NDArray[np.int64], attempt: int) -> None:
+        raise NotImplementedError
+
+
+class _SharedRestarts(_Restarts):
+    """One seed for the batch: every target restarts from the same configurations, as
+    ``solve()`` with ``SolveOptions.seed`` does (``table[a - 1]`` for attempt ``a``)."""
+
+    def __init__(self, table: FloatArray) -> None:
+        self.table = table
+
+    def write(self, starts: FloatArray, active: npt.NDArray[np.int64], attempt: int) -> None:
+        starts[active] = self.table[attempt - 1]
+
+
+class _SeededRestarts(_Restarts):
+    """One seed per target: target ``i`` restarts as ``solve()`` with ``seed=seeds[i]``
+    (its generator made at its first restart, one configuration drawn per attempt)."""
+
+    def __init__(self, solver: Solver, seeds: list[int]) -> None:
+        self.chain = solver.chain
+        self.seeds = seeds
+        self.generators: dict[int, np.random.Generator] = {}
+
+    def write(self, starts: FloatArray, active: npt.NDArray[np.int64], attempt: int) -> None:
+        for i in active.tolist():
+            rng = self.generators.get(i)
+            if rng is None:
+                rng = self.generators[i] = np.random.default_rng(self.seeds[i])
+            starts[i] = self.chain.random_configurations(1, rng)[0]
+
+
+def _checked_seeds(seeds: Sequence[int], count: int) -> list[int]:
+    """``seeds`` as a list of ``count`` valid seeds (:class:`InvalidOption` if not)."""
+    values = list(seeds)
+    if len(values) != count:
+        raise InvalidOption(f"seeds must have one seed per target ({count}); got {len(values)}")
+    for value in values:
+        SolveOptions(seed=value)  # validates
+    return [int(v) for v in values]
 
 
 def _kernel_array(values: npt.ArrayLike) -> FloatArray:
@@ -310,20 +400,23 @@ def _kernel_array(values: npt.ArrayLike) -> FloatArray:
     return np.array(values, dtype=np.float64, order="C", copy=True)
 
 
+#: Status code per kernel code (index), for :func:`_batch_status`.
+_KERNEL_CODES = np.array(
+    [STATUS_CODES[KERNEL_STATUS[code]] for code in range(len(KERNEL_STATUS))], dtype=np.int64
+)
+
+
 def _batch_status(
     success: npt.NDArray[np.bool_], timed_out: npt.NDArray[np.bool_], codes: npt.NDArray[np.int64]
 ) -> npt.NDArray[np.int64]:
     """Status codes of a batch: re-check first, then the budget, then the kernel's claim."""
-    status = np.empty(success.shape[0], dtype=np.int64)
-    for i in range(success.shape[0]):
-        if success[i]:
-            status[i] = STATUS_CODES[Status.CONVERGED]
-        elif timed_out[i]:
-            status[i] = STATUS_CODES[Status.TIMEOUT]
-        elif codes[i] == kinematics.CONVERGED:
-            status[i] = STATUS_CODES[Status.RECHECK_FAILED]
-        else:
-            status[i] = STATUS_CODES[kernel_status(int(codes[i]))]
+    if codes.size and (codes.min() < 0 or codes.max() >= _KERNEL_CODES.size):
+        bad = codes[(codes < 0) | (codes >= _KERNEL_CODES.size)][0]
+        kernel_status(int(bad))  # raises
+    status = _KERNEL_CODES[codes]
+    status[codes == kinematics.CONVERGED] = STATUS_CODES[Status.RECHECK_FAILED]
+    status[timed_out] = STATUS_CODES[Status.TIMEOUT]
+    status[success] = STATUS_CODES[Status.CONVERGED]
     return status
 
 

@@ -4,7 +4,10 @@
 FK; :func:`load_start` and :func:`record_attempt` are what one target's attempt in a
 parallel batch round (:meth:`hydrolek_ik.solvers.compiled.CompiledSolver._batch_round`)
 does before and after the method's own attempt, so that a batch keeps the same best
-answer per target as :meth:`hydrolek_ik.solvers.base.Solver.solve` does. Geometry is
+answer per target as :meth:`hydrolek_ik.solvers.base.Solver.solve` does. A round runs its
+targets in chunks of :data:`ROUND_CHUNK` (:func:`round_chunks`, :func:`chunk_end`), each
+chunk on one thread with its scratch arrays allocated once (:func:`record_work` and the
+method's own): allocating per target cost about as much as a short attempt. Geometry is
 passed as the tuple of :func:`geometry_arrays`. Units: m, rad.
 """
 
@@ -14,7 +17,17 @@ import math
 
 import numpy as np
 
-from hydrolek_ik.solvers.kinematics import NUMERICAL_ERROR, fk_jacobian, jit_kernel, log3, ticks
+from hydrolek_ik.solvers.kinematics import (
+    NUMERICAL_ERROR,
+    fk_pose,
+    fk_scratch,
+    jit_kernel,
+    log3,
+    ticks,
+)
+
+#: Targets per chunk of a parallel batch round (one thread, one set of scratch arrays).
+ROUND_CHUNK = 16
 
 
 def geometry_arrays(geom: object) -> tuple[np.ndarray, ...]:
@@ -60,46 +73,61 @@ def tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec):  # type: ignor
 
 
 @jit_kernel
-def load_start(i, attempt, starts, restarts, q):  # type: ignore[no-untyped-def]
-    """Start of attempt ``attempt`` of target ``i`` into ``q``.
+def round_chunks(count):  # type: ignore[no-untyped-def]
+    """Number of :data:`ROUND_CHUNK`-target chunks covering ``count`` targets (the prange)."""
+    return (count + ROUND_CHUNK - 1) // ROUND_CHUNK
 
-    Attempt 0 starts from ``starts[i]``, attempt ``a >= 1`` from ``restarts[a - 1]``
-    (shared by all targets, the seeded restarts of :meth:`Solver.solve`).
+
+@jit_kernel
+def chunk_end(chunk, count):  # type: ignore[no-untyped-def]
+    """One past the last target index of chunk ``chunk`` (it starts at ``chunk * ROUND_CHUNK``)."""
+    return min(count, (chunk + 1) * ROUND_CHUNK)
+
+
+@jit_kernel
+def record_work(n):  # type: ignore[no-untyped-def]
+    """Scratch of :func:`record_attempt`: ``(fk scratch, pos, rot, e, rel, vec)``."""
+    return fk_scratch(n), np.empty(3), np.empty((3, 3)), np.empty(6), np.empty((3, 3)), np.empty(3)
+
+
+@jit_kernel
+def load_start(i, starts, q):  # type: ignore[no-untyped-def]
+    """The start of target ``i``'s attempt, ``starts[i]``, into ``q``.
+
+    The batch driver writes each round's start there (the given start for attempt 0,
+    the seeded restart of :meth:`Solver.solve` after it).
     """
     for j in range(q.shape[0]):
-        q[j] = starts[i, j] if attempt == 0 else restarts[attempt - 1, j]
+        q[j] = starts[i, j]
 
 
 @jit_kernel
 def record_attempt(  # type: ignore[no-untyped-def]
-    i, attempt, code, iterations, t0, q, starts, restarts, target_pos, target_rot, pose, geometry,
-    tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks,
+    i, attempt, code, iterations, t0, q, starts, target_pos, target_rot, pose, geometry,
+    tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks, work,
 ):  # fmt: skip
     """Book attempt ``attempt`` of target ``i`` (its end state ``q``, modified here).
 
     As :meth:`Solver._run_attempt` does: ``q`` is clipped to the limits and re-checked
-    (kernel FK; a non-finite error means NUMERICAL_ERROR and the start configuration);
-    the attempt replaces the best one so far when it is the first, converged, or has a
-    lower score (position plus orientation error). Iterations add up, ``out_attempts[i]``
-    becomes ``attempt + 1``, ``out_done[i]`` is set on convergence, and the ticks since
-    ``t0`` (from :func:`~hydrolek_ik.solvers.kinematics.ticks`) add to ``out_ticks[i]``.
+    (kernel FK; a non-finite error means NUMERICAL_ERROR and the attempt's start
+    ``starts[i]``); the attempt replaces the best one so far when it is the first,
+    converged, or has a lower score (position plus orientation error). Iterations add
+    up, ``out_attempts[i]`` becomes ``attempt + 1``, ``out_done[i]`` is set on
+    convergence, and the ticks since ``t0`` (from
+    :func:`~hydrolek_ik.solvers.kinematics.ticks`) add to ``out_ticks[i]``. ``work`` is
+    from :func:`record_work`.
     """
     rot, trans, axes, revolute, tip_rot, tip_trans, lower, upper = geometry
+    scratch, pos, r, e, rel, vec = work
     n = q.shape[0]
-    pos = np.empty(3)
-    r = np.empty((3, 3))
-    jac = np.empty((6, n))
-    e = np.empty(6)
-    rel = np.empty((3, 3))
-    vec = np.empty(3)
     for j in range(n):
         q[j] = min(max(q[j], lower[j]), upper[j])
-    fk_jacobian(q, rot, trans, axes, revolute, tip_rot, tip_trans, pos, r, jac)
+    fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos, r)
     pos_err, ori_err = tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec)
     if not (math.isfinite(pos_err) and math.isfinite(ori_err)):
         code = NUMERICAL_ERROR
-        load_start(i, attempt, starts, restarts, q)
-        fk_jacobian(q, rot, trans, axes, revolute, tip_rot, tip_trans, pos, r, jac)
+        load_start(i, starts, q)
+        fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos, r)
         pos_err, ori_err = tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec)
     ok = pos_err <= tol_p and (not pose or ori_err <= tol_r)
     score = pos_err + ori_err if pose else pos_err

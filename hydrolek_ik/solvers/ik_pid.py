@@ -237,7 +237,7 @@ class IKPIDSolver(CompiledSolver):
         """One round of :meth:`solve_batch`: whole compiled attempts, in parallel threads."""
         p = self.params
         ik_pid_kernels.ik_pid_batch_round(
-            r.block, r.attempt, r.starts, r.restarts, r.positions, r.rotations, r.pose,
+            r.block, r.attempt, r.starts, r.positions, r.rotations, r.pose,
             self._geometry, r.position_tolerance, r.orientation_tolerance, r.max_iterations,
             self._kernel_scale, p.kp, p.ki, p.kd, 1.0 / p.length_unit,
             p.orientation_scale / p.angle_unit, r.q, r.best, r.codes, r.iterations, r.attempts,

@@ -28,7 +28,14 @@ import math
 import numba as nb
 import numpy as np
 
-from hydrolek_ik.solvers.compiled_kernels import load_start, record_attempt
+from hydrolek_ik.solvers.compiled_kernels import (
+    ROUND_CHUNK,
+    chunk_end,
+    load_start,
+    record_attempt,
+    record_work,
+    round_chunks,
+)
 from hydrolek_ik.solvers.kinematics import (
     CONVERGED,
     ITERATION_LIMIT,
@@ -199,29 +206,33 @@ def ik_pid_attempt(  # type: ignore[no-untyped-def]
 
 @jit_parallel_kernel
 def ik_pid_batch_round(  # type: ignore[no-untyped-def]
-    active, attempt, starts, restarts, target_pos, target_rot, pose, geometry, tol_p, tol_r,
-    max_passes, scale, kp, ki, kd, inv_len, ori_w, out_q, out_best, out_codes, out_iter,
-    out_attempts, out_done, out_ticks,
+    active, attempt, starts, target_pos, target_rot, pose, geometry, tol_p, tol_r, max_passes,
+    scale, kp, ki, kd, inv_len, ori_w, out_q, out_best, out_codes, out_iter, out_attempts,
+    out_done, out_ticks,
 ):  # fmt: skip
     """Attempt ``attempt`` for the targets ``active`` in parallel threads (``prange``).
 
-    Per target: :func:`~hydrolek_ik.solvers.compiled_kernels.load_start`, one whole
+    In chunks of :data:`~hydrolek_ik.solvers.compiled_kernels.ROUND_CHUNK` targets;
+    per target: :func:`~hydrolek_ik.solvers.compiled_kernels.load_start`, one whole
     :func:`ik_pid_attempt`, then :func:`~hydrolek_ik.solvers.compiled_kernels.
     record_attempt` (the bookkeeping of :meth:`Solver.solve`).
     """
     n = starts.shape[1]
-    for k in nb.prange(active.shape[0]):
-        t0 = np.int64(ticks())
-        i = active[k]
+    count = active.shape[0]
+    for c in nb.prange(round_chunks(count)):
         q = np.empty(n)
         state = np.empty(STATE_SIZE)
-        load_start(i, attempt, starts, restarts, q)
-        code, passes = ik_pid_attempt(
-            q, target_pos[i], target_rot[i], pose, geometry, scale, kp, ki, kd, inv_len, ori_w,
-            tol_p, tol_r, max_passes, state,
-        )  # fmt: skip
-        record_attempt(
-            i, attempt, code, passes, t0, q, starts, restarts, target_pos[i], target_rot[i], pose,
-            geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts,
-            out_done, out_ticks,
-        )  # fmt: skip
+        rec = record_work(n)
+        for k in range(c * ROUND_CHUNK, chunk_end(c, count)):
+            t0 = np.int64(ticks())
+            i = active[k]
+            load_start(i, starts, q)
+            code, passes = ik_pid_attempt(
+                q, target_pos[i], target_rot[i], pose, geometry, scale, kp, ki, kd, inv_len,
+                ori_w, tol_p, tol_r, max_passes, state,
+            )  # fmt: skip
+            record_attempt(
+                i, attempt, code, passes, t0, q, starts, target_pos[i], target_rot[i], pose,
+                geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts,
+                out_done, out_ticks, rec,
+            )  # fmt: skip

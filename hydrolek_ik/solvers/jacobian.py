@@ -14,7 +14,7 @@ methods' :meth:`JacobianStepSolver.step` stays as the reference
 from __future__ import annotations
 
 from abc import abstractmethod
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any, ClassVar
 
 import numpy as np
@@ -148,14 +148,15 @@ class JacobianStepSolver(CompiledSolver):
         q0: npt.ArrayLike | None = None,
         options: SolveOptions | None = None,
         progress: Callable[[int], None] | None = None,
+        seeds: Sequence[int] | None = None,
     ) -> BatchResult:
         if not self.compiled:  # a Python step: one solve() after the other
-            return Solver.solve_batch(self, targets, q0, options, progress)
-        return super().solve_batch(targets, q0, options, progress)
+            return Solver.solve_batch(self, targets, q0, options, progress, seeds)
+        return super().solve_batch(targets, q0, options, progress, seeds)
 
     def _batch_round(self, r: BatchRound) -> None:
         jacobian_kernels.jacobian_batch_round(
-            r.block, r.attempt, r.starts, r.restarts, r.positions, r.rotations, r.pose,
+            r.block, r.attempt, r.starts, r.positions, r.rotations, r.pose,
             self._geometry, r.position_tolerance, r.orientation_tolerance, r.max_iterations,
             self._tuning, r.q, r.best, r.codes, r.iterations, r.attempts, r.done, r.ticks,
         )  # fmt: skip

@@ -17,7 +17,15 @@ import math
 import numba as nb
 import numpy as np
 
-from hydrolek_ik.solvers.compiled_kernels import load_start, record_attempt, tip_error
+from hydrolek_ik.solvers.compiled_kernels import (
+    ROUND_CHUNK,
+    chunk_end,
+    load_start,
+    record_attempt,
+    record_work,
+    round_chunks,
+    tip_error,
+)
 from hydrolek_ik.solvers.kinematics import (
     CONVERGED,
     ITERATION_LIMIT,
@@ -249,15 +257,38 @@ def _cap_and_saturate(q, dq, lower, upper, max_step):  # type: ignore[no-untyped
 
 
 @jit_kernel
+def jacobian_work(n):  # type: ignore[no-untyped-def]
+    """Scratch of :func:`jacobian_iterations` for ``n`` joints (allocate once, reuse)."""
+    size = max(6, n)
+    return (
+        np.empty(3), np.empty((3, 3)), np.empty((6, n)), np.empty(6), np.empty((3, 3)),
+        np.empty(6), np.empty(n), np.empty((size, size)), np.empty((size, size)), fk_work(n),
+    )  # fmt: skip
+
+
+@jit_kernel
 def jacobian_attempt(  # type: ignore[no-untyped-def]
     q, target_pos, target_rot, pose, geometry, tol_p, tol_r, chunk, final, still, tuning, trace,
+):  # fmt: skip
+    """:func:`jacobian_iterations` on fresh scratch (one solve's chunk of iterations)."""
+    return jacobian_iterations(
+        q, target_pos, target_rot, pose, geometry, tol_p, tol_r, chunk, final, still, tuning,
+        trace, jacobian_work(q.shape[0]),
+    )  # fmt: skip
+
+
+@jit_kernel
+def jacobian_iterations(  # type: ignore[no-untyped-def]
+    q, target_pos, target_rot, pose, geometry, tol_p, tol_r, chunk, final, still, tuning, trace,
+    work,
 ):  # fmt: skip
     """Up to ``chunk`` iterations of a Jacobian baseline from ``q`` (updated in place).
 
     ``tuning`` is ``(method, orientation_weight, max_step, stall_steps, param, gain)``
     with ``param`` = rcond (pinv) or lambda^2 (dls). ``still`` carries the stall count
     between chunks; with ``final`` the error after the last iteration is checked too (the
-    attempt's end). ``trace`` is ``(chunk + 1, 2)`` or ``(0, 2)``.
+    attempt's end). ``trace`` is ``(chunk + 1, 2)`` or ``(0, 2)``; ``work`` is scratch
+    from :func:`jacobian_work`.
 
     Returns:
         ``(code, iterations, still, trace_rows)``; ITERATION_LIMIT with ``iterations ==
@@ -265,23 +296,14 @@ def jacobian_attempt(  # type: ignore[no-untyped-def]
     """
     rot, trans, axes, revolute, tip_rot, tip_trans, lower, upper = geometry
     method, w_ori, max_step, stall_steps, param, gain = tuning
-    n = q.shape[0]
     m = 6 if pose else 3
-    pos = np.empty(3)
-    r = np.empty((3, 3))
-    jac = np.empty((6, n))
-    e = np.empty(6)
-    rel = np.empty((3, 3))
-    vec = np.empty(6)
-    dq = np.empty(n)
-    mat = np.empty((max(6, n), max(6, n)))
-    v = np.empty((max(6, n), max(6, n)))
-    work = fk_work(n)
+    n = q.shape[0]
+    pos, r, jac, e, rel, vec, dq, mat, v, fkw = work
     record = trace.shape[0] > 0
     for k in range(chunk + 1):
         if k == chunk and not final:
             return ITERATION_LIMIT, chunk, still, chunk
-        fk_jacobian_work(q, rot, trans, axes, revolute, tip_rot, tip_trans, pos, r, jac, work)
+        fk_jacobian_work(q, rot, trans, axes, revolute, tip_rot, tip_trans, pos, r, jac, fkw)
         pos_err, ori_err = tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec)
         if record:
             trace[k, 0] = pos_err
@@ -307,29 +329,35 @@ def jacobian_attempt(  # type: ignore[no-untyped-def]
 
 @jit_parallel_kernel
 def jacobian_batch_round(  # type: ignore[no-untyped-def]
-    active, attempt, starts, restarts, target_pos, target_rot, pose, geometry, tol_p, tol_r,
-    max_iter, tuning, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks,
+    active, attempt, starts, target_pos, target_rot, pose, geometry, tol_p, tol_r, max_iter,
+    tuning, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks,
 ):  # fmt: skip
     """Attempt ``attempt`` of every target in ``active``, in parallel threads (``prange``).
 
-    One round of :meth:`hydrolek_ik.solvers.compiled.CompiledSolver.solve_batch`: per
-    target :func:`~hydrolek_ik.solvers.compiled_kernels.load_start`, one whole
-    :func:`jacobian_attempt` and
+    One round of :meth:`hydrolek_ik.solvers.compiled.CompiledSolver.solve_batch`, in
+    chunks of :data:`~hydrolek_ik.solvers.compiled_kernels.ROUND_CHUNK` targets with
+    their scratch allocated once: per target
+    :func:`~hydrolek_ik.solvers.compiled_kernels.load_start`, one whole
+    :func:`jacobian_iterations` and
     :func:`~hydrolek_ik.solvers.compiled_kernels.record_attempt`.
     """
     n = starts.shape[1]
+    count = active.shape[0]
     empty_trace = np.empty((0, 2))
-    for k in nb.prange(active.shape[0]):
-        t0 = np.int64(ticks())
-        i = active[k]
+    for c in nb.prange(round_chunks(count)):
         q = np.empty(n)
-        load_start(i, attempt, starts, restarts, q)
-        code, its, _, _ = jacobian_attempt(
-            q, target_pos[i], target_rot[i], pose, geometry, tol_p, tol_r, max_iter, True, 0,
-            tuning, empty_trace,
-        )  # fmt: skip
-        record_attempt(
-            i, attempt, code, its, t0, q, starts, restarts, target_pos[i], target_rot[i], pose,
-            geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts, out_done,
-            out_ticks,
-        )  # fmt: skip
+        work = jacobian_work(n)
+        rec = record_work(n)
+        for k in range(c * ROUND_CHUNK, chunk_end(c, count)):
+            t0 = np.int64(ticks())
+            i = active[k]
+            load_start(i, starts, q)
+            code, its, _, _ = jacobian_iterations(
+                q, target_pos[i], target_rot[i], pose, geometry, tol_p, tol_r, max_iter, True,
+                0, tuning, empty_trace, work,
+            )  # fmt: skip
+            record_attempt(
+                i, attempt, code, its, t0, q, starts, target_pos[i], target_rot[i], pose,
+                geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts,
+                out_done, out_ticks, rec,
+            )  # fmt: skip

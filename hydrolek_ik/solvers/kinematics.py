@@ -372,6 +372,14 @@ class TickClock:
         if self._k0 > 0 and k1 > self._k0 and self.elapsed >= self.MIN_CALIBRATION_S:
             self.rate = (k1 - self._k0) / self.elapsed
 
+    def rate_so_far(self) -> float:
+        """Ticks per second measured since construction (0.0 until the window is long enough)."""
+        k1 = int(ticks())
+        elapsed = time.perf_counter() - self._t0
+        if self._k0 > 0 and k1 > self._k0 and elapsed >= self.MIN_CALIBRATION_S:
+            return (k1 - self._k0) / elapsed
+        return 0.0
+
     @property
     def usable(self) -> bool:
         """True when tick counts can be converted to seconds."""

@@ -191,7 +191,7 @@ class LMSolver(CompiledSolver):
 
     def _batch_round(self, r: BatchRound) -> None:
         lm_kernels.lm_batch_round(
-            r.block, r.attempt, r.starts, r.restarts, r.positions, r.rotations, r.pose,
+            r.block, r.attempt, r.starts, r.positions, r.rotations, r.pose,
             self._geometry, r.position_tolerance, r.orientation_tolerance, r.max_iterations,
             self._tuning[r.pose], r.q, r.best, r.codes, r.iterations, r.attempts, r.done,
             r.ticks,

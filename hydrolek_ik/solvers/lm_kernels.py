@@ -12,7 +12,15 @@ import math
 import numba as nb
 import numpy as np
 
-from hydrolek_ik.solvers.compiled_kernels import load_start, record_attempt, tip_error
+from hydrolek_ik.solvers.compiled_kernels import (
+    ROUND_CHUNK,
+    chunk_end,
+    load_start,
+    record_attempt,
+    record_work,
+    round_chunks,
+    tip_error,
+)
 from hydrolek_ik.solvers.kinematics import (
     CONVERGED,
     ITERATION_LIMIT,
@@ -70,9 +78,30 @@ def _damped_step(jac, e, m, damping, dq, lhs, y):  # type: ignore[no-untyped-def
 
 
 @jit_kernel
+def lm_work(n):  # type: ignore[no-untyped-def]
+    """Scratch of :func:`lm_iterations` for ``n`` joints (allocate once, reuse per attempt)."""
+    return (
+        np.empty(3), np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty((6, n)),
+        np.empty(6), np.empty(n), np.empty(n), np.empty((6, 6)), np.empty(6), fk_work(n),
+    )  # fmt: skip
+
+
+@jit_kernel
 def lm_attempt(  # type: ignore[no-untyped-def]
     q, target_pos, target_rot, pose, geometry, tol_p, tol_r, max_iter, tuning, trace,
     checkpoint, since,
+):  # fmt: skip
+    """:func:`lm_iterations` on fresh scratch (one solve's chunk of iterations)."""
+    return lm_iterations(
+        q, target_pos, target_rot, pose, geometry, tol_p, tol_r, max_iter, tuning, trace,
+        checkpoint, since, lm_work(q.shape[0]),
+    )  # fmt: skip
+
+
+@jit_kernel
+def lm_iterations(  # type: ignore[no-untyped-def]
+    q, target_pos, target_rot, pose, geometry, tol_p, tol_r, max_iter, tuning, trace,
+    checkpoint, since, work,
 ):  # fmt: skip
     """Up to ``max_iter`` LM iterations from ``q`` (updated in place).
 
@@ -85,6 +114,7 @@ def lm_attempt(  # type: ignore[no-untyped-def]
     ``tuning`` is ``(w_ori, w_err, bias, max_step, patience, progress_ratio)``, ``trace``
     is ``(k, 2)`` (position, orientation error per iteration) or ``(0, 2)``. The stall
     state ``(checkpoint, since)`` (start: ``(inf, 0)``) carries over between calls.
+    ``work`` is scratch from :func:`lm_work`.
 
     Returns:
         ``(status, iterations, checkpoint, since)``.
@@ -93,20 +123,10 @@ def lm_attempt(  # type: ignore[no-untyped-def]
     w_ori, w_err, bias, max_step, patience, progress_ratio = tuning
     n = q.shape[0]
     m = 6 if pose else 3
-    pos = np.empty(3)
-    vec = np.empty(3)
-    r = np.empty((3, 3))
-    rel = np.empty((3, 3))
-    jac = np.empty((6, n))
-    e = np.empty(6)
-    dq = np.empty(n)
-    q_new = np.empty(n)
-    lhs = np.empty((6, 6))
-    y = np.empty(6)
-    work = fk_work(n)
+    pos, vec, r, rel, jac, e, dq, q_new, lhs, y, fkw = work
     record = trace.shape[0] > 0
     for k in range(max_iter):
-        fk_jacobian_work(q, rot, trans, axes, revolute, tip_rot, tip_trans, pos, r, jac, work)
+        fk_jacobian_work(q, rot, trans, axes, revolute, tip_rot, tip_trans, pos, r, jac, fkw)
         pos_err, ori_err = tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec)
         for a in range(3, m):
             e[a] *= w_ori
@@ -175,30 +195,36 @@ def _cap_and_clip(q, dq, lower, upper, max_step, q_new):  # type: ignore[no-unty
 
 @jit_parallel_kernel
 def lm_batch_round(  # type: ignore[no-untyped-def]
-    active, attempt, starts, restarts, target_pos, target_rot, pose, geometry, tol_p, tol_r,
-    max_iter, tuning, out_q, out_best, out_status, out_iter, out_attempts, out_done, out_ticks,
+    active, attempt, starts, target_pos, target_rot, pose, geometry, tol_p, tol_r, max_iter,
+    tuning, out_q, out_best, out_status, out_iter, out_attempts, out_done, out_ticks,
 ):  # fmt: skip
     """Attempt number ``attempt`` for the targets ``active`` in parallel threads (``prange``).
 
-    One round of :meth:`hydrolek_ik.solvers.compiled.CompiledSolver.solve_batch`: per
-    target, the start of :func:`~hydrolek_ik.solvers.compiled_kernels.load_start`, one
-    whole :func:`lm_attempt`, and the bookkeeping of
+    One round of :meth:`hydrolek_ik.solvers.compiled.CompiledSolver.solve_batch`, in
+    chunks of :data:`~hydrolek_ik.solvers.compiled_kernels.ROUND_CHUNK` targets with
+    their scratch allocated once: per target, the start of
+    :func:`~hydrolek_ik.solvers.compiled_kernels.load_start`, one whole
+    :func:`lm_iterations`, and the bookkeeping of
     :func:`~hydrolek_ik.solvers.compiled_kernels.record_attempt` (``geometry`` is the tuple
     of :func:`~hydrolek_ik.solvers.compiled_kernels.geometry_arrays`).
     """
     n = starts.shape[1]
+    count = active.shape[0]
     empty_trace = np.empty((0, 2))
-    for k in nb.prange(active.shape[0]):
-        t0 = np.int64(ticks())
-        i = active[k]
+    for c in nb.prange(round_chunks(count)):
         q = np.empty(n)
-        load_start(i, attempt, starts, restarts, q)
-        st, its, _, _ = lm_attempt(
-            q, target_pos[i], target_rot[i], pose, geometry, tol_p, tol_r, max_iter, tuning,
-            empty_trace, np.inf, 0,
-        )  # fmt: skip
-        record_attempt(
-            i, attempt, st, its, t0, q, starts, restarts, target_pos[i], target_rot[i], pose,
-            geometry, tol_p, tol_r, out_q, out_best, out_status, out_iter, out_attempts,
-            out_done, out_ticks,
-        )  # fmt: skip
+        work = lm_work(n)
+        rec = record_work(n)
+        for k in range(c * ROUND_CHUNK, chunk_end(c, count)):
+            t0 = np.int64(ticks())
+            i = active[k]
+            load_start(i, starts, q)
+            st, its, _, _ = lm_iterations(
+                q, target_pos[i], target_rot[i], pose, geometry, tol_p, tol_r, max_iter,
+                tuning, empty_trace, np.inf, 0, work,
+            )  # fmt: skip
+            record_attempt(
+                i, attempt, st, its, t0, q, starts, target_pos[i], target_rot[i], pose,
+                geometry, tol_p, tol_r, out_q, out_best, out_status, out_iter, out_attempts,
+                out_done, out_ticks, rec,
+            )  # fmt: skip

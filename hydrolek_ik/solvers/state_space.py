@@ -405,7 +405,7 @@ class StateSpaceSolver(CompiledSolver):
         dim = 6 if r.pose else 3
         self._input(dim)
         state_space_kernels.state_space_batch_round(
-            r.block, r.attempt, r.starts, r.restarts, r.positions, r.rotations, r.pose,
+            r.block, r.attempt, r.starts, r.positions, r.rotations, r.pose,
             self._geometry, r.position_tolerance, r.orientation_tolerance, r.max_iterations,
             self._tables[dim], *self._schedule, *self._controller, r.q, r.best, r.codes,
             r.iterations, r.attempts, r.done, r.ticks,

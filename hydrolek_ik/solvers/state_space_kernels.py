@@ -32,7 +32,14 @@ import numba as nb
 import numpy as np
 
 from hydrolek_ik.solvers.blas_order import diagonal_gemv, fma, gemv
-from hydrolek_ik.solvers.compiled_kernels import load_start, record_attempt
+from hydrolek_ik.solvers.compiled_kernels import (
+    ROUND_CHUNK,
+    chunk_end,
+    load_start,
+    record_attempt,
+    record_work,
+    round_chunks,
+)
 from hydrolek_ik.solvers.kinematics import (
     CONVERGED,
     ITERATION_LIMIT,
@@ -96,10 +103,34 @@ def _step_general(e, a, c, flags, x, be, x_next, dq):  # type: ignore[no-untyped
 
 
 @jit_kernel
+def state_space_work(n, dim):  # type: ignore[no-untyped-def]
+    """Scratch of :func:`state_space_steps`: ``(fk scratch, pos, r, rel, vec, e, be, x_next,
+    dq, prev)`` for ``n`` joints and a ``dim``-row error (allocate once, reuse)."""
+    return (
+        fk_scratch(n), np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty(3),
+        np.empty(dim), np.empty(n), np.empty(n), np.empty(n), np.empty(n),
+    )  # fmt: skip
+
+
+@jit_kernel
 def state_space_iterations(  # type: ignore[no-untyped-def]
     q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
     a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, tol_p, tol_r, x, counters,
     first, last, max_iter, trace,
+):  # fmt: skip
+    """:func:`state_space_steps` on fresh scratch (one solve's chunk of iterations)."""
+    return state_space_steps(
+        q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
+        a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, tol_p, tol_r, x,
+        counters, first, last, max_iter, trace, state_space_work(q.shape[0], table.shape[2]),
+    )  # fmt: skip
+
+
+@jit_kernel
+def state_space_steps(  # type: ignore[no-untyped-def]
+    q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
+    a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, tol_p, tol_r, x, counters,
+    first, last, max_iter, trace, work,
 ):  # fmt: skip
     """Iterations ``first .. last - 1`` (``q``, ``x`` and ``counters`` updated in place).
 
@@ -121,13 +152,7 @@ def state_space_iterations(  # type: ignore[no-untyped-def]
     flags = (a_zero, a_diagonal, c_diagonal, before)
     fused = (a_zero or a_diagonal) and c_diagonal
     dim = table.shape[2]
-    scratch = fk_scratch(n)
-    pos, r, rel, vec = np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
-    e = np.empty(dim)
-    be = np.empty(n)
-    x_next = np.empty(n)
-    dq = np.empty(n)
-    prev = np.empty(n)
+    scratch, pos, r, rel, vec, e, be, x_next, dq, prev = work  # from state_space_work
     best, idle, since = counters[BEST], counters[IDLE], counters[SINCE_BEST]
     record = trace.shape[0] > 0
     rows = 0
@@ -239,33 +264,41 @@ def state_space_iterations(  # type: ignore[no-untyped-def]
 
 @jit_parallel_kernel
 def state_space_batch_round(  # type: ignore[no-untyped-def]
-    active, attempt, starts, restarts, target_pos, target_rot, pose, geometry, tol_p, tol_r,
-    max_iter, table, joints, edges, counts, strides, a, c, a_zero, a_diagonal, c_diagonal,
-    before, stall_limit, patience, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks,
+    active, attempt, starts, target_pos, target_rot, pose, geometry, tol_p, tol_r, max_iter,
+    table, joints, edges, counts, strides, a, c, a_zero, a_diagonal, c_diagonal, before,
+    stall_limit, patience, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks,
 ):  # fmt: skip
     """Attempt ``attempt`` for the targets ``active`` in parallel threads (``prange``).
 
-    Per target: :func:`~hydrolek_ik.solvers.compiled_kernels.load_start`, one whole
-    attempt of :func:`state_space_iterations`, then :func:`~hydrolek_ik.solvers.
+    In chunks of :data:`~hydrolek_ik.solvers.compiled_kernels.ROUND_CHUNK` targets with
+    their scratch allocated once; per target:
+    :func:`~hydrolek_ik.solvers.compiled_kernels.load_start`, one whole attempt of
+    :func:`state_space_steps`, then :func:`~hydrolek_ik.solvers.
     compiled_kernels.record_attempt` (the bookkeeping of :meth:`Solver.solve`).
     """
     n = starts.shape[1]
+    count = active.shape[0]
     no_trace = np.empty((0, 2))
-    for k in nb.prange(active.shape[0]):
-        t0 = np.int64(ticks())
-        i = active[k]
+    for ch in nb.prange(round_chunks(count)):
         q = np.empty(n)
-        x = np.zeros(n)
-        counters = np.zeros(COUNTERS_SIZE)
-        counters[BEST] = np.inf
-        load_start(i, attempt, starts, restarts, q)
-        code, iterations, _ = state_space_iterations(
-            q, target_pos[i], target_rot[i], pose, geometry, table, joints, edges, counts,
-            strides, a, c, a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, tol_p,
-            tol_r, x, counters, 0, max_iter, max_iter, no_trace,
-        )  # fmt: skip
-        record_attempt(
-            i, attempt, code, iterations, t0, q, starts, restarts, target_pos[i], target_rot[i],
-            pose, geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts,
-            out_done, out_ticks,
-        )  # fmt: skip
+        x = np.empty(n)
+        counters = np.empty(COUNTERS_SIZE)
+        work = state_space_work(n, table.shape[2])
+        rec = record_work(n)
+        for k in range(ch * ROUND_CHUNK, chunk_end(ch, count)):
+            t0 = np.int64(ticks())
+            i = active[k]
+            x[:] = 0.0
+            counters[:] = 0.0
+            counters[BEST] = np.inf
+            load_start(i, starts, q)
+            code, iterations, _ = state_space_steps(
+                q, target_pos[i], target_rot[i], pose, geometry, table, joints, edges, counts,
+                strides, a, c, a_zero, a_diagonal, c_diagonal, before, stall_limit, patience,
+                tol_p, tol_r, x, counters, 0, max_iter, max_iter, no_trace, work,
+            )  # fmt: skip
+            record_attempt(
+                i, attempt, code, iterations, t0, q, starts, target_pos[i], target_rot[i],
+                pose, geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter,
+                out_attempts, out_done, out_ticks, rec,
+            )  # fmt: skip
