@@ -228,6 +228,22 @@ class Chain:
             data = self._local.data = self.model.createData()
         return data
 
+    def tip_views(self) -> tuple[pin.Data, FloatArray, FloatArray]:
+        """The calling thread's :attr:`data` and live views of its tip placement.
+
+        ``(data, translation (3,), rotation (3, 3))``: the views read ``data.oMf[tip_id]``
+        in place, so after ``pinocchio.forwardKinematics(model, data, q)`` and
+        ``pinocchio.updateFramePlacement(model, data, tip_id)`` they hold the tip pose of
+        ``q`` without a copy (copy them to keep a value). Cached per thread.
+        """
+        views = getattr(self._local, "tip_views", None)
+        if views is None:
+            data = self.data
+            placement = data.oMf[self.tip_id]
+            # The views do not keep data alive: the cached tuple does.
+            views = self._local.tip_views = (data, placement.translation, placement.rotation)
+        return views  # type: ignore[no-any-return]
+
     @property
     def geometry(self) -> JointGeometry:
         """The chain's joint placements, axes, joint types and tip placement (read-only)."""

@@ -137,3 +137,27 @@ def test_batch_statuses_from_kernel_codes() -> None:
     assert _batch_status(success, timed_out, codes).tolist() == [STATUS_CODES[s] for s in expected]
     with pytest.raises(RuntimeError, match="unknown status code 9"):
         _batch_status(success[:1], timed_out[:1], np.array([9]))
+
+
+@pytest.mark.parametrize(
+    ("name", "preset"),
+    [("lm", None), ("pinv", None), ("dls", None), ("ik-pid", "paper"), ("state-space", "paper")],
+)
+@pytest.mark.parametrize("pose", [False, True])
+def test_lean_solve_equals_the_generic_loop(
+    name: str, preset: str | None, pose: bool, right_arm: Chain
+) -> None:
+    solver = create_solver(name, right_arm, preset=preset)
+    if pose and not solver.supports_orientation:
+        pytest.skip("position-only preset")
+    targets = sample_targets(right_arm, 12, seed=11, orientation=pose)
+    opts = SolveOptions(attempts=3, seed=2, max_iterations=15, timeout=60.0)
+    for i in range(len(targets)):
+        lean = solver.solve(targets[i], options=opts)
+        generic = solver._solve_checked(*solver._solve_inputs(targets[i], None, opts))
+        assert lean.status is generic.status and lean.success == generic.success
+        assert (lean.iterations, lean.attempts) == (generic.iterations, generic.attempts)
+        np.testing.assert_array_equal(lean.q, generic.q)
+        assert lean.position_error == generic.position_error
+        assert lean.orientation_error == generic.orientation_error
+        assert lean.extras == generic.extras

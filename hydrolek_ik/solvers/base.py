@@ -75,7 +75,7 @@ class EmptyParams:
     """Parameters of a solver that has none."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class _Checked:
     """One attempt after the base class's re-check (private to :meth:`Solver.solve`)."""
 
@@ -354,10 +354,10 @@ class Solver(ABC):
         np.minimum(q, chain.upper, out=q)
         trace = problem.trace
         problem.trace = None
-        _, pos_err, ori_err = problem.error(q)  # independent re-check by FK
+        pos_err, ori_err = problem.check(q)  # independent re-check by FK
         if not (math.isfinite(pos_err) and math.isfinite(ori_err)):  # NaN in q
             status, q = Status.NUMERICAL_ERROR, start.copy()
-            _, pos_err, ori_err = problem.error(q)
+            pos_err, ori_err = problem.check(q)
         ok = problem.converged(pos_err, ori_err)
         if ok:
             status = Status.CONVERGED

@@ -33,6 +33,7 @@ from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import STATUS_CODES, BatchResult, Result, Status
 from hydrolek_ik.solvers import kinematics
 from hydrolek_ik.solvers.base import Attempt, Problem, SolveOptions, Solver, as_target_set
+from hydrolek_ik.solvers.lean_solve import solve_lean
 from hydrolek_ik.solvers.recheck import BatchRecheck
 from hydrolek_ik.solvers.tip_kinematics import KernelKinematics
 from hydrolek_ik.targets import Target, TargetSet
@@ -108,6 +109,19 @@ class CompiledSolver(Solver):
     block_seconds: ClassVar[float] = 0.05
     #: Largest block.
     max_block: ClassVar[int] = 1 << 16
+
+    def solve(
+        self,
+        target: Target | npt.ArrayLike,
+        q0: npt.ArrayLike | None = None,
+        options: SolveOptions | None = None,
+    ) -> Result:
+        """:meth:`Solver.solve`; without a collision checker or a trace, its lean loop
+        (:func:`~hydrolek_ik.solvers.lean_solve.solve_lean`: same results, less Python)."""
+        target, start, opts = self._solve_inputs(target, q0, options)
+        if self.collision is not None or opts.record_trace:
+            return self._solve_checked(target, start, opts)
+        return solve_lean(self, self._kernel_attempt, target, start, opts)
 
     def _solve_once(self, problem: Problem, q: FloatArray) -> Attempt:
         return self._kernel_attempt(problem, q)

@@ -24,7 +24,7 @@ from hydrolek_ik.targets import Target
 TipKinematics = PinocchioKinematics | KernelKinematics
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Attempt:
     """What one attempt of a method produced (returned by :meth:`Solver._solve_once`).
 
@@ -67,6 +67,7 @@ class Problem:
 
     __slots__ = (
         "_err",
+        "_target",
         "chain",
         "deadline",
         "dim",
@@ -99,6 +100,7 @@ class Problem:
         self.deadline = deadline
         self.trace: list[tuple[float, float]] | None = None
         self._err = np.zeros(self.dim)
+        self._target: list[float] = self.position.tolist()
 
     def error(self, q: FloatArray) -> tuple[FloatArray, float, float]:
         """Task-space error of configuration ``q`` and its norms.
@@ -120,6 +122,19 @@ class Problem:
         if self.trace is not None:
             self.trace.append((pos_err, ori_err if self.rotation is not None else math.nan))
         return e, pos_err, ori_err
+
+    def check(self, q: FloatArray) -> tuple[float, float]:
+        """``(position_error, orientation_error)`` of ``q``: the norms of :meth:`error`
+        (bit-identical), without the error vector and the trace (the final re-check)."""
+        translation, rotation = self.kinematics.placement(q)
+        x, y, z = translation.tolist()
+        px, py, pz = self._target
+        dx, dy, dz = px - x, py - y, pz - z
+        pos_err = math.sqrt(dx * dx + dy * dy + dz * dz)
+        if self.rotation is None:
+            return pos_err, 0.0
+        v = pin.log3(self.rotation @ rotation.T)
+        return pos_err, math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
 
     def converged(self, position_error: float, orientation_error: float) -> bool:
         """True when both errors are within tolerance."""

@@ -20,18 +20,21 @@ from hydrolek_ik.solvers import kinematics
 class PinocchioKinematics:
     """Tip pose and frame Jacobian from Pinocchio, on the calling thread's data."""
 
-    __slots__ = ("_data", "_model", "_tip")
+    __slots__ = ("_data", "_model", "_rotation", "_tip", "_translation")
 
     def __init__(self, chain: Chain) -> None:
         self._model = chain.model
-        self._data = chain.data
         self._tip = chain.tip_id
+        self._data, self._translation, self._rotation = chain.tip_views()
 
     def placement(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Tip position ``(3,)`` [m] and rotation ``(3, 3)`` in the base frame (views)."""
+        """Tip position ``(3,)`` [m] and rotation ``(3, 3)`` in the base frame.
+
+        Live views of the thread's Pinocchio data, valid until the next call.
+        """
         pin.forwardKinematics(self._model, self._data, q)
-        m = pin.updateFramePlacement(self._model, self._data, self._tip)
-        return m.translation, m.rotation
+        pin.updateFramePlacement(self._model, self._data, self._tip)
+        return self._translation, self._rotation
 
     def jacobian(self, q: FloatArray) -> FloatArray:
         """Tip Jacobian ``(6, n)`` in base-frame axes at the tip (``LOCAL_WORLD_ALIGNED``)."""
