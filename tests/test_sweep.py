@@ -588,3 +588,42 @@ def test_interrupt_says_how_to_resume(tmp_path: Path, monkeypatch: pytest.Monkey
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and str(out / "solutions.csv") in lines[0]
     assert f"hydrolek-ik --tip right_flange sweep --out {out} --resume" in lines[0]
+
+
+def test_sweep_batches_equal_single_solves_with_their_seeds(
+    right_arm: Chain, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Rows come from solve_batch (compiled solvers: parallel rounds, per-target times), with
+    # the answers of one solve() per target with its own restart seed.
+    from hydrolek_ik.solvers import SolveOptions, create_solver
+    from hydrolek_ik.solvers.compiled import CompiledSolver
+    from hydrolek_ik.sweep import restart_seed_for
+
+    batched: list[int] = []
+    original = CompiledSolver.solve_batch
+
+    def spy(self, targets, *args, **kwargs):  # type: ignore[no-untyped-def]
+        batched.append(len(targets))
+        return original(self, targets, *args, **kwargs)
+
+    monkeypatch.setattr(CompiledSolver, "solve_batch", spy)
+    targets = sample_targets(right_arm, 30, seed=21)
+    labels = ["lm", "state-space:paper", "dls"]
+    summary = run_sweep(
+        right_arm, labels, targets, (1e-3,), attempts=3, restart_seed=5, max_iterations=8,
+        plots=False,
+    )  # fmt: skip
+    assert batched.count(30) == len(labels)
+    solvers = {}
+    for label in labels:
+        name, _, preset = label.partition(":")
+        solvers[label] = create_solver(name, right_arm, preset=preset or None)
+    for row in summary.rows:
+        opts = SolveOptions(attempts=3, max_iterations=8, timeout=10.0,
+                            seed=restart_seed_for(5, row.index))  # fmt: skip
+        single = solvers[row.solver].solve(targets[row.index], options=opts)
+        assert row.success == single.success and row.status == single.status.value
+        assert (row.iterations, row.attempts) == (single.iterations, single.attempts)
+        np.testing.assert_allclose(row.q, single.q, rtol=0, atol=1e-9)
+        assert row.time_s > 0
+    assert sum(r.attempts > 1 for r in summary.rows) > 5  # restarts happened

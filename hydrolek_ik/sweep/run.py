@@ -1,5 +1,6 @@
 """The run loop: :func:`run_sweep` solves every (solver, tolerance, target), one warm-up per
-block, each row appended to ``solutions.csv`` as it finishes."""
+block, in batches (``Solver.solve_batch``, each target with its own restart seed and its
+own measured time), each row appended to ``solutions.csv`` as its batch finishes."""
 
 from __future__ import annotations
 
@@ -42,6 +43,10 @@ from hydrolek_ik.targets import TargetSet
 
 #: One block of a sweep: a solver at one tolerance, over every target.
 Block = tuple[SolverSpec, Solver, float]
+
+#: Targets per ``solve_batch`` call of a block: rows reach ``solutions.csv`` (and the
+#: progress callback) batch by batch, so an interrupted sweep loses at most one batch.
+SWEEP_BATCH = 1024
 
 
 def restart_seed_for(restart_seed: int, index: int) -> int:
@@ -196,21 +201,39 @@ def _solve_blocks(
     sink: _RowSink,
     cfg: SweepConfig,
 ) -> None:
-    """Solve every row not in ``done``, each block after one warm-up, into ``sink``."""
+    """Solve every row not in ``done``, each block after one warm-up, into ``sink``.
+
+    Each block runs in ``solve_batch`` calls of up to :data:`SWEEP_BATCH` targets: the
+    same answers as one ``solve()`` per target with its restart seed (compiled solvers
+    solve the batch in parallel threads, the others one target after the other), and
+    each row's ``time_s`` is that target's own time (see ``Solver.solve_batch``).
+    """
     for spec, solver, tol in blocks:
         todo = [i for i in range(len(targets)) if (spec.label, tol, i) not in done]
         if not todo:
             continue
         _warm_up(solver, targets, q_start, cfg.single_start_options(tol))
-        for i in todo:
-            opts = cfg.solve_options(tol, restart_seed_for(cfg.restart_seed, i))
-            result = solver.solve(targets[i], q0=q_start, options=opts)
-            sink.add(SweepRow.from_result(result, spec.label, solver.preset, tol, i))
+        opts = cfg.solve_options(tol)
+        for lo in range(0, len(todo), SWEEP_BATCH):
+            indices = todo[lo : lo + SWEEP_BATCH]
+            seeds = [restart_seed_for(cfg.restart_seed, i) for i in indices]
+            batch = solver.solve_batch(_subset(targets, indices), q_start, opts, seeds=seeds)
+            for k, i in enumerate(indices):
+                sink.add(SweepRow.from_result(batch[k], spec.label, solver.preset, tol, i))
+
+
+def _subset(targets: TargetSet, indices: Sequence[int]) -> TargetSet:
+    """The targets at ``indices``, in that order."""
+    rows = np.asarray(indices, dtype=np.int64)
+    rotations = None if targets.rotations is None else targets.rotations[rows]
+    return TargetSet(targets.positions[rows], rotations)
 
 
 def _warm_up(solver: Solver, targets: TargetSet, start: FloatArray, opts: SolveOptions) -> None:
-    """One untimed solve so that first-call costs (allocation, caches) stay out of the rows."""
+    """One untimed solve and batch so that first-call costs (allocation, caches) stay out
+    of the rows."""
     solver.solve(targets[0], q0=start, options=opts)
+    solver.solve_batch(_subset(targets, [0]), start, opts)
 
 
 def _write_outputs(
