@@ -41,7 +41,7 @@ import math
 import os
 import time
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -79,7 +79,7 @@ class EmptyParams:
     """Parameters of a solver that has none."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class _Checked:
     """One attempt after the base class's re-check (private to :meth:`Solver.solve`)."""
 
@@ -378,10 +378,10 @@ class Solver(ABC):
         np.minimum(q, problem.upper, out=q)
         trace = problem.trace
         problem.trace = None
-        _, pos_err, ori_err = problem.error(q)  # independent re-check by FK
+        pos_err, ori_err = problem.check(q)  # independent re-check by FK
         if not (math.isfinite(pos_err) and math.isfinite(ori_err)):  # NaN in q
             status, q = Status.NUMERICAL_ERROR, start.copy()
-            _, pos_err, ori_err = problem.error(q)
+            pos_err, ori_err = problem.check(q)
         ok = problem.converged(pos_err, ori_err)
         if ok:
             status = Status.CONVERGED
@@ -488,6 +488,7 @@ class Solver(ABC):
         q0: npt.ArrayLike | None = None,
         options: SolveOptions | None = None,
         progress: Callable[[int], None] | None = None,
+        seeds: Sequence[int] | None = None,
     ) -> BatchResult:
         """Solve many targets.
 
@@ -500,6 +501,8 @@ class Solver(ABC):
                 None = mid-range of the limits.
             options: As for :meth:`solve`.
             progress: Called with the number of targets finished after each one.
+            seeds: One restart seed per target (target ``i`` restarts as :meth:`solve`
+                with ``options.seed = seeds[i]``); None = ``options.seed`` for all.
         """
         tset = as_target_set(targets)
         opts = options if options is not None else SolveOptions()
@@ -507,9 +510,10 @@ class Solver(ABC):
             raise InvalidOption(f"options must be SolveOptions; got {type(opts).__name__}")
         self.require_target_kind(tset.has_orientation)
         starts = self._batch_starts(len(tset), q0)
+        per_target = _per_target_options(opts, seeds, len(tset))
         results = []
         for i in range(len(tset)):
-            results.append(self._solve_checked(tset[i], starts[i], opts))
+            results.append(self._solve_checked(tset[i], starts[i], per_target(i)))
             if progress is not None:
                 progress(i + 1)
         return BatchResult.from_results(results, self.chain.n, self.name)
@@ -532,6 +536,19 @@ def _random_start(problem: Problem, rng: np.random.Generator) -> FloatArray:
         return problem.chain.random_configurations(1, rng)[0]
     lower, upper = problem.lower, problem.upper
     return np.asarray(lower + (upper - lower) * rng.random(lower.shape[0]), dtype=np.float64)
+
+
+def _per_target_options(
+    opts: SolveOptions, seeds: Sequence[int] | None, count: int
+) -> Callable[[int], SolveOptions]:
+    """Options of target ``i`` of a batch: ``opts``, with ``seeds[i]`` when seeds are given."""
+    if seeds is None:
+        return lambda _i: opts
+    values = list(seeds)
+    if len(values) != count:
+        raise InvalidOption(f"seeds must have one seed per target ({count}); got {len(values)}")
+    per_target = [dataclasses.replace(opts, seed=value) for value in values]
+    return per_target.__getitem__
 
 
 def as_target(target: Target | npt.ArrayLike) -> Target:
