@@ -116,7 +116,9 @@ def _same_as(series: Sequence[TraceSeries], k: int, column: int) -> int | None:
     mine = np.asarray(series[k].trace[:, column], dtype=float)
     for j in range(k):
         other = np.asarray(series[j].trace[:, column], dtype=float)
-        if other.shape == mine.shape and np.allclose(other, mine, rtol=0.03, atol=1e-12, equal_nan=True):
+        if other.shape == mine.shape and np.allclose(
+            other, mine, rtol=0.03, atol=1e-12, equal_nan=True
+        ):
             return j
     return None
 
