@@ -41,7 +41,7 @@ import math
 import os
 import time
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -69,6 +69,9 @@ from hydrolek_ik.targets import Target, TargetSet
 
 if TYPE_CHECKING:
     from hydrolek_ik.collision import Clearance, CollisionChecker
+    from hydrolek_ik.tracking.limits import JointSpeedLimits
+    from hydrolek_ik.tracking.path import Path as TrackPath
+    from hydrolek_ik.tracking.trajectory import Trajectory
 
 
 @dataclass
@@ -76,7 +79,7 @@ class EmptyParams:
     """Parameters of a solver that has none."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class _Checked:
     """One attempt after the base class's re-check (private to :meth:`Solver.solve`)."""
 
@@ -305,14 +308,21 @@ class Solver(ABC):
         opts: SolveOptions,
         kinematics: TipKinematics | None = None,
         run: AttemptFunction | None = None,
+        lower: FloatArray | None = None,
+        upper: FloatArray | None = None,
     ) -> Result:
-        """:meth:`solve`'s loop, attempts ``run`` (None: _solve_once) on ``kinematics``."""
+        """:meth:`solve`'s loop, attempts ``run`` (None: _solve_once) on ``kinematics``.
+
+        ``lower``/``upper`` (``(n,)``, within the chain's limits, ``start`` inside them;
+        None: the chain's limits) are the joint box of :class:`Problem`: the answer lies
+        in it and the random restarts are drawn from it.
+        """
         run = self._solve_once if run is None else run
         chain = self.chain
         t0 = time.perf_counter()
         deadline = t0 + opts.timeout
         max_iter = opts.max_iterations or self.default_max_iterations
-        problem = Problem(chain, target, opts, max_iter, deadline, kinematics)
+        problem = Problem(chain, target, opts, max_iter, deadline, kinematics, lower, upper)
         rng: np.random.Generator | None = None
         best: _Checked | None = None
         total_iterations = 0
@@ -323,7 +333,7 @@ class Solver(ABC):
             else:
                 if rng is None:
                     rng = np.random.default_rng(opts.seed)
-                attempt_start = chain.random_configurations(1, rng)[0]
+                attempt_start = _random_start(problem, rng)
             checked = self._run_attempt(problem, attempt_start, opts.record_trace, run)
             total_iterations += checked.iterations
             if best is None or checked.ok or _better(checked, best):
@@ -357,7 +367,6 @@ class Solver(ABC):
         self, problem: Problem, start: FloatArray, record_trace: bool, run: AttemptFunction
     ) -> _Checked:
         """One attempt from ``start`` (not modified), then the independent FK re-check."""
-        chain = self.chain
         q = start.copy()
         problem.trace = [] if record_trace else None
         try:
@@ -365,14 +374,14 @@ class Solver(ABC):
         except (FloatingPointError, np.linalg.LinAlgError, ArithmeticError):
             outcome = Attempt(Status.NUMERICAL_ERROR, 0)
         status = outcome.status
-        np.maximum(q, chain.lower, out=q)  # q is this attempt's own array
-        np.minimum(q, chain.upper, out=q)
+        np.maximum(q, problem.lower, out=q)  # q is this attempt's own array
+        np.minimum(q, problem.upper, out=q)
         trace = problem.trace
         problem.trace = None
-        _, pos_err, ori_err = problem.error(q)  # independent re-check by FK
+        pos_err, ori_err = problem.check(q)  # independent re-check by FK
         if not (math.isfinite(pos_err) and math.isfinite(ori_err)):  # NaN in q
             status, q = Status.NUMERICAL_ERROR, start.copy()
-            _, pos_err, ori_err = problem.error(q)
+            pos_err, ori_err = problem.check(q)
         ok = problem.converged(pos_err, ori_err)
         if ok:
             status = Status.CONVERGED
@@ -395,6 +404,66 @@ class Solver(ABC):
             extras=outcome.extras,
             clearance=clearance,
         )
+
+    # ------------------------------------------------------------------ tracking
+    def track(
+        self,
+        path: TrackPath,
+        q0: npt.ArrayLike | None = None,
+        options: SolveOptions | None = None,
+        *,
+        limits: JointSpeedLimits | None = None,
+        iterations_per_tick: int | None = None,
+        retime: bool = True,
+        anticipation_s: float | None = None,
+    ) -> Trajectory:
+        """Track a moving target within the joints' speed limits.
+
+        Each waypoint is solved warm-started from the previous answer with every joint's
+        step bounded by its velocity limit times the time step, so the trajectory never
+        jumps; waypoints not reachable within the bound get a status instead. See
+        :func:`hydrolek_ik.tracking.track` (this method delegates to it).
+
+        Args:
+            path: A :class:`hydrolek_ik.tracking.Path` (times and targets).
+            q0: Start of the first waypoint's (unbounded) solve; None = mid-range.
+            options: Tolerances and budgets per waypoint; None = :class:`SolveOptions`.
+            limits: Joint speed limits; None = the chain's defaults
+                (:func:`hydrolek_ik.tracking.default_limits`).
+            iterations_per_tick: None: solve each waypoint. An integer (``ik-pid`` and
+                ``state-space`` only): run that many controller iterations per waypoint
+                (one control tick), the controller's state carried between ticks.
+            retime: Compute the fastest feasible timing of the joint path (toppra).
+            anticipation_s: Horizon [s] of the anticipated warm start (None: the
+                default of :func:`hydrolek_ik.tracking.track`; 0: none).
+        """
+        from hydrolek_ik.tracking.run import track
+
+        extra = {} if anticipation_s is None else {"anticipation_s": anticipation_s}
+        return track(
+            self, path, q0, options,
+            limits=limits, iterations_per_tick=iterations_per_tick, retime=retime, **extra,
+        )  # fmt: skip
+
+    def _track_waypoints(
+        self,
+        targets: TargetSet,
+        start: FloatArray,
+        bounds: FloatArray,
+        horizons: npt.NDArray[np.int64],
+        options: SolveOptions,
+    ) -> tuple[FloatArray, npt.NDArray[np.int64], FloatArray] | None:
+        """A solver's own loop over bounded waypoints, or None for the generic one.
+
+        Waypoint ``k >= 1`` is solved from answer ``k - 1`` within
+        ``[max(lower, q - bounds[k]), min(upper, q + bounds[k])]``; ``start`` is waypoint
+        0's answer; ``horizons[k] > 0`` asks for the anticipated warm start of
+        :mod:`hydrolek_ik.tracking.anticipation` with that many steps. Returns ``(q (N, n), iterations (N,), seconds (N,))``; the tracking
+        package re-checks every answer (Pinocchio FK, the step bound) and assigns the
+        statuses. The default (None) lets :mod:`hydrolek_ik.tracking` call
+        :meth:`_solve_checked` per waypoint.
+        """
+        return None
 
     def orientation_unsupported_reason(self) -> str | None:
         """Why pose targets cannot be solved with the current parameters; None if they can.
@@ -419,6 +488,7 @@ class Solver(ABC):
         q0: npt.ArrayLike | None = None,
         options: SolveOptions | None = None,
         progress: Callable[[int], None] | None = None,
+        seeds: Sequence[int] | None = None,
     ) -> BatchResult:
         """Solve many targets.
 
@@ -431,6 +501,8 @@ class Solver(ABC):
                 None = mid-range of the limits.
             options: As for :meth:`solve`.
             progress: Called with the number of targets finished after each one.
+            seeds: One restart seed per target (target ``i`` restarts as :meth:`solve`
+                with ``options.seed = seeds[i]``); None = ``options.seed`` for all.
         """
         tset = as_target_set(targets)
         opts = options if options is not None else SolveOptions()
@@ -438,9 +510,10 @@ class Solver(ABC):
             raise InvalidOption(f"options must be SolveOptions; got {type(opts).__name__}")
         self.require_target_kind(tset.has_orientation)
         starts = self._batch_starts(len(tset), q0)
+        per_target = _per_target_options(opts, seeds, len(tset))
         results = []
         for i in range(len(tset)):
-            results.append(self._solve_checked(tset[i], starts[i], opts))
+            results.append(self._solve_checked(tset[i], starts[i], per_target(i)))
             if progress is not None:
                 progress(i + 1)
         return BatchResult.from_results(results, self.chain.n, self.name)
@@ -455,6 +528,27 @@ class Solver(ABC):
         if arr.shape != (count, chain.n) or not np.all(np.isfinite(arr)):
             raise InvalidOption(f"q0 must have shape ({chain.n},) or ({count}, {chain.n})")
         return np.clip(arr, chain.lower, chain.upper)
+
+
+def _random_start(problem: Problem, rng: np.random.Generator) -> FloatArray:
+    """A seeded random restart within the problem's joint box (the chain's limits by default)."""
+    if not problem.bounded:
+        return problem.chain.random_configurations(1, rng)[0]
+    lower, upper = problem.lower, problem.upper
+    return np.asarray(lower + (upper - lower) * rng.random(lower.shape[0]), dtype=np.float64)
+
+
+def _per_target_options(
+    opts: SolveOptions, seeds: Sequence[int] | None, count: int
+) -> Callable[[int], SolveOptions]:
+    """Options of target ``i`` of a batch: ``opts``, with ``seeds[i]`` when seeds are given."""
+    if seeds is None:
+        return lambda _i: opts
+    values = list(seeds)
+    if len(values) != count:
+        raise InvalidOption(f"seeds must have one seed per target ({count}); got {len(values)}")
+    per_target = [dataclasses.replace(opts, seed=value) for value in values]
+    return per_target.__getitem__
 
 
 def as_target(target: Target | npt.ArrayLike) -> Target:

@@ -3,11 +3,12 @@
 Each iteration takes the step ``dq = J^T (J J^T + lambda I)^-1 e`` with the damping
 ``lambda = w_err * E + w_bias`` growing with the squared error ``E = 1/2 |e|^2`` (the
 Sugihara (2011) choice: large steps far away stay damped, the last steps are nearly
-Gauss-Newton), then saturates at the joint limits; joints that a limit blocks are
-dropped from the step and the step is re-solved, so the others take up the motion. An
-attempt that stops making progress (error not reduced by ``progress_ratio`` within
-``patience`` iterations) ends early as ``STALLED``, so the seeded random restarts of
-:class:`~hydrolek_ik.solvers.base.Solver` start sooner than an iteration limit would.
+Gauss-Newton), then saturates at the joint limits (or the problem's joint box); joints
+that a limit blocks are dropped from the step and the step is re-solved, so the others
+take up the motion. An attempt that stops making progress (error not reduced by
+``progress_ratio`` within ``patience`` iterations) ends early as ``STALLED``, so the
+seeded random restarts of :class:`~hydrolek_ik.solvers.base.Solver` start sooner than an
+iteration limit would.
 
 The attempt runs in compiled code (Numba: :mod:`hydrolek_ik.solvers.lm_kernels` on the
 shared kernel of :mod:`hydrolek_ik.solvers.kinematics`) on the chain's joint geometry;
@@ -22,15 +23,24 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
 from hydrolek_ik.solvers import kinematics, lm_kernels
-from hydrolek_ik.solvers.base import Attempt, Problem, check_integer, check_positive
+from hydrolek_ik.solvers.base import (
+    Attempt,
+    Problem,
+    SolveOptions,
+    check_integer,
+    check_positive,
+)
+from hydrolek_ik.solvers.box import box_geometry, kernel_array
 from hydrolek_ik.solvers.clearance import clear_attempt
 from hydrolek_ik.solvers.compiled import BatchRound, CompiledSolver, kernel_status
 from hydrolek_ik.solvers.compiled_kernels import geometry_arrays
+from hydrolek_ik.targets import TargetSet
 
 #: Iterations per kernel call: the wall-clock budget is checked between chunks.
 _CHUNK = 256
@@ -131,12 +141,13 @@ class LMSolver(CompiledSolver):
     def _kernel_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
         pose = problem.rotation is not None
         target_rot = problem.rotation if pose else self._no_rotation
+        geometry = box_geometry(self._geometry, problem)
         done, checkpoint, since = 0, math.inf, 0
         while True:
             chunk = min(_CHUNK, problem.max_iterations - done)
             trace = np.empty((chunk, 2)) if problem.trace is not None else self._no_trace
             code, iterations, checkpoint, since = lm_kernels.lm_attempt(
-                q, problem.position, target_rot, pose, self._geometry,
+                q, problem.position, target_rot, pose, geometry,
                 problem.position_tolerance, problem.orientation_tolerance, chunk,
                 self._tuning[pose], trace, checkpoint, since,
             )  # fmt: skip
@@ -153,7 +164,7 @@ class LMSolver(CompiledSolver):
     def _reference_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
         """The compiled attempt as a numpy loop (for tests and speed comparisons)."""
         p = self.params
-        lower, upper = self.chain.lower, self.chain.upper
+        lower, upper = problem.lower, problem.upper
         w_err = p.error_damping if problem.rotation is None else p.pose_error_damping
         weights = np.ones(problem.dim)
         weights[3:] = p.orientation_weight
@@ -189,9 +200,56 @@ class LMSolver(CompiledSolver):
             q[:] = q_new
         return Attempt(Status.ITERATION_LIMIT, problem.max_iterations)
 
+    def _track_waypoints(
+        self,
+        targets: TargetSet,
+        start: FloatArray,
+        bounds: FloatArray,
+        horizons: npt.NDArray[np.int64],
+        options: SolveOptions,
+    ) -> tuple[FloatArray, npt.NDArray[np.int64], FloatArray] | None:
+        """Bounded tracking in one compiled loop (:mod:`hydrolek_ik.tracking.lm_kernel`).
+
+        The same attempt per waypoint as a bounded :meth:`solve` (one start, no trace).
+        With a collision checker, restarts or a trace, None: the generic loop then runs.
+        Per-waypoint seconds come from the kernel's tick counter (the wall time shared
+        equally if the counter is unusable); the re-check is the caller's.
+        """
+        if self.collision is not None or options.attempts != 1 or options.record_trace:
+            return None
+        from hydrolek_ik.tracking.lm_kernel import lm_track
+
+        count, n = len(targets), self.chain.n
+        pose = targets.rotations is not None
+        rotations = (
+            np.ascontiguousarray(targets.rotations, dtype=np.float64)
+            if targets.rotations is not None
+            else np.broadcast_to(self._no_rotation, (count, 3, 3)).copy()
+        )
+        out_q = np.empty((count, n))
+        codes = np.zeros(count, dtype=np.int64)
+        iterations = np.zeros(count, dtype=np.int64)
+        ticks = np.zeros(count, dtype=np.int64)
+        clock = kinematics.TickClock()
+        lm_track(
+            kernel_array(start), np.ascontiguousarray(targets.positions, dtype=np.float64),
+            rotations, pose, self._geometry, kernel_array(bounds),
+            np.ascontiguousarray(horizons, dtype=np.int64),
+            float(options.position_tolerance), float(options.orientation_tolerance),
+            int(options.max_iterations or self.default_max_iterations), self._tuning[pose],
+            out_q, codes, iterations, ticks,
+        )  # fmt: skip
+        clock.stop()
+        if clock.usable:
+            seconds = clock.seconds(ticks.astype(np.float64))
+        else:
+            seconds = np.full(count, clock.elapsed / max(1, count - 1))
+        seconds[0] = 0.0
+        return out_q, iterations, seconds
+
     def _batch_round(self, r: BatchRound) -> None:
         lm_kernels.lm_batch_round(
-            r.block, r.attempt, r.starts, r.restarts, r.positions, r.rotations, r.pose,
+            r.block, r.attempt, r.starts, r.positions, r.rotations, r.pose,
             self._geometry, r.position_tolerance, r.orientation_tolerance, r.max_iterations,
             self._tuning[r.pose], r.q, r.best, r.codes, r.iterations, r.attempts, r.done,
             r.ticks,

@@ -24,7 +24,7 @@ from hydrolek_ik.targets import Target
 TipKinematics = PinocchioKinematics | KernelKinematics
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Attempt:
     """What one attempt of a method produced (returned by :meth:`Solver._solve_once`).
 
@@ -63,20 +63,27 @@ class Problem:
         trace: List the attempt appends ``(position_error, orientation_error)`` to, or None.
         kinematics: Tip pose and Jacobian the attempt evaluates (``placement(q)``,
             ``jacobian(q)``): Pinocchio unless another backend was given.
+        lower, upper: This solve's joint box ``(n,)`` [rad or m]: the chain's limits by
+            default, or a box inside them (tracking bounds each joint's step by its speed
+            limit times the time step). Attempts keep ``q`` within it, and the base class
+            clips every answer to it.
     """
 
     __slots__ = (
         "_err",
+        "_target",
         "chain",
         "deadline",
         "dim",
         "kinematics",
+        "lower",
         "max_iterations",
         "orientation_tolerance",
         "position",
         "position_tolerance",
         "rotation",
         "trace",
+        "upper",
     )
 
     def __init__(
@@ -87,8 +94,12 @@ class Problem:
         max_iterations: int,
         deadline: float,
         kinematics: TipKinematics | None = None,
+        lower: FloatArray | None = None,
+        upper: FloatArray | None = None,
     ) -> None:
         self.chain = chain
+        self.lower = chain.lower if lower is None else lower
+        self.upper = chain.upper if upper is None else upper
         self.kinematics = kinematics if kinematics is not None else PinocchioKinematics(chain)
         self.position = target.position
         self.rotation = target.rotation
@@ -99,6 +110,7 @@ class Problem:
         self.deadline = deadline
         self.trace: list[tuple[float, float]] | None = None
         self._err = np.zeros(self.dim)
+        self._target: list[float] = self.position.tolist()
 
     def error(self, q: FloatArray) -> tuple[FloatArray, float, float]:
         """Task-space error of configuration ``q`` and its norms.
@@ -121,11 +133,29 @@ class Problem:
             self.trace.append((pos_err, ori_err if self.rotation is not None else math.nan))
         return e, pos_err, ori_err
 
+    def check(self, q: FloatArray) -> tuple[float, float]:
+        """``(position_error, orientation_error)`` of ``q``: the norms of :meth:`error`
+        (bit-identical), without the error vector and the trace (the final re-check)."""
+        translation, rotation = self.kinematics.placement(q)
+        x, y, z = translation.tolist()
+        px, py, pz = self._target
+        dx, dy, dz = px - x, py - y, pz - z
+        pos_err = math.sqrt(dx * dx + dy * dy + dz * dz)
+        if self.rotation is None:
+            return pos_err, 0.0
+        v = pin.log3(self.rotation @ rotation.T)
+        return pos_err, math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+
     def converged(self, position_error: float, orientation_error: float) -> bool:
         """True when both errors are within tolerance."""
         return position_error <= self.position_tolerance and (
             self.rotation is None or orientation_error <= self.orientation_tolerance
         )
+
+    @property
+    def bounded(self) -> bool:
+        """True when the joint box is not the chain's limits (the same array objects)."""
+        return self.lower is not self.chain.lower or self.upper is not self.chain.upper
 
     def timed_out(self) -> bool:
         """True once the attempt's wall-clock budget is spent."""
