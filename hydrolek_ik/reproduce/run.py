@@ -133,12 +133,7 @@ def reproduce(
     fig5 = figure5(chain, goals, start, out, 1e-3, optimised)
     say("section 6.4 (planar arm)")
     sing = singularity_case(out)
-    say("singularity study")
-    sing_study = singularity_study(
-        chain, out, budget.singularity_n, budget.singularity_families, quick, log
-    )
-    say("other robots")
-    robots = robots_study(out, budget.robots, budget.robots_n, budget.robots_tune, log)
+    sing_study, robots = _open_questions(chain, out, budget, quick, log)
     data = ReproduceData(
         quick=quick,
         n=n_targets,
@@ -166,6 +161,20 @@ def reproduce(
     )
     report = _write(out, data, chain, specs)
     return ReproduceResult(report, data, time.perf_counter() - t_start)
+
+
+def _open_questions(
+    chain: Chain, out: Path, budget: Budget, quick: bool, log: Callable[[str], None] | None
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The singularity study and the cross-robot study, at the budget's sizes."""
+    say = log or (lambda _msg: None)
+    say("singularity study")
+    sing = singularity_study(
+        chain, out, budget.singularity_n, budget.singularity_families, quick, log
+    )
+    say("other robots")
+    robots = robots_study(out, budget.robots, budget.robots_n, budget.robots_tune, log)
+    return sing, robots
 
 
 def _output_directory(out_dir: str | os.PathLike[str]) -> Path:
