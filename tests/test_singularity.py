@@ -141,3 +141,19 @@ def test_singularity_command_errors(tmp_path: Path) -> None:
     assert code == 2 and "families must be among" in err
     code, _, err = _run("singularity", "--out", str(tmp_path / "o"), "--n", "0")
     assert code == 2
+
+
+def test_every_study_entry_imports_first() -> None:
+    """The modules the study commands load import first in a fresh interpreter (no import
+    cycle through a package's __init__, which a session that imported it earlier hides)."""
+    import subprocess
+    import sys
+
+    for first in ("singularity_study", "convergence_report", "robots_report"):
+        res = subprocess.run(
+            [sys.executable, "-c", f"import hydrolek_ik.studies.{first}"],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        assert res.returncode == 0, res.stderr[-800:]

@@ -1,23 +1,16 @@
-"""Markdown pieces of the report: table rows, tables, section headings, unit formatting."""
+"""Markdown pieces of the report: table rows, tables, section headings, unit formatting.
+
+Rows, tables and headings are :mod:`hydrolek_ik.markdown`'s (re-exported here); the unit
+formatting is the report's own.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 
+from hydrolek_ik.markdown import row, section, table
 
-def row(cells: Iterable[object]) -> str:
-    """``| a | b |``; an empty cell is a single space (``| |``)."""
-    return "|" + "|".join(f" {c} " if str(c) else " " for c in cells) + "|"
-
-
-def table(header: Sequence[object], rows: Iterable[Iterable[object]] = ()) -> list[str]:
-    """A table: header, the ``|---|`` line, then the rows."""
-    return [row(header), "|" + "---|" * len(header), *(row(r) for r in rows)]
-
-
-def section(title: str) -> list[str]:
-    """A ``##`` heading with a blank line on each side."""
-    return ["", f"## {title}", ""]
+__all__ = ["mm", "ms", "row", "section", "table", "xyz"]
 
 
 def ms(value: float | None, digits: int = 3) -> str:

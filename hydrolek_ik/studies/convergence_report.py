@@ -19,8 +19,8 @@ import numpy as np
 
 from hydrolek_ik import files
 from hydrolek_ik.environment import environment_info
+from hydrolek_ik.markdown import section, table
 from hydrolek_ik.model import Chain
-from hydrolek_ik.reproduce.markdown import section, table
 from hydrolek_ik.studies.convergence import (
     ANALYSIS_FORMAT,
     AnalyzeConfig,

@@ -20,7 +20,7 @@ import numpy as np
 
 from hydrolek_ik import files
 from hydrolek_ik.environment import environment_info
-from hydrolek_ik.reproduce.markdown import section, table
+from hydrolek_ik.markdown import section, table
 from hydrolek_ik.studies.robots import MODES, ROBOTS_FORMAT, RobotRun, RobotsConfig, run_robot
 from hydrolek_ik.studies.singularity_figures import guarded
 from hydrolek_ik.study_plots import HeatPanel, plot_heatmaps

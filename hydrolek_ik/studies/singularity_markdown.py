@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from hydrolek_ik.reproduce.markdown import section, table
+from hydrolek_ik.markdown import section, table
 from hydrolek_ik.studies.cases import PAPER_SOLVERS
 from hydrolek_ik.studies.singularity_summary import ROBUST_DROP
 
