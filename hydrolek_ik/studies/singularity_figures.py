@@ -112,7 +112,8 @@ def _error_panels(run: FamilyRun) -> list[ScatterPanel]:
                 f"{o.label}: {int(ok.sum())}/{ok.size} solved",
                 series,
                 xlabel,
-                "final position error (mm)",
+                "final position error (mm)"
+                + ("; pose: x below 1 mm = orientation missed" if fam.rows == 6 else ""),
                 xlog=True,
                 ylog=True,
                 xfloor=floor,
