@@ -113,7 +113,7 @@ def _error_panels(run: FamilyRun) -> list[ScatterPanel]:
                 series,
                 xlabel,
                 "final position error (mm)"
-                + ("; pose: x below 1 mm = orientation missed" if fam.rows == 6 else ""),
+                + ("\n(pose: x under 1 mm = orientation missed)" if fam.rows == 6 else ""),
                 xlog=True,
                 ylog=True,
                 xfloor=floor,
