@@ -53,8 +53,10 @@ def test_wrist_axes_align_only_at_minus_90(right_arm: Chain) -> None:
 def test_planar_line_family(planar: Chain) -> None:
     fam = planar_line(20, seed=1, chain=planar)
     cases = fam.cases
-    np.testing.assert_allclose(cases.targets.positions[0], [5.0, 0.0, 0.0], atol=1e-9)
+    np.testing.assert_array_equal(cases.targets.positions[0], [5.0, 0.0, 0.0])  # exactly
     np.testing.assert_array_equal(cases.starts[0], 0.0)
+    e0 = cases.targets.positions[0] - planar.fk_position(cases.starts[0])
+    assert not np.any(planar.jacobian(cases.starts[0])[:2].T @ e0[:2])  # exactly zero
     for i in range(len(cases)):
         start_tip = planar.fk_position(cases.starts[i])
         target = cases.targets.positions[i]

@@ -1,8 +1,8 @@
 """The report's singularity and other-robot sections, read from the run's dictionaries.
 
 :func:`planar_case` (section 6.4: the planar arm's singular start),
-:func:`singularity_study` (the paper's "further study into singularity robustness") and
-:func:`other_robots` (its "additional case studies, i.e. using different robots"); the
+:func:`singularity_study` (the paper asks for more study of singularities) and
+:func:`other_robots` (it lists other robots as future work); the
 numbers of the last two are all **ours** (this project's runs), the claims they test the
 paper's.
 """
@@ -85,9 +85,9 @@ def singularity_study(study: Mapping[str, Any]) -> list[str]:
     st = study["settings"]
     folder = study.get("folder", ".")
     lines += [
-        "The paper's conclusions claim improved robustness against singularities for the "
-        "state-space solver [paper: section 7], from one planar case [paper: section 6.4], "
-        "and ask for further study. Ours: `hydrolek-ik singularity` "
+        "The paper concludes that the state-space solver copes better with singularities "
+        "[paper: section 7], from one planar case [paper: section 6.4], and asks for more "
+        "study. Ours: `hydrolek-ik singularity` "
         f"({st['n']} cases per family{', quick sizes' if st.get('quick') else ''}); full "
         f"page: `{folder}/singularity.md`, rows: `{folder}/cases.csv`.",
         "",

@@ -151,6 +151,7 @@ def planar_line(n: int, seed: int = 0, chain: Chain | None = None) -> Family:
         rows=3,
         pose=False,
         singular=True,
+        exact_first=np.array([PAPER_PLANAR_CASE[1], 0.0, 0.0]),
     )
 
 
@@ -222,11 +223,16 @@ def _family(
     rows: int,
     pose: bool,
     singular: bool,
+    exact_first: FloatArray | None = None,
 ) -> Family:
+    """A family from its sources and starts; ``exact_first`` replaces the first target's
+    position (the paper's (5, 0, 0) exactly, not the FK of its least-squares source, which
+    is 4e-15 m off and would make ``J^T e`` a round-off residue instead of zero)."""
     poses = chain.fk_batch(sources)
-    targets = TargetSet(
-        poses[:, :3, 3].copy(), poses[:, :3, :3].copy() if pose else None, sources.copy()
-    )
+    positions = poses[:, :3, 3].copy()
+    if exact_first is not None:
+        positions[0] = exact_first
+    targets = TargetSet(positions, poses[:, :3, :3].copy() if pose else None, sources.copy())
     groups = np.array([_offset_group(float(o)) for o in offsets])
     cases = CaseSet(targets, starts, sources, groups)
     return Family(name, description, chain, cases, rows, offsets, singular)

@@ -5,8 +5,8 @@ the distance to the singular set, each solver's success rate, iterations and fin
 per bin, and the verdict on the paper's claim); ``singularity.md`` and the reproduce
 report's section are rendered from that document alone.
 
-**Verdict rule.** The paper claims the state-space solver "has improved robustness
-against singularities" compared with the Jacobian methods. On a family whose set is truly
+**Verdict rule.** The paper concludes that the state-space solver copes better with
+singularities than the Jacobian methods (section 7). On a family whose set is truly
 singular, a configuration's *near* rate is its success rate from starts exactly on the
 set (offset 0), its *away* rate that from the largest offset. The claim **holds** for a
 configuration on that family when its near rate is above the near rate of each of
