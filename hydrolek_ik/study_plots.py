@@ -50,6 +50,14 @@ class HeatPanel:
     log: bool = False
 
 
+def _suptitle(fig: Any, text: str) -> None:
+    """The figure title, wrapped to the figure's width (a long title is never cut off)."""
+    import textwrap
+
+    chars = max(30, int(fig.get_figwidth() * 9.5))
+    fig.suptitle(textwrap.fill(text, chars), fontsize=12)
+
+
 def _plain_log_ticks(bar: Any) -> None:
     """Colour bar ticks of a log scale as plain numbers (``20``, not ``2 x 10^1``)."""
     from matplotlib.ticker import FuncFormatter, NullFormatter
@@ -90,7 +98,7 @@ def plot_heatmaps(
     panel_h = max(2.2, 0.34 * rows + 1.6)
     fig = _figure(panel_w * ncols, panel_h * nrows + 0.5)
     axes = np.asarray(fig.subplots(nrows, ncols, squeeze=False)).ravel()
-    fig.suptitle(title, fontsize=12)
+    _suptitle(fig, title)
     for ax, panel in zip(axes, panels, strict=False):
         vals = np.asarray(panel.values, dtype=float)
         finite = vals[np.isfinite(vals) & ((vals > 0) if panel.log else True)]
@@ -195,7 +203,7 @@ def plot_scatter_panels(
     rows = math.ceil(len(panels) / cols)
     fig = _figure(4.3 * cols + 0.6, 3.3 * rows + 1.4)
     axes = np.asarray(fig.subplots(rows, cols, squeeze=False, sharey=sharey)).ravel()
-    fig.suptitle(title, fontsize=12)
+    _suptitle(fig, title)
     handles: dict[str, Any] = {}
     for ax, panel in zip(axes, panels, strict=False):
         for k, s in enumerate(panel.series):
@@ -287,7 +295,7 @@ def plot_maps(panels: Sequence[MapPanel], path: str | Path, title: str, columns:
     rows = math.ceil(len(panels) / cols)
     fig = _figure(4.8 * cols, 3.9 * rows + 0.5)
     axes = np.asarray(fig.subplots(rows, cols, squeeze=False)).ravel()
-    fig.suptitle(title, fontsize=12)
+    _suptitle(fig, title)
     for ax, p in zip(axes, panels, strict=False):
         z = np.asarray(p.z, dtype=float)
         finite = z[np.isfinite(z) & ((z > 0) if p.log else True)]
@@ -333,7 +341,7 @@ def plot_histograms(panels: Sequence[HistPanel], path: str | Path, title: str) -
     """One panel per :class:`HistPanel`, legend to the right of each."""
     fig = _figure(9.5, 3.2 * len(panels) + 0.6)
     axes = np.asarray(fig.subplots(len(panels), 1, squeeze=False)).ravel()
-    fig.suptitle(title, fontsize=12)
+    _suptitle(fig, title)
     for ax, p in zip(axes, panels, strict=True):
         for k, (label, values) in enumerate(p.series):
             v = np.asarray(values, dtype=float)
