@@ -58,12 +58,23 @@ def _suptitle(fig: Any, text: str) -> None:
     fig.suptitle(textwrap.fill(text, chars), fontsize=12)
 
 
+def _wrapped(text: str, width_in: float) -> str:
+    """``text`` wrapped for an axes about ``width_in`` inches wide (titles never cut off)."""
+    import textwrap
+
+    return textwrap.fill(text, max(24, int(width_in * 10)))
+
+
 def _plain_log_ticks(bar: Any) -> None:
-    """Colour bar ticks of a log scale as plain numbers (``20``, not ``2 x 10^1``)."""
+    """Colour bar ticks of a log scale as plain numbers (``20``, not ``2 x 10^1``); within
+    less than about a decade the minor ticks are labelled too (else one label or none)."""
     from matplotlib.ticker import FuncFormatter, NullFormatter
 
-    bar.ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
-    bar.ax.yaxis.set_minor_formatter(NullFormatter())
+    plain = FuncFormatter(lambda v, _pos: f"{v:.2g}")
+    bar.ax.yaxis.set_major_formatter(plain)
+    lo, hi = bar.norm.vmin, bar.norm.vmax
+    narrow = lo > 0 and hi / lo < 30
+    bar.ax.yaxis.set_minor_formatter(plain if narrow else NullFormatter())
 
 
 def _text_colour(cmap: Any, norm: Any, value: float) -> str:
@@ -124,7 +135,7 @@ def plot_heatmaps(
                 )
         ax.set_xticks(range(cols), col_labels, rotation=25, ha="right", fontsize=9)
         ax.set_yticks(range(rows), row_labels, fontsize=9)
-        ax.set_title(panel.title, fontsize=10)
+        ax.set_title(_wrapped(panel.title, panel_w - label_width), fontsize=10)
         if xlabel:
             ax.set_xlabel(xlabel, fontsize=9)
         bar = fig.colorbar(image, ax=ax, shrink=0.95, pad=0.01)
@@ -229,7 +240,7 @@ def plot_scatter_panels(
             _log_axis(ax, "y")
         ax.set_xlabel(panel.xlabel, fontsize=9)
         ax.set_ylabel(panel.ylabel, fontsize=9)
-        ax.set_title(panel.title, fontsize=10)
+        ax.set_title(_wrapped(panel.title, 4.0), fontsize=10)
         ax.grid(True, which="major", alpha=0.3)
     for ax in axes[len(panels) :]:
         ax.set_visible(False)
@@ -319,7 +330,7 @@ def plot_maps(panels: Sequence[MapPanel], path: str | Path, title: str, columns:
             _plain_log_ticks(bar)
         ax.set_xlabel(p.ylabel, fontsize=9)
         ax.set_ylabel(p.xlabel, fontsize=9)
-        ax.set_title(p.title, fontsize=10)
+        ax.set_title(_wrapped(p.title, 4.0), fontsize=10)
     for ax in axes[len(panels) :]:
         ax.set_visible(False)
     return _save(fig, path)
