@@ -33,7 +33,9 @@ CSV_COLUMNS = (
 
 def _column(label: str) -> str:
     """Table column of a solver label (the model-derived state-space presets share one)."""
-    return "state-space:jacobian" if label == "state-space:jacobian-pose" else label
+    if label in ("state-space:jacobian", "state-space:jacobian-pose"):
+        return "state-space:jacobian / -pose"
+    return label
 
 
 def columns(rows: Sequence[Mapping[str, Any]]) -> list[str]:
@@ -121,7 +123,8 @@ def render_markdown(summary: Mapping[str, Any]) -> str:
         *section("Solved / median iterations (solved) / median ms per solve"),
         *robots_table(summary),
         "",
-        "`state-space:jacobian` is `jacobian-pose` (B from the full Jacobian) in pose rows; "
+        "`state-space:jacobian / -pose` is `jacobian` in position rows, `jacobian-pose` (B from "
+        "the full Jacobian) in pose rows; "
         "`ik-pid:tuned` in pose rows uses the gains tuned on position targets; "
         "`state-space:tuned` has no pose rows (its B is n x 3).",
     ]
