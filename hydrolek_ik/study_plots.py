@@ -187,13 +187,18 @@ class ScatterPanel:
 
 
 def _log_axis(ax: Any, which: str) -> None:
-    """Log scale on ``which`` axis with at most 7 labelled decades and no minor ticks
-    (they cost seconds per figure in the layout and add nothing to small multiples)."""
-    from matplotlib.ticker import LogLocator, NullLocator
+    """Log scale on ``which`` axis, labelled in plain numbers, no minor ticks (they cost
+    seconds per figure in the layout): a tick per decade over a wide range, at 1-2-5 steps
+    when the data span less than two decades (so a narrow range still has labels)."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
 
     (ax.set_xscale if which == "x" else ax.set_yscale)("log")
+    lim = ax.dataLim
+    lo, hi = (lim.x0, lim.x1) if which == "x" else (lim.y0, lim.y1)
+    narrow = lo > 0 and np.isfinite(hi) and hi / lo < 100
     axis = ax.xaxis if which == "x" else ax.yaxis
-    axis.set_major_locator(LogLocator(numticks=7))
+    axis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0) if narrow else (1.0,), numticks=9))
+    axis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
     axis.set_minor_locator(NullLocator())
 
 
