@@ -144,7 +144,10 @@ def table2(data: ReproduceData) -> list[str]:
     common = ", ".join(f"`{x}`" for x in data.common_over)
     lines = [
         *section("Section 6.3: Table II, time per solve (ms)"),
-        "Paper: MATLAB on a desktop PC, average per solve. Ours: Python + Pinocchio on the machine below; "
+        "Paper: MATLAB on a desktop PC, average per solve. Ours: every method's attempt compiled "
+        "(Numba, the shared serial-chain kernel; `mink` is Python on MuJoCo), the sweep's targets "
+        "solved in parallel batches (`solve_batch`), each target timed on its own (its kernel "
+        "ticks plus its share of the Pinocchio FK re-check of its answer) on the machine below; "
         "mean over all targets, then over the targets that every method in the common set solved "
         f"(common set: {common}, as the paper removed positions any method failed).",
         "",
