@@ -10,13 +10,15 @@ Checked: well-formed XML, ``<robot>`` root, unique link and joint names, joint t
 child links that exist, a single tree (one root, one parent per link, no loop), finite numbers in
 origins, axes, limits, inertials and geometry, non-zero axes, ``<limit>`` on revolute and
 prismatic joints with ``lower <= upper``, and mimic joints that exist. Lengths are in metres and
-angles in radians, but only finiteness and signs are checked, not magnitudes.
+angles in radians, but only finiteness and signs are checked, not magnitudes. Numbers must read
+as urdfdom (Pinocchio's parser) reads them, stricter than Python's ``float``: see :func:`_number`.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import re
 from pathlib import Path
 
 from lxml import etree
@@ -31,20 +33,39 @@ JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "plan
 _LIMITED_TYPES = ("revolute", "prismatic")
 
 
+# A number as urdfdom (Pinocchio's URDF parser) reads one: C locale, ASCII digits, an optional
+# sign, decimal point and exponent. Python's float() is more lenient ("1_000", "１", "2 ").
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+_C_SPACE = " \t\n\r\v\f"  # what a C++ stream skips before a number
+
+
+def _number(word: str) -> float:
+    """Read one finite number as urdfdom does, else raise ``ValueError``.
+
+    urdfdom reads a scalar attribute whole, and each space-separated piece of a vector: leading
+    whitespace is skipped, and nothing may follow the number. What it cannot read it refuses,
+    or (a mass, an inertia) silently takes as 0; so digit separators, non-ASCII digits, a space
+    after a scalar or a tab between components are refused here too.
+    """
+    if not _NUMBER.fullmatch(word.lstrip(_C_SPACE)):
+        raise ValueError(f"not a number: {word!r}")
+    value = float(word)
+    if not math.isfinite(value):  # "1e999" is a number, but not a finite one
+        raise ValueError(f"not finite: {word!r}")
+    return value
+
+
 def _parse_floats(text: str | None, count: int) -> list[float] | None:
-    """Parse exactly ``count`` finite numbers separated by whitespace, else ``None``."""
+    """Parse exactly ``count`` finite numbers separated by spaces, else ``None``."""
     if text is None:
         return None
-    words = text.split()
+    words = [w for w in text.split(" ") if w]
     if len(words) != count:
         return None
     try:
-        values = [float(w) for w in words]
+        return [_number(w) for w in words]
     except ValueError:
         return None
-    if not all(math.isfinite(v) for v in values):
-        return None
-    return values
 
 
 class _Checker:
@@ -62,11 +83,11 @@ class _Checker:
             if required:
                 self.add(f"{owner}: missing {what}")
             return None
-        values = _parse_floats(text, 1)
-        if values is None:
+        try:
+            return _number(text)
+        except ValueError:
             self.add(f"{owner}: {what} {text!r} is not a finite number")
             return None
-        return values[0]
 
     def vector(self, owner: str, what: str, text: str | None, count: int = 3) -> list[float] | None:
         """Check an attribute of ``count`` numbers (absent is fine: URDF defaults to zeros)."""

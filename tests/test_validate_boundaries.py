@@ -91,6 +91,90 @@ def test_more_numbers_than_expected_are_refused() -> None:
     ]
 
 
+def _pinocchio_reads(mass: str = "1", xyz: str = "0 0 1") -> tuple[float, list[float]] | None:
+    """The mass and joint origin Pinocchio (urdfdom) loads, or None when it refuses the file."""
+    import pinocchio as pin
+
+    origin = f'<origin xyz="{xyz}"/>'
+    xml = robot(
+        link("base"), link("a", inertial(mass)), joint("j", "base", "a", body=origin + AXIS_LIMIT)
+    )
+    try:
+        model = pin.buildModelFromXML(xml)
+    except ValueError:
+        return None
+    return float(model.inertias[1].mass), [float(v) for v in model.jointPlacements[1].translation]
+
+
+@pytest.mark.parametrize(
+    ("text", "value"),
+    [
+        ("1", 1.0),
+        ("+2", 2.0),
+        (".5", 0.5),
+        ("5.", 5.0),
+        ("1E+3", 1000.0),
+        ("-2.5e-1", -0.25),
+        ("007", 7.0),
+        (" 3", 3.0),
+    ],
+)
+def test_numbers_urdfdom_reads_are_accepted(text: str, value: float) -> None:
+    assert _pinocchio_reads(mass=text) == (value, [0.0, 0.0, 1.0])
+    expected = [] if value >= 0 else [f"link 'a': negative mass {value}"]
+    assert one_link(inertial(text)) == expected
+
+
+@pytest.mark.parametrize(
+    ("text", "meant"),
+    [
+        ("1_000", 1000.0),
+        ("\uff11", 1.0),
+        ("\u0663", 3.0),
+        ("2 ", 2.0),
+        ("2\u00a0", 2.0),
+        ("4&#9;", 4.0),
+    ],
+)
+def test_numbers_urdfdom_misreads_are_refused(text: str, meant: float) -> None:
+    """Python's float() reads these (digit separators, full-width and Arabic-Indic digits,
+    whitespace after the number); urdfdom does not, and Pinocchio loads a mass of 0."""
+    read = _pinocchio_reads(mass=text)
+    assert read is None or read[0] != meant
+    problems = one_link(inertial(text))
+    assert len(problems) == 1
+    assert problems[0].startswith("link 'a': mass value ")
+    assert problems[0].endswith(" is not a finite number")
+
+
+@pytest.mark.parametrize("text", ["1e999", "-1e999", "1e", "0x10", "1.2.3", "--1", "."])
+def test_non_numbers_and_overflow_are_refused(text: str) -> None:
+    assert one_link(inertial(text)) == [f"link 'a': mass value {text!r} is not a finite number"]
+    xyz = f"0 {text} 0"
+    xml = robot(
+        link("base"), link("a"), joint("j", "base", "a", body=f'<origin xyz="{xyz}"/>' + AXIS_LIMIT)
+    )
+    assert validate_urdf_text(xml) == [f"joint 'j': origin xyz {xyz!r} is not 3 finite numbers"]
+
+
+def test_vectors_are_split_at_spaces_only() -> None:
+    """urdfdom splits a vector at spaces (runs of them are fine) and refuses other separators."""
+    assert _pinocchio_reads(xyz="  0  0   1 ") == (1.0, [0.0, 0.0, 1.0])
+    xml = robot(
+        link("base"),
+        link("a"),
+        joint("j", "base", "a", body='<origin xyz="  0  0   1 "/>' + AXIS_LIMIT),
+    )
+    assert validate_urdf_text(xml) == []
+    # (the messages show the attribute as Python's repr does: "\\xa0", "\\t")
+    for xyz, shown in [("0\u00a00\u00a01", r"0\xa00\xa01"), ("0&#9;0&#9;1", r"0\t0\t1")]:
+        assert _pinocchio_reads(xyz=xyz) is None
+        body = f'<origin xyz="{xyz}"/>' + AXIS_LIMIT
+        assert validate_urdf_text(
+            robot(link("base"), link("a"), joint("j", "base", "a", body=body))
+        ) == [f"joint 'j': origin xyz '{shown}' is not 3 finite numbers"]
+
+
 # --------------------------------------------------------------------------- inertials
 
 
