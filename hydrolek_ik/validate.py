@@ -213,13 +213,21 @@ def _parse(xml: str | bytes, checker: _Checker) -> etree._Element | None:
     if not data.strip():
         checker.add("empty document (not XML)")
         return None
-    parser = etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=False)
+    parser = etree.XMLParser(
+        resolve_entities=False,  # entity references stay unexpanded: no file is read (XXE)
+        # With entities unexpanded and no DTD loaded nothing is ever fetched, so no input can tell
+        # no_network=False apart: defence in depth, not mutated.
+        no_network=True,  # pragma: no mutate
+        huge_tree=False,  # libxml2's limits (depth 256, 10 MB nodes) refuse absurd documents
+    )
     try:
         root = etree.fromstring(data, parser)
     except etree.XMLSyntaxError as exc:
         checker.add(f"not well-formed XML: {exc}")
         return None
-    except (ValueError, TypeError) as exc:  # pragma: no cover - defensive
+    # Unreachable (lxml raises these for str with an encoding declaration or non-text input,
+    # and data is bytes): no input can kill a mutant of this line, so it is not mutated.
+    except (ValueError, TypeError) as exc:  # pragma: no cover, no mutate - defensive
         checker.add(f"not parsable XML: {exc}")
         return None
     if root is None:  # pragma: no cover - lxml raises instead
