@@ -21,6 +21,7 @@ from hydrolek_ik.solvers.kinematics import (
     NUMERICAL_ERROR,
     fk_pose,
     fk_scratch,
+    jit_inline,
     jit_kernel,
     log3,
     ticks,
@@ -43,7 +44,7 @@ def geometry_arrays(geom: object) -> tuple[np.ndarray, ...]:
     )
 
 
-@jit_kernel
+@jit_inline
 def tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec):  # type: ignore[no-untyped-def]
     """Error of the tip pose ``(pos, r)``: writes ``e`` (3 or 6 used), returns the two norms.
 

@@ -33,6 +33,7 @@ from hydrolek_ik.solvers.kinematics import (
     STALLED,
     fk_jacobian_work,
     fk_work,
+    jit_inline,
     jit_kernel,
     jit_parallel_kernel,
     ticks,
@@ -145,7 +146,7 @@ def pinv_step(jac, e, m, rcond, dq, b, v):  # type: ignore[no-untyped-def]
                 dq[k] += b[k, j] * (proj / s2)
 
 
-@jit_kernel
+@jit_inline
 def transpose_step(jac, e, m, gain, dq, jgrad):  # type: ignore[no-untyped-def]
     """``dq = gain * alpha * J^T e`` with eq. (12)'s ``alpha = |J^T e|^2 / |J J^T e|^2``.
 
@@ -175,7 +176,7 @@ def transpose_step(jac, e, m, gain, dq, jgrad):  # type: ignore[no-untyped-def]
         dq[k] *= f
 
 
-@jit_kernel
+@jit_inline
 def dls_step(jac, e, m, damping_sq, dq, lhs, y):  # type: ignore[no-untyped-def]
     """``dq = J^T y`` with ``(J J^T + damping_sq I) y = e`` (LU, partial pivoting).
 
@@ -219,7 +220,7 @@ def dls_step(jac, e, m, damping_sq, dq, lhs, y):  # type: ignore[no-untyped-def]
     return True
 
 
-@jit_kernel
+@jit_inline
 def _step(method, jac, e, m, param, gain, dq, mat, v, vec):  # type: ignore[no-untyped-def]
     """The method's step into ``dq``; False on a numerical failure or an unknown method."""
     if method == PINV:
@@ -236,7 +237,7 @@ def _step(method, jac, e, m, param, gain, dq, mat, v, vec):  # type: ignore[no-u
     return True
 
 
-@jit_kernel
+@jit_inline
 def _cap_and_saturate(q, dq, lower, upper, max_step):  # type: ignore[no-untyped-def]
     """Scale ``dq`` to ``max_step``, then ``q += clip(q + dq) - q``; returns the largest move."""
     n = q.shape[0]

@@ -241,7 +241,7 @@ def fk_work(n):  # type: ignore[no-untyped-def]
     return fk_scratch(n)
 
 
-@jit_kernel
+@jit_inline
 def fk_jacobian_work(  # type: ignore[no-untyped-def]
     q, rot, trans, axes, revolute, tip_rot, tip_trans, out_pos, out_rot, out_jac, work
 ):  # fmt: skip

@@ -28,13 +28,14 @@ from hydrolek_ik.solvers.kinematics import (
     STALLED,
     fk_jacobian_work,
     fk_work,
+    jit_inline,
     jit_kernel,
     jit_parallel_kernel,
     ticks,
 )
 
 
-@jit_kernel
+@jit_inline
 def _damped_step(jac, e, m, damping, dq, lhs, y):  # type: ignore[no-untyped-def]
     """``dq = J^T (J J^T + damping I)^-1 e`` for the first ``m`` rows (Cholesky). False on failure."""
     n = jac.shape[1]
@@ -169,7 +170,7 @@ def lm_iterations(  # type: ignore[no-untyped-def]
     return ITERATION_LIMIT, max_iter, checkpoint, since
 
 
-@jit_kernel
+@jit_inline
 def _cap_and_clip(q, dq, lower, upper, max_step, q_new):  # type: ignore[no-untyped-def]
     """Scale ``dq`` to ``max_step``, ``q_new = clip(q + dq)``; True if a limit clipped."""
     n = q.shape[0]
