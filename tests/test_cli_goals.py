@@ -37,7 +37,11 @@ def independent_check(model: CollisionModel, q_by_joint: dict[str, float]) -> bo
 
 
 def test_goal_json_contract_and_joint_clearance(hydrolek: RobotModel) -> None:
-    code, out, err = run("--collision", "solve", "--goal", *LEFT, "--goal", *RIGHT, "--json")
+    # A budget far above the run time: on a fresh clone the first collision check compiles
+    # its kernels inside this solve.
+    code, out, err = run(
+        "--collision", "solve", "--goal", *LEFT, "--goal", *RIGHT, "--json", "--timeout", "120"
+    )
     assert code == 0, err
     doc = json.loads(out)
     assert doc["success"] is True and doc["status"] == "converged"
