@@ -169,6 +169,9 @@ class CollisionChecker:
         self._local = threading.local()
         self._split_pairs()
         self._evaluate_static()
+        # Load (or compile, on a fresh install) the broad-phase kernels now, so that the
+        # first solve's budget measures the solve and not Numba.
+        self.check(np.concatenate([c.mid_configuration for c in self.chains]))
 
     # ------------------------------------------------------------------ construction
     def _split_pairs(self) -> None:
