@@ -184,10 +184,13 @@ def table2(data: ReproduceData) -> list[str]:
         *section("Section 6.3: Table II, time per solve (ms)"),
         "Paper: MATLAB on a desktop PC [paper: sec. 6.3], average per solve [inference: the "
         "shared notes; 1000 solves cannot take 0.8 ms]; which state-space matrices it timed is "
-        "not stated, so its row is quoted beside both of ours. Ours: Python + Pinocchio on the "
-        "machine below; mean over all targets, then over the targets that every method in the "
-        f"common set solved (common set: {common}, as the paper removed positions any method "
-        "failed [paper: sec. 6.3]).",
+        "not stated, so its row is quoted beside both of ours. Ours [this project]: every "
+        "method's attempt compiled (Numba, the shared serial-chain kernel; `mink` is Python on "
+        "MuJoCo), the sweep's targets solved in parallel batches (`solve_batch`), each target "
+        "timed on its own (its kernel ticks plus its share of the Pinocchio FK re-check of its "
+        "answer) on the machine below; mean over all targets, then over the targets that every "
+        f"method in the common set solved (common set: {common}, as the paper removed positions "
+        "any method failed [paper: sec. 6.3]).",
         "",
     ]
     head = [
