@@ -186,16 +186,15 @@ class ScatterPanel:
     vline: tuple[float, str] | None = None
 
 
-def _log_axis(ax: Any, which: str) -> None:
+def _log_axis(ax: Any, which: str, values: np.ndarray) -> None:
     """Log scale on ``which`` axis, labelled in plain numbers, no minor ticks (they cost
     seconds per figure in the layout): a tick per decade over a wide range, at 1-2-5 steps
     when the data span less than two decades (so a narrow range still has labels)."""
     from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
 
     (ax.set_xscale if which == "x" else ax.set_yscale)("log")
-    lim = ax.dataLim
-    lo, hi = (lim.x0, lim.x1) if which == "x" else (lim.y0, lim.y1)
-    narrow = lo > 0 and np.isfinite(hi) and hi / lo < 100
+    v = values[np.isfinite(values) & (values > 0)]
+    narrow = bool(v.size) and float(v.max()) / float(v.min()) < 100
     axis = ax.xaxis if which == "x" else ax.yaxis
     axis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0) if narrow else (1.0,), numticks=9))
     axis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
@@ -221,6 +220,7 @@ def plot_scatter_panels(
     axes = np.asarray(fig.subplots(rows, cols, squeeze=False, sharey=sharey)).ravel()
     _suptitle(fig, title)
     handles: dict[str, Any] = {}
+    all_y: list[np.ndarray] = []  # shared y axis: its ticks must fit every panel's values
     for ax, panel in zip(axes, panels, strict=False):
         for k, s in enumerate(panel.series):
             style = {
@@ -239,10 +239,14 @@ def plot_scatter_panels(
                     ref[0], color="0.25", linestyle=":", linewidth=1.2, label=ref[1]
                 )
                 handles.setdefault(ref[1], line)
+        shown = [(_floored(s.x, panel.xlog, panel.xfloor), _floored(s.y, panel.ylog, panel.yfloor))
+                 for s in panel.series]  # fmt: skip
         if panel.xlog:
-            _log_axis(ax, "x")
+            _log_axis(ax, "x", np.concatenate([x for x, _ in shown] or [np.ones(1)]))
         if panel.ylog:
-            _log_axis(ax, "y")
+            ys = [y for _, y in shown] or [np.ones(1)]
+            all_y.extend(ys)
+            _log_axis(ax, "y", np.concatenate(all_y if sharey else ys))
         ax.set_xlabel(panel.xlabel, fontsize=9)
         ax.set_ylabel(panel.ylabel, fontsize=9)
         ax.set_title(_wrapped(panel.title, 4.0), fontsize=10)
