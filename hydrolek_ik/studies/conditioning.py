@@ -250,6 +250,25 @@ def conditioning_facts(
     return facts
 
 
+def joint_grid(
+    chain: Chain, joints: tuple[int, int], grid: int, centre: npt.ArrayLike | None = None
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """A ``grid x grid`` slice of the joint space over two joints, the others at ``centre``.
+
+    Returns:
+        ``(values_i, values_j, qs)``: each joint's grid values over its limits and the
+        ``(grid * grid, n)`` configurations, joint ``i`` varying slowest (row-major).
+    """
+    i, j = joints
+    vi = np.linspace(chain.lower[i], chain.upper[i], grid)
+    vj = np.linspace(chain.lower[j], chain.upper[j], grid)
+    base = chain.mid_configuration if centre is None else np.asarray(centre, dtype=float)
+    qs = np.tile(base, (grid * grid, 1))
+    qs[:, i] = np.repeat(vi, grid)
+    qs[:, j] = np.tile(vj, grid)
+    return vi, vj, qs
+
+
 def conditioning_map(
     chain: Chain,
     joints: tuple[int, int],
@@ -265,11 +284,5 @@ def conditioning_map(
         ``(values_i, values_j, sigma)`` with ``sigma[a, b]`` at joint ``i`` = ``values_i[a]``
         and joint ``j`` = ``values_j[b]`` [rad or m].
     """
-    i, j = joints
-    vi = np.linspace(chain.lower[i], chain.upper[i], grid)
-    vj = np.linspace(chain.lower[j], chain.upper[j], grid)
-    base = chain.mid_configuration if centre is None else np.asarray(centre, dtype=float)
-    qs = np.tile(base, (grid * grid, 1))
-    qs[:, i] = np.repeat(vi, grid)
-    qs[:, j] = np.tile(vj, grid)
+    vi, vj, qs = joint_grid(chain, joints, grid, centre)
     return vi, vj, sigma_min(chain, qs, rows).reshape(grid, grid)

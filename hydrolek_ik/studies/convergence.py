@@ -37,6 +37,7 @@ from hydrolek_ik.solvers.state_space_convergence import (
     certify,
     iterations_per_decade,
 )
+from hydrolek_ik.studies.conditioning import joint_grid
 from hydrolek_ik.targets import sample_targets
 
 ANALYSIS_FORMAT = "hydrolek-ik/analysis@1"
@@ -208,14 +209,15 @@ class OrderAnalysis:
 
 
 def _map(
-    chain: Chain, solver: Any, joints: tuple[int, int], grid: int, rows: int, order: str
+    chain: Chain,
+    solver: StateSpaceSolver,
+    joints: tuple[int, int],
+    grid: int,
+    rows: int,
+    order: str,
 ) -> FloatArray:
-    i, j = joints
-    vi = np.linspace(chain.lower[i], chain.upper[i], grid)
-    vj = np.linspace(chain.lower[j], chain.upper[j], grid)
-    qs = np.tile(chain.mid_configuration, (grid * grid, 1))
-    qs[:, i] = np.repeat(vi, grid)
-    qs[:, j] = np.tile(vj, grid)
+    """The spectral radius over two joints (the others at mid-range), ``(grid, grid)``."""
+    _, _, qs = joint_grid(chain, joints, grid)
     return certify(solver, qs, rows, order).rho.reshape(grid, grid)
 
 
