@@ -436,10 +436,10 @@ def _batch_status(
 
 def kernel_status(code: int) -> Status:
     """The :class:`Status` of a kernel status code (RuntimeError if the code is unknown)."""
-    status = KERNEL_STATUS.get(code)
-    if status is None:
-        raise RuntimeError(f"a compiled kernel returned the unknown status code {code}")
-    return status
+    try:
+        return KERNEL_STATUS[code]
+    except KeyError:
+        raise RuntimeError(f"a compiled kernel returned the unknown status code {code}") from None
 
 
 __all__ = ["KERNEL_STATUS", "BatchRound", "CompiledSolver", "kernel_status"]

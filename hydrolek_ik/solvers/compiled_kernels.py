@@ -44,6 +44,41 @@ def geometry_arrays(geom: object) -> tuple[np.ndarray, ...]:
     )
 
 
+def packed_geometry(geometry: tuple[np.ndarray, ...]) -> np.ndarray:
+    """The arrays of :func:`geometry_arrays` in one flat float64 array (:func:`geometry_views`).
+
+    A single solve's kernel call then takes one array instead of eight: each array
+    argument costs the dispatcher a type check and an unboxing (about 0.6 us in all).
+    """
+    return np.ascontiguousarray(np.concatenate([np.ravel(a) for a in geometry]), dtype=np.float64)
+
+
+@jit_inline
+def geometry_views(packed):  # type: ignore[no-untyped-def]
+    """The tuple of :func:`geometry_arrays` as views of :func:`packed_geometry`'s array."""
+    n = (packed.shape[0] - 12) // 18
+    rot = packed[0 : 9 * n].reshape((n, 3, 3))
+    trans = packed[9 * n : 12 * n].reshape((n, 3))
+    axes = packed[12 * n : 15 * n].reshape((n, 3))
+    revolute = packed[15 * n : 16 * n]
+    tip_rot = packed[16 * n : 16 * n + 9].reshape((3, 3))
+    tip_trans = packed[16 * n + 9 : 16 * n + 12]
+    lower = packed[16 * n + 12 : 17 * n + 12]
+    upper = packed[17 * n + 12 : 18 * n + 12]
+    return rot, trans, axes, revolute, tip_rot, tip_trans, lower, upper
+
+
+@jit_kernel
+def clip_in_place(q, lower, upper):  # type: ignore[no-untyped-def]
+    """``q`` clipped to ``[lower, upper]`` in place; NaN stays NaN (as numpy's min/max)."""
+    for j in range(q.shape[0]):
+        v = q[j]
+        if v < lower[j]:
+            q[j] = lower[j]
+        elif v > upper[j]:
+            q[j] = upper[j]
+
+
 @jit_inline
 def tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec):  # type: ignore[no-untyped-def]
     """Error of the tip pose ``(pos, r)``: writes ``e`` (3 or 6 used), returns the two norms.

@@ -20,6 +20,7 @@ import numpy as np
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Result, Status
 from hydrolek_ik.solvers.base import Solver
+from hydrolek_ik.solvers.compiled_kernels import clip_in_place
 from hydrolek_ik.solvers.options import SolveOptions
 from hydrolek_ik.solvers.problem import Attempt, Problem
 from hydrolek_ik.targets import Target
@@ -65,29 +66,38 @@ def solve_lean(
         except (FloatingPointError, np.linalg.LinAlgError, ArithmeticError):
             outcome = Attempt(_NUMERICAL, 0)
         status = outcome.status
-        np.maximum(q, lower, out=q)
-        np.minimum(q, upper, out=q)
+        clip_in_place(q, lower, upper)
         pos, ori = problem.check(q)  # independent re-check by Pinocchio FK
         if not (math.isfinite(pos) and math.isfinite(ori)):  # NaN in q
             status, q = _NUMERICAL, first.copy()
             pos, ori = problem.check(q)
-        ok = pos <= tol_p and (not pose or ori <= tol_r)
-        if ok:
-            status = _CONVERGED
-        elif status is _CONVERGED:
-            status = Status.RECHECK_FAILED
         total += int(outcome.iterations)
+        if pos <= tol_p and (not pose or ori <= tol_r):  # solved: this attempt is the answer
+            return Result(
+                q=q,
+                success=True,
+                status=_CONVERGED,
+                iterations=total,
+                attempts=attempt,
+                position_error=pos,
+                orientation_error=ori if pose else None,
+                time_s=time.perf_counter() - t0,
+                solver=solver.name,
+                extras=dict(outcome.extras),
+            )
+        if status is _CONVERGED:
+            status = Status.RECHECK_FAILED
         score = pos + ori if pose else pos
-        if attempt == 1 or ok or score < best_score:
+        if attempt == 1 or score < best_score:
             best_q, best_status, best_pos, best_ori, best_score = q, status, pos, ori, score
             best_extras = outcome.extras
-        if ok or time.perf_counter() > deadline:
-            if not ok and attempt < opts.attempts:
+        if time.perf_counter() > deadline:
+            if attempt < opts.attempts:
                 best_status = Status.TIMEOUT
             break
     return Result(
         q=best_q,
-        success=best_status is _CONVERGED,
+        success=False,
         status=best_status,
         iterations=total,
         attempts=attempt,

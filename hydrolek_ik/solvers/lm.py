@@ -30,7 +30,7 @@ from hydrolek_ik.solvers import kinematics, lm_kernels
 from hydrolek_ik.solvers.base import Attempt, Problem, check_integer, check_positive
 from hydrolek_ik.solvers.clearance import clear_attempt
 from hydrolek_ik.solvers.compiled import BatchRound, CompiledSolver, kernel_status
-from hydrolek_ik.solvers.compiled_kernels import geometry_arrays
+from hydrolek_ik.solvers.compiled_kernels import geometry_arrays, packed_geometry
 
 #: Iterations per kernel call: the wall-clock budget is checked between chunks.
 _CHUNK = 256
@@ -91,6 +91,7 @@ class LMSolver(CompiledSolver):
 
     def setup(self) -> None:
         self._geometry = geometry_arrays(kinematics.ChainGeometry(self.chain))
+        self._packed = packed_geometry(self._geometry)
         self._no_rotation = np.eye(3)
         self._no_trace = np.empty((0, 2))
         self._tuning = {pose: self._kernel_tuning(pose) for pose in (False, True)}
@@ -98,7 +99,7 @@ class LMSolver(CompiledSolver):
         # time_s measures the solve and not Numba.
         lm_kernels.lm_attempt(
             self.chain.mid_configuration.copy(), np.zeros(3), self._no_rotation, False,
-            self._geometry, 1e-3, 1e-3, 1, self._tuning[False], self._no_trace, np.inf, 0,
+            self._packed, 1e-3, 1e-3, 1, self._tuning[False], self._no_trace, np.inf, 0,
         )  # fmt: skip
         self._warm_up_batch()
 
@@ -131,12 +132,19 @@ class LMSolver(CompiledSolver):
     def _kernel_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
         pose = problem.rotation is not None
         target_rot = problem.rotation if pose else self._no_rotation
+        if problem.trace is None and problem.max_iterations <= _CHUNK:  # one call: the usual case
+            code, iterations, _, _ = lm_kernels.lm_attempt(
+                q, problem.position, target_rot, pose, self._packed,
+                problem.position_tolerance, problem.orientation_tolerance,
+                problem.max_iterations, self._tuning[pose], self._no_trace, math.inf, 0,
+            )  # fmt: skip
+            return Attempt(kernel_status(code), iterations)
         done, checkpoint, since = 0, math.inf, 0
         while True:
             chunk = min(_CHUNK, problem.max_iterations - done)
             trace = np.empty((chunk, 2)) if problem.trace is not None else self._no_trace
             code, iterations, checkpoint, since = lm_kernels.lm_attempt(
-                q, problem.position, target_rot, pose, self._geometry,
+                q, problem.position, target_rot, pose, self._packed,
                 problem.position_tolerance, problem.orientation_tolerance, chunk,
                 self._tuning[pose], trace, checkpoint, since,
             )  # fmt: skip

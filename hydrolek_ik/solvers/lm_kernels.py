@@ -15,6 +15,7 @@ import numpy as np
 from hydrolek_ik.solvers.compiled_kernels import (
     ROUND_CHUNK,
     chunk_end,
+    geometry_views,
     load_start,
     record_attempt,
     record_work,
@@ -89,13 +90,14 @@ def lm_work(n):  # type: ignore[no-untyped-def]
 
 @jit_kernel
 def lm_attempt(  # type: ignore[no-untyped-def]
-    q, target_pos, target_rot, pose, geometry, tol_p, tol_r, max_iter, tuning, trace,
+    q, target_pos, target_rot, pose, packed, tol_p, tol_r, max_iter, tuning, trace,
     checkpoint, since,
 ):  # fmt: skip
-    """:func:`lm_iterations` on fresh scratch (one solve's chunk of iterations)."""
+    """:func:`lm_iterations` of one solve, on fresh scratch and the geometry of
+    :func:`~hydrolek_ik.solvers.compiled_kernels.packed_geometry` (one array to unbox)."""
     return lm_iterations(
-        q, target_pos, target_rot, pose, geometry, tol_p, tol_r, max_iter, tuning, trace,
-        checkpoint, since, lm_work(q.shape[0]),
+        q, target_pos, target_rot, pose, geometry_views(packed), tol_p, tol_r, max_iter,
+        tuning, trace, checkpoint, since, lm_work(q.shape[0]),
     )  # fmt: skip
 
 

@@ -99,7 +99,7 @@ class Problem:
         self.max_iterations = max_iterations
         self.deadline = deadline
         self.trace: list[tuple[float, float]] | None = None
-        self._err = np.zeros(self.dim)
+        self._err: FloatArray | None = None  # error()'s vector, made on first use
         self._target: list[float] = self.position.tolist()
 
     def error(self, q: FloatArray) -> tuple[FloatArray, float, float]:
@@ -113,6 +113,8 @@ class Problem:
         """
         translation, rotation = self.kinematics.placement(q)
         e = self._err
+        if e is None:
+            e = self._err = np.zeros(self.dim)
         e[:3] = self.position - translation
         pos_err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
         ori_err = 0.0
