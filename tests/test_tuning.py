@@ -255,9 +255,10 @@ def test_tiny_time_limit_writes_no_file(tmp_path: Path) -> None:
     assert time.perf_counter() - t0 < 10.0
     assert res.exit_code == 2, res.output
     assert "too short" in res.output and "--time-limit" in res.output
-    # Warm, one evaluation's cost is known ("takes about"); on a cold start (this test
-    # alone) not even one training solve finishes in time, and the message says that.
-    assert "evaluation takes about" in res.output or "not one training solve" in res.output
+    # Warm, one evaluation's cost is known ("takes about": of a cut-short or, with the
+    # compiled batches, a whole start-point evaluation); on a cold start (this test alone)
+    # not even one training solve finishes in time, and the message says that.
+    assert "takes about" in res.output or "not one training solve" in res.output
     assert "Traceback" not in res.output
     assert not out.exists()
 

@@ -126,7 +126,7 @@ def state_space_iterations(  # type: ignore[no-untyped-def]
     )  # fmt: skip
 
 
-@jit_kernel
+@jit_inline
 def state_space_steps(  # type: ignore[no-untyped-def]
     q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
     a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, tol_p, tol_r, x, counters,
