@@ -55,6 +55,7 @@ def test_batch_times_fall_back_to_shared_wall_time(
     right_arm: Chain, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setattr(kernels.TickClock, "MIN_CALIBRATION_S", 1e9)  # never calibrated
+    monkeypatch.setattr(kernels.TickClock, "process_rate", 0.0)  # and no earlier rate
     targets = sample_targets(right_arm, 50, seed=2)
     t0 = time.perf_counter()
     batch = create_solver("lm", right_arm).solve_batch(targets)
@@ -89,15 +90,28 @@ def test_seeds_must_match_the_targets(right_arm: Chain) -> None:
         create_solver("lm", right_arm).solve_batch(targets, seeds=[1, 2, -3])
 
 
-def test_large_batch_rechecked_beside_the_kernels(right_arm: Chain) -> None:
-    # More targets than the first block: converged blocks are re-checked by the background
-    # thread while later blocks solve; answers and errors equal the single solves'.
+def test_large_batch_rechecked_beside_the_kernels(
+    right_arm: Chain, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # A first block on the calling thread, then parallel blocks; converged blocks are
+    # re-checked by the background thread while later blocks solve. Answers and errors
+    # equal the single solves'.
     solver = create_solver("lm", right_arm)
-    count = 4 * solver.batch_block + 17
+    monkeypatch.setattr(solver, "serial_seconds", 1e-6)  # every later block parallel
+    modes: list[bool] = []
+    run_block = solver._run_block
+
+    def spy(r, serial):  # type: ignore[no-untyped-def]
+        modes.append(serial)
+        run_block(r, serial)
+
+    monkeypatch.setattr(solver, "_run_block", spy)
+    count = solver.background_recheck + 17
     targets = sample_targets(right_arm, count, seed=9)
     batch = solver.solve_batch(targets)
+    assert modes[0] and not all(modes)
     assert batch.successes >= 0.98 * count
-    for i in range(0, count, 13):
+    for i in range(0, count, 97):
         single = solver.solve(targets[i])
         assert bool(batch.success[i]) == single.success
         assert batch[i].status is single.status
@@ -108,6 +122,25 @@ def test_large_batch_rechecked_beside_the_kernels(right_arm: Chain) -> None:
         batch.position_error[5], abs=1e-15
     )
     assert np.all(batch.time_s > 0)
+
+
+def test_small_batch_runs_on_the_calling_thread(
+    right_arm: Chain, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Little compute: no parallel block (waking the threads would cost more than the work).
+    solver = create_solver("lm", right_arm)
+    modes: list[bool] = []
+    run_block = solver._run_block
+
+    def spy(r, serial):  # type: ignore[no-untyped-def]
+        modes.append(serial)
+        run_block(r, serial)
+
+    monkeypatch.setattr(solver, "_run_block", spy)
+    targets = sample_targets(right_arm, 300, seed=3)
+    batch = solver.solve_batch(targets, options=SolveOptions(attempts=3))
+    assert modes and all(modes)
+    assert len(np.unique(batch.time_s)) > len(targets) // 2  # ticks, calibrated earlier
 
 
 def test_batch_statuses_from_kernel_codes() -> None:

@@ -99,9 +99,18 @@ class BatchRound:
 class CompiledSolver(Solver):
     """A solver whose attempt runs in compiled code; its Python reference stays for tests."""
 
-    #: Targets of the first parallel block of a batch round; the budget is checked between
-    #: blocks, and later blocks are sized to about :attr:`block_seconds` of compute each.
-    batch_block: ClassVar[int] = 256
+    #: Targets of a batch's first block, run on the calling thread to measure the cost of
+    #: one attempt; the budget is checked between blocks, and later blocks are sized to
+    #: about :attr:`block_seconds` of compute each.
+    batch_block: ClassVar[int] = 64
+    #: What is left of a round runs on the calling thread alone when its estimated
+    #: compute is below this [s]: waking the kernel threads costs microseconds on an idle
+    #: machine, but a scheduler tick or more on a busy one (4-16 ms measured on the
+    #: shared 2-core machine of ``benchmarks/speed.py``, about 5 ms even at load 1.5), and
+    #: a parallel block waits for every thread it woke.
+    serial_seconds: ClassVar[float] = 5e-3
+    #: Batches at least this large are re-checked beside the kernels (background thread).
+    background_recheck: ClassVar[int] = 4096
     #: Aimed compute time of one parallel block per thread [s]: long enough that starting
     #: the threads costs little (on a loaded machine a woken thread may wait a scheduler
     #: tick, ~4 ms, before it runs, and the block waits for it), short enough to keep the
@@ -181,6 +190,7 @@ class CompiledSolver(Solver):
         Subclasses call this at the end of :meth:`setup`, so that the first timed batch
         measures the solve and not Numba.
         """
+        kinematics.TickClock.calibrate()  # short batches time their targets with it
         one = TargetSet(np.zeros((1, 3)))
         # Writable starts, as solve_batch passes them (a read-only view would compile a
         # second signature, loaded at the first timed batch).
@@ -207,7 +217,7 @@ class CompiledSolver(Solver):
         attempts, plus its share of the Pinocchio re-check (the time of the group it was
         re-checked in over the group's size: one FK each). With T kernel threads these
         times sum to about T times the batch's wall time, or T + 1 times when the
-        re-check ran beside the kernels (batches larger than :attr:`batch_block`); if
+        re-check ran beside the kernels (batches of :attr:`background_recheck` or more); if
         the tick counter is unusable, each block's wall time is shared equally. Targets
         may come with their own restart seeds (``seeds``, as :meth:`Solver.solve_batch`).
         No traces.
@@ -225,8 +235,12 @@ class CompiledSolver(Solver):
         self.require_target_kind(tset.has_orientation)
         restarts = self._restart_source(len(tset), opts, seeds)
         r = self._first_round(tset, self._batch_starts(len(tset), q0), opts)
+        kinematics.TickClock.calibrate()  # once per process (setup does it already)
         check = BatchRecheck(
-            self.chain, r.positions, tset.rotations, background=len(tset) > self.batch_block
+            self.chain,
+            r.positions,
+            tset.rotations,
+            background=len(tset) >= self.background_recheck,
         )
         clock = kinematics.TickClock()
         timed_out, shared = self._run_rounds(r, opts, progress, restarts, check, clock)
@@ -281,16 +295,14 @@ class CompiledSolver(Solver):
     ) -> tuple[npt.NDArray[np.bool_], FloatArray]:
         """All attempt rounds; returns the timed-out flags and the block-shared wall times.
 
-        Targets that converge in a block are final: they go to ``check`` right away. The
-        next block's size comes from the last block's compute time per target (its tick
-        counts, which leave out the wait for the threads to start).
+        Targets that converge in a block are final: they go to ``check`` right away. Block
+        sizes and thread counts come from :class:`_BlockPlan`.
         """
-        threads = max(1, numba.get_num_threads())
+        plan = _BlockPlan(self, clock)
         count = r.q.shape[0]
         timed_out = np.zeros(count, dtype=np.bool_)
         shared = np.zeros(count)
         deadline = time.perf_counter() + opts.timeout * max(1, count)
-        size = self.batch_block
         lower, upper = self.chain.lower, self.chain.upper
         for attempt in range(opts.attempts):
             active = np.flatnonzero(~r.done).astype(np.int64)
@@ -303,19 +315,17 @@ class CompiledSolver(Solver):
                 if time.perf_counter() > deadline:
                     timed_out[active[lo:]] = True  # this round never ran for them
                     break
+                size, serial = plan.next(active.size - lo)
                 block = np.ascontiguousarray(active[lo : lo + size])
                 lo += block.size
                 t0 = time.perf_counter()
                 ticks_before = int(r.ticks[block].sum())
-                self._batch_round(dataclasses.replace(r, block=block, attempt=attempt))
+                self._run_block(dataclasses.replace(r, block=block, attempt=attempt), serial)
                 elapsed = time.perf_counter() - t0
                 shared[block] += elapsed / block.size
                 final = block[r.done[block]]
                 check.submit(np.clip(r.q[final], lower, upper), final)
-                rate = clock.rate_so_far()
-                if rate > 0.0:  # compute per thread, without the threads' start-up
-                    elapsed = (int(r.ticks[block].sum()) - ticks_before) / rate / threads
-                size = _next_block(size, elapsed, self.block_seconds, self.max_block)
+                plan.record(block.size, int(r.ticks[block].sum()) - ticks_before, elapsed, serial)
             if timed_out.any():
                 break
             if progress is not None:
@@ -323,6 +333,18 @@ class CompiledSolver(Solver):
         if progress is not None:
             progress(count)
         return timed_out, shared
+
+    def _run_block(self, r: BatchRound, serial: bool) -> None:
+        """One round kernel call, on the calling thread alone when ``serial``."""
+        if not serial:
+            self._batch_round(r)
+            return
+        threads = numba.get_num_threads()  # thread-local in Numba: other callers keep theirs
+        numba.set_num_threads(1)
+        try:
+            self._batch_round(r)
+        finally:
+            numba.set_num_threads(threads)
 
     def _recheck_batch(
         self,
@@ -356,12 +378,41 @@ class CompiledSolver(Solver):
         )
 
 
-def _next_block(size: int, elapsed: float, aim: float, largest: int) -> int:
-    """The next block's size: about ``aim`` seconds at the last block's rate (growing at
-    most 16-fold, at least 16 targets, at most ``largest``)."""
-    if elapsed <= 0.0:
-        return min(largest, 16 * size)
-    return max(16, min(largest, 16 * size, int(size * aim / elapsed)))
+class _BlockPlan:
+    """Sizes and thread counts of a batch's blocks, from the compute each target took so far.
+
+    The first block (:attr:`CompiledSolver.batch_block` targets) runs on the calling
+    thread and measures the compute per target; what is left of a round then runs on
+    that thread too when it needs less than :attr:`CompiledSolver.serial_seconds`, else
+    on all threads in blocks of about :attr:`CompiledSolver.block_seconds` per thread.
+    Compute comes from the targets' tick counts (which leave out waiting for threads).
+    """
+
+    def __init__(self, solver: CompiledSolver, clock: kinematics.TickClock) -> None:
+        self.first = solver.batch_block
+        self.serial_s = solver.serial_seconds
+        self.aim = solver.block_seconds
+        self.largest = solver.max_block
+        self.threads = max(1, numba.get_num_threads())
+        self.clock = clock
+        self.per_target: float | None = None  # compute seconds per target attempt
+
+    def next(self, remaining: int) -> tuple[int, bool]:
+        """``(targets, serial)`` of the next block, ``remaining`` targets left in the round."""
+        if self.per_target is None:
+            return min(remaining, self.first), True
+        if self.threads == 1 or self.per_target * remaining < self.serial_s:
+            return remaining, True
+        size = int(self.aim * self.threads / max(self.per_target, 1e-9))
+        return min(remaining, max(16, min(self.largest, size))), False
+
+    def record(self, size: int, ticks: int, elapsed: float, serial: bool) -> None:
+        """A block of ``size`` targets took ``ticks`` of compute (``elapsed`` s of wall)."""
+        rate = self.clock.rate_so_far()
+        if rate > 0.0:
+            self.per_target = ticks / rate / size
+        else:  # not calibrated yet: the wall clock, times the threads that ran
+            self.per_target = elapsed * (1 if serial else self.threads) / size
 
 
 class _Restarts:

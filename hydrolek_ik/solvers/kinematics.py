@@ -350,13 +350,18 @@ class TickClock:
     """Converts kernel :func:`ticks` to seconds, calibrated against ``time.perf_counter``.
 
     Usage: ``clock = TickClock()`` before a compiled batch, ``clock.stop()`` after it; then
-    ``clock.seconds(tick_counts)``. The rate is measured over the batch itself (no sleep);
-    when the counter is unavailable (0) or the run too short to calibrate, :attr:`usable`
-    is False and callers share the wall time equally instead.
+    ``clock.seconds(tick_counts)``. The rate is measured over the batch itself (no sleep)
+    when it lasts at least :attr:`MIN_CALIBRATION_S`; a shorter batch uses the rate of the
+    process's last long-enough window (:meth:`calibrate` measures one, busy, once), since
+    the counter runs at a constant rate. When the counter is unavailable (0), or no
+    window was ever long enough, :attr:`usable` is False and callers share the wall time
+    equally instead.
     """
 
     #: Shortest run [s] over which the tick rate is trusted.
     MIN_CALIBRATION_S = 2e-3
+    #: Ticks per second of the last long-enough window in this process (0.0: none yet).
+    process_rate = 0.0
 
     def __init__(self) -> None:
         ticks()  # compiled (or loaded) before the window opens
@@ -367,10 +372,12 @@ class TickClock:
 
     def stop(self) -> None:
         """End the calibration window."""
-        k1 = int(ticks())
+        self.rate = self.rate_so_far()
         self.elapsed = time.perf_counter() - self._t0
-        if self._k0 > 0 and k1 > self._k0 and self.elapsed >= self.MIN_CALIBRATION_S:
-            self.rate = (k1 - self._k0) / self.elapsed
+        if self.rate > 0.0:
+            TickClock.process_rate = self.rate
+        else:
+            self.rate = TickClock.process_rate
 
     def rate_so_far(self) -> float:
         """Ticks per second measured since construction (0.0 until the window is long enough)."""
@@ -379,6 +386,17 @@ class TickClock:
         if self._k0 > 0 and k1 > self._k0 and elapsed >= self.MIN_CALIBRATION_S:
             return (k1 - self._k0) / elapsed
         return 0.0
+
+    @classmethod
+    def calibrate(cls, seconds: float = 5e-3) -> float:
+        """Measure :attr:`process_rate` over a busy window of ``seconds`` if none is known yet."""
+        if cls.process_rate <= 0.0 and seconds >= cls.MIN_CALIBRATION_S:
+            clock = cls()
+            end = clock._t0 + seconds
+            while time.perf_counter() < end:
+                pass
+            clock.stop()
+        return cls.process_rate
 
     @property
     def usable(self) -> bool:

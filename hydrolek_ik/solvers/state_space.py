@@ -286,6 +286,7 @@ class StateSpaceSolver(CompiledSolver):
 
     def _warm_up_batch(self) -> None:
         """Load the round kernel with one error dimension B fits (its types do not depend on it)."""
+        kinematics.TickClock.calibrate()  # short batches time their targets with it
         one = TargetSet(np.zeros((1, 3)))
         r = self._first_round(one, self._batch_starts(1, None), SolveOptions())
         self._batch_round(dataclasses.replace(r, pose=6 in self._tables and 3 not in self._tables))
