@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from hydrolek_ik.solvers.kinematics import (
+    CONVERGED,
     NUMERICAL_ERROR,
     fk_pose,
     fk_scratch,
@@ -141,6 +142,7 @@ def load_start(i, starts, q):  # type: ignore[no-untyped-def]
 def record_attempt(  # type: ignore[no-untyped-def]
     i, attempt, code, iterations, t0, q, starts, target_pos, target_rot, pose, geometry,
     tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks, work,
+    last_pos, last_rot, last_known,
 ):  # fmt: skip
     """Book attempt ``attempt`` of target ``i`` (its end state ``q``, modified here).
 
@@ -151,15 +153,23 @@ def record_attempt(  # type: ignore[no-untyped-def]
     up, ``out_attempts[i]`` becomes ``attempt + 1``, ``out_done[i]`` is set on
     convergence, and the ticks since ``t0`` (from
     :func:`~hydrolek_ik.solvers.kinematics.ticks`) add to ``out_ticks[i]``. ``work`` is
-    from :func:`record_work`.
+    from :func:`record_work`. With ``last_known``, ``(last_pos, last_rot)`` is the tip
+    pose the attempt evaluated last: when it converged there and the clip leaves ``q``
+    unchanged, that pose is the FK of ``q`` (bit for bit) and is not computed again.
     """
     rot, trans, axes, revolute, tip_rot, tip_trans, lower, upper = geometry
     scratch, pos, r, e, rel, vec = work
     n = q.shape[0]
+    clipped = False
     for j in range(n):
-        q[j] = min(max(q[j], lower[j]), upper[j])
-    fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos, r)
-    pos_err, ori_err = tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec)
+        v = min(max(q[j], lower[j]), upper[j])
+        clipped |= v != q[j]
+        q[j] = v
+    if last_known and code == CONVERGED and not clipped:
+        pos_err, ori_err = tip_error(last_pos, last_rot, target_pos, target_rot, pose, e, rel, vec)
+    else:
+        fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos, r)
+        pos_err, ori_err = tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec)
     if not (math.isfinite(pos_err) and math.isfinite(ori_err)):
         code = NUMERICAL_ERROR
         load_start(i, starts, q)

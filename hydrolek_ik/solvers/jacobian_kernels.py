@@ -360,5 +360,5 @@ def jacobian_batch_round(  # type: ignore[no-untyped-def]
             record_attempt(
                 i, attempt, code, its, t0, q, starts, target_pos[i], target_rot[i], pose,
                 geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts,
-                out_done, out_ticks, rec,
+                out_done, out_ticks, rec, work[0], work[1], True,
             )  # fmt: skip

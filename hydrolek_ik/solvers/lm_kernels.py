@@ -101,7 +101,7 @@ def lm_attempt(  # type: ignore[no-untyped-def]
     )  # fmt: skip
 
 
-@jit_kernel
+@jit_inline
 def lm_iterations(  # type: ignore[no-untyped-def]
     q, target_pos, target_rot, pose, geometry, tol_p, tol_r, max_iter, tuning, trace,
     checkpoint, since, work,
@@ -229,5 +229,5 @@ def lm_batch_round(  # type: ignore[no-untyped-def]
             record_attempt(
                 i, attempt, st, its, t0, q, starts, target_pos[i], target_rot[i], pose,
                 geometry, tol_p, tol_r, out_q, out_best, out_status, out_iter, out_attempts,
-                out_done, out_ticks, rec,
+                out_done, out_ticks, rec, work[0], work[2], True,
             )  # fmt: skip

@@ -300,5 +300,5 @@ def state_space_batch_round(  # type: ignore[no-untyped-def]
             record_attempt(
                 i, attempt, code, iterations, t0, q, starts, target_pos[i], target_rot[i],
                 pose, geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter,
-                out_attempts, out_done, out_ticks, rec,
+                out_attempts, out_done, out_ticks, rec, work[1], work[2], True,
             )  # fmt: skip
