@@ -55,10 +55,14 @@ def recheck_errors(
     tips = np.empty((count, 3))
     ori_err = np.full(count, np.nan)
     if rotations is None:
-        for i, qi in enumerate(q):
+        # Copied through memoryviews: slice assignment costs less than numpy's setitem.
+        out, source = memoryview(tips).cast("B").cast("d"), memoryview(translation)
+        j = 0
+        for qi in q:
             fk(model, data, qi)
             update(model, data, tip)
-            tips[i] = translation
+            out[j : j + 3] = source
+            j += 3
     else:
         rotation = placement.rotation
         log3 = pin.log3
