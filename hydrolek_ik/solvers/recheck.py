@@ -56,7 +56,7 @@ def recheck_errors(
     ori_err = np.full(count, np.nan)
     if rotations is None:
         # Copied through memoryviews: slice assignment costs less than numpy's setitem.
-        out, source = memoryview(tips).cast("B").cast("d"), memoryview(translation)
+        out, source = tips.data.cast("B").cast("d"), translation.data
         j = 0
         for qi in q:
             fk(model, data, qi)
