@@ -55,7 +55,7 @@ import pinocchio as pin
 
 import hydrolek_ik
 from hydrolek_ik import SolveOptions, create_solver, load_chain, sample_targets
-from hydrolek_ik.example_robots import example_robot_urdf
+from hydrolek_ik.example_robots import EXAMPLE_ROBOTS, example_robot_urdf
 from hydrolek_ik.model import Chain
 from hydrolek_ik.sweep import environment_info
 from hydrolek_ik.targets import Target, TargetSet
@@ -125,9 +125,13 @@ def make_robot(key: str, n: int) -> Robot:
             False,
         )
         label = "A HydroLek right, position"
-    else:
+    elif key == "B":
         urdf, base, tip, pose = panda_urdf(), "panda_link0", "panda_hand_tcp", True
         label = "B Panda, full pose"
+    else:  # "C", used by speed_peers.py
+        ur5 = EXAMPLE_ROBOTS["ur5"]
+        urdf, base, tip, pose = example_robot_urdf("ur5"), ur5.base, ur5.tip, True
+        label = "C UR5, full pose"
     chain = load_chain(urdf, base, tip)
     targets = sample_targets(chain, n, seed=0, orientation=pose)
     warm = sample_targets(chain, WARMUP, seed=1, orientation=pose)
@@ -248,7 +252,8 @@ def parent_to_base(robot: Robot) -> np.ndarray:
     return np.array((data.oMf[fid[parent]].inverse() * data.oMf[fid[robot.base]]).homogeneous)
 
 
-def rtb_plans(robot: Robot) -> list[Plan]:
+def rtb_plans(robot: Robot, tol: float = RTB_TOL) -> list[Plan]:
+    """``ik_LM`` with random restarts and with one start; ``tol`` on its residual 0.5 |e|^2."""
     try:
         import roboticstoolbox as rtb
         from roboticstoolbox.models.URDF.URDFRobot import URDF_file
@@ -282,12 +287,12 @@ def rtb_plans(robot: Robot) -> list[Plan]:
     limits = "joint_limits=True: a search ending outside the limits is rejected"
     plans = []
     for mode, slimit in (
-        (f"ik_LM chan, ilimit 30, slimit 100 (random restarts), tol {RTB_TOL:g}", 100),
-        (f"ik_LM chan, ilimit 30, slimit 1 (one start), tol {RTB_TOL:g}", 1),
+        (f"ik_LM chan, ilimit 30, slimit 100 (random restarts), tol {tol:g}", 100),
+        (f"ik_LM chan, ilimit 30, slimit 1 (one start), tol {tol:g}", 1),
     ):
 
         def solve(tep: np.ndarray, slimit=slimit) -> tuple[np.ndarray, bool]:
-            sol = ets.ik_LM(tep, q0=mid, slimit=slimit, tol=RTB_TOL, mask=mask, joint_limits=True)
+            sol = ets.ik_LM(tep, q0=mid, slimit=slimit, tol=tol, mask=mask, joint_limits=True)
             return np.asarray(sol.q, dtype=float), bool(sol.success)
 
         plans.append(Plan(ver, mode, lambda m, t: to_peer @ m, solve, limits))
@@ -340,7 +345,8 @@ def ikpy_plans(robot: Robot, subsample: int) -> list[Plan]:
     ]
 
 
-def pink_plans(robot: Robot) -> list[Plan]:
+def pink_plans(robot: Robot, pos_tol: float = POS_TOL, rot_tol: float = ROT_TOL) -> list[Plan]:
+    """pink's differential IK loop, stopping once within ``pos_tol`` [m] (and ``rot_tol`` [rad])."""
     try:
         import daqp  # noqa: F401  (pink's QP backend here)
         import pink
@@ -371,8 +377,8 @@ def pink_plans(robot: Robot) -> list[Plan]:
         conf.update(mid)
         for step in range(PINK_STEPS + 1):
             cur = conf.get_transform_frame_to_world(tip)
-            if np.linalg.norm(cur.translation - goal.translation) <= POS_TOL and (
-                not pose or np.linalg.norm(pin.log3(goal.rotation @ cur.rotation.T)) <= ROT_TOL
+            if np.linalg.norm(cur.translation - goal.translation) <= pos_tol and (
+                not pose or np.linalg.norm(pin.log3(goal.rotation @ cur.rotation.T)) <= rot_tol
             ):
                 return conf.q.copy(), True
             if step == PINK_STEPS:
@@ -388,7 +394,8 @@ def pink_plans(robot: Robot) -> list[Plan]:
 
     mode = (
         f"solve_ik daqp {version('daqp')}, FrameTask (orientation cost {1.0 if pose else 0.0:g}), "
-        f"dt 1, damping 1e-6, <= {PINK_STEPS} steps, stop at 1 mm" + (" / 1e-3 rad" if pose else "")
+        f"dt 1, damping 1e-6, <= {PINK_STEPS} steps, stop at {pos_tol * 1e3:g} mm"
+        + (f" / {rot_tol:g} rad" if pose else "")
     )
     return [
         Plan(
