@@ -406,7 +406,7 @@ def throughput(
         f"\n## 5. Batches near the machine's limit: {big} targets, 1 mm, every answer re-checked ({cores} cores, {numba.get_num_threads()} kernel threads)\n"
     )
     say(
-        "| method | solved | verified solves/s | CPU us/solve (all threads) | kernel rounds alone: "
+        "| method | solved | verified solves/s: median (best) | CPU us/solve (all threads) | kernel rounds alone: "
         "solves/s (CPU us) | kernel compute, 1 thread: CPU us | re-check alone: solves/s (CPU us) | "
         "re-check share of the compute | bare FK loop: us (CPU us) | cores / CPU per solve: "
         "measured / compute only |"
@@ -415,6 +415,7 @@ def throughput(
     for label in labels:
         row = {k: float(np.median(v)) for k, v in rows[label].items()}
         verified = big / row["wall"]
+        best = big / min(rows[label]["wall"])
         cpu = row["cpu"] / big * 1e6
         compute = (row["kernel_1t_cpu"] + row["recheck_cpu"]) / big  # no waiting threads
         share = row["recheck_cpu"] / (row["kernel_1t_cpu"] + row["recheck_cpu"])
@@ -423,6 +424,7 @@ def throughput(
         result[f"limit_{label}"] = {
             **row,
             "verified_per_s": verified,
+            "best_verified_per_s": best,
             "cpu_us": cpu,
             "projection_per_s": projection,
             "compute_limit_per_s": limit,
@@ -430,7 +432,7 @@ def throughput(
             "successes": successes[label],
         }
         say(
-            f"| {label} | {successes[label]}/{big} | {verified:,.0f} | {cpu:.2f} | "
+            f"| {label} | {successes[label]}/{big} | {verified:,.0f} ({best:,.0f}) | {cpu:.2f} | "
             f"{big / row['kernel']:,.0f} ({row['kernel_cpu'] / big * 1e6:.2f}) | "
             f"{row['kernel_1t_cpu'] / big * 1e6:.2f} | "
             f"{big / row['recheck']:,.0f} ({row['recheck_cpu'] / big * 1e6:.2f}) | {100 * share:.0f} % | "
