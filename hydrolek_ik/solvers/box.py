@@ -4,7 +4,8 @@ The compiled attempts read the joint limits from the last two entries of their g
 tuple (:func:`~hydrolek_ik.solvers.compiled_kernels.geometry_arrays`). A
 :class:`~hydrolek_ik.solvers.problem.Problem` with its own box (tracking bounds each
 joint's step by its speed limit times the time step) is solved by passing a tuple whose
-limits are that box: :func:`box_geometry` builds it per solve.
+limits are that box: :func:`box_geometry` builds it per solve (:func:`box_packed` for
+the single-array form of a single solve).
 """
 
 from __future__ import annotations
@@ -38,4 +39,16 @@ def box_geometry(geometry: tuple[np.ndarray, ...], problem: Problem) -> tuple[np
     return (*geometry[:6], kernel_array(problem.lower), kernel_array(problem.upper))
 
 
-__all__ = ["box_geometry", "kernel_array"]
+def box_packed(packed: FloatArray, problem: Problem) -> FloatArray:
+    """The packed geometry (:func:`~hydrolek_ik.solvers.compiled_kernels.packed_geometry`)
+    with its limits replaced by the problem's box (``packed`` itself if unbounded)."""
+    if not problem.bounded:
+        return packed
+    n = (packed.shape[0] - 12) // 18
+    boxed = packed.copy()
+    boxed[16 * n + 12 : 17 * n + 12] = problem.lower
+    boxed[17 * n + 12 : 18 * n + 12] = problem.upper
+    return boxed
+
+
+__all__ = ["box_geometry", "box_packed", "kernel_array"]

@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from hydrolek_ik.solvers.kinematics import (
+    CONVERGED,
     NUMERICAL_ERROR,
     fk_pose,
     fk_scratch,
@@ -42,6 +43,41 @@ def geometry_arrays(geom: object) -> tuple[np.ndarray, ...]:
         np.array(getattr(geom, name), dtype=np.float64, order="C", copy=True)
         for name in ("rot", "trans", "axes", "revolute", "tip_rot", "tip_trans", "lower", "upper")
     )
+
+
+def packed_geometry(geometry: tuple[np.ndarray, ...]) -> np.ndarray:
+    """The arrays of :func:`geometry_arrays` in one flat float64 array (:func:`geometry_views`).
+
+    A single solve's kernel call then takes one array instead of eight: each array
+    argument costs the dispatcher a type check and an unboxing (about 0.6 us in all).
+    """
+    return np.ascontiguousarray(np.concatenate([np.ravel(a) for a in geometry]), dtype=np.float64)
+
+
+@jit_inline
+def geometry_views(packed):  # type: ignore[no-untyped-def]
+    """The tuple of :func:`geometry_arrays` as views of :func:`packed_geometry`'s array."""
+    n = (packed.shape[0] - 12) // 18
+    rot = packed[0 : 9 * n].reshape((n, 3, 3))
+    trans = packed[9 * n : 12 * n].reshape((n, 3))
+    axes = packed[12 * n : 15 * n].reshape((n, 3))
+    revolute = packed[15 * n : 16 * n]
+    tip_rot = packed[16 * n : 16 * n + 9].reshape((3, 3))
+    tip_trans = packed[16 * n + 9 : 16 * n + 12]
+    lower = packed[16 * n + 12 : 17 * n + 12]
+    upper = packed[17 * n + 12 : 18 * n + 12]
+    return rot, trans, axes, revolute, tip_rot, tip_trans, lower, upper
+
+
+@jit_kernel
+def clip_in_place(q, lower, upper):  # type: ignore[no-untyped-def]
+    """``q`` clipped to ``[lower, upper]`` in place; NaN stays NaN (as numpy's min/max)."""
+    for j in range(q.shape[0]):
+        v = q[j]
+        if v < lower[j]:
+            q[j] = lower[j]
+        elif v > upper[j]:
+            q[j] = upper[j]
 
 
 @jit_inline
@@ -106,6 +142,7 @@ def load_start(i, starts, q):  # type: ignore[no-untyped-def]
 def record_attempt(  # type: ignore[no-untyped-def]
     i, attempt, code, iterations, t0, q, starts, target_pos, target_rot, pose, geometry,
     tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks, work,
+    last_pos, last_rot, last_known,
 ):  # fmt: skip
     """Book attempt ``attempt`` of target ``i`` (its end state ``q``, modified here).
 
@@ -116,15 +153,23 @@ def record_attempt(  # type: ignore[no-untyped-def]
     up, ``out_attempts[i]`` becomes ``attempt + 1``, ``out_done[i]`` is set on
     convergence, and the ticks since ``t0`` (from
     :func:`~hydrolek_ik.solvers.kinematics.ticks`) add to ``out_ticks[i]``. ``work`` is
-    from :func:`record_work`.
+    from :func:`record_work`. With ``last_known``, ``(last_pos, last_rot)`` is the tip
+    pose the attempt evaluated last: when it converged there and the clip leaves ``q``
+    unchanged, that pose is the FK of ``q`` (bit for bit) and is not computed again.
     """
     rot, trans, axes, revolute, tip_rot, tip_trans, lower, upper = geometry
     scratch, pos, r, e, rel, vec = work
     n = q.shape[0]
+    clipped = False
     for j in range(n):
-        q[j] = min(max(q[j], lower[j]), upper[j])
-    fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos, r)
-    pos_err, ori_err = tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec)
+        v = min(max(q[j], lower[j]), upper[j])
+        clipped |= v != q[j]
+        q[j] = v
+    if last_known and code == CONVERGED and not clipped:
+        pos_err, ori_err = tip_error(last_pos, last_rot, target_pos, target_rot, pose, e, rel, vec)
+    else:
+        fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos, r)
+        pos_err, ori_err = tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec)
     if not (math.isfinite(pos_err) and math.isfinite(ori_err)):
         code = NUMERICAL_ERROR
         load_start(i, starts, q)

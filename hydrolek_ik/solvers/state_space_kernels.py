@@ -126,7 +126,7 @@ def state_space_iterations(  # type: ignore[no-untyped-def]
     )  # fmt: skip
 
 
-@jit_kernel
+@jit_inline
 def state_space_steps(  # type: ignore[no-untyped-def]
     q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
     a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, tol_p, tol_r, x, counters,
@@ -300,5 +300,5 @@ def state_space_batch_round(  # type: ignore[no-untyped-def]
             record_attempt(
                 i, attempt, code, iterations, t0, q, starts, target_pos[i], target_rot[i],
                 pose, geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter,
-                out_attempts, out_done, out_ticks, rec,
+                out_attempts, out_done, out_ticks, rec, work[1], work[2], True,
             )  # fmt: skip
