@@ -11,7 +11,8 @@ Pinocchio by the solver base class.
 
 Conventions are those of :meth:`Chain.jacobian`: poses of the tip in the base frame,
 Jacobian rows (linear, angular) in base-frame axes at the tip origin. Units: m, rad.
-Numba compiles on first use and caches the machine code next to this file.
+Numba compiles on first use and caches the machine code next to this file
+(:mod:`~hydrolek_ik.solvers.kernel_cache` drops that cache when any kernel source changes).
 """
 
 from __future__ import annotations
@@ -27,6 +28,9 @@ from numba.core import cgutils, types
 from numba.extending import intrinsic
 
 from hydrolek_ik.model import Chain, FloatArray
+from hydrolek_ik.solvers.kernel_cache import invalidate_stale
+
+invalidate_stale()  # before any kernel loads from Numba's cache (see kernel_cache)
 
 # Status codes returned by the kernels (mapped to hydrolek_ik.results.Status by callers).
 CONVERGED = 0

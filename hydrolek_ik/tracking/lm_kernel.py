@@ -1,7 +1,8 @@
 """``lm``'s bounded tracking loop in compiled code: every waypoint in one kernel call.
 
-Each waypoint ``k >= 1`` is one :func:`~hydrolek_ik.solvers.lm_kernels.lm_attempt` (the
-same attempt that ``LMSolver.solve`` runs) warm-started from the previous answer, on the
+Each waypoint ``k >= 1`` is one attempt of
+:func:`~hydrolek_ik.solvers.lm_kernels.lm_iterations` (the attempt that ``LMSolver.solve``
+runs, here on scratch allocated once for the whole loop) warm-started from the previous answer, on the
 joint box ``[max(lower, q_prev - bound_k), min(upper, q_prev + bound_k)]`` passed as the
 limits of its geometry tuple, after the anticipated warm start of
 :mod:`hydrolek_ik.tracking.anticipation` when ``horizons[k] > 0`` (one more attempt, on
@@ -18,7 +19,7 @@ import math
 import numpy as np
 
 from hydrolek_ik.solvers.kinematics import jit_kernel, log3, ticks
-from hydrolek_ik.solvers.lm_kernels import lm_attempt
+from hydrolek_ik.solvers.lm_kernels import lm_iterations, lm_work
 
 
 @jit_kernel
@@ -98,6 +99,7 @@ def lm_track(  # type: ignore[no-untyped-def]
     step = np.empty((3, 3))
     vec = np.empty(3)
     no_trace = np.empty((0, 2))
+    work = lm_work(n)
     for j in range(n):
         out_q[0, j] = q[j]
     for k in range(1, positions.shape[0]):
@@ -113,16 +115,16 @@ def lm_track(  # type: ignore[no-untyped-def]
                 lo_ahead[j] = max(lower[j], q[j] - (h + 1) * bounds[k, j])
                 hi_ahead[j] = min(upper[j], q[j] + (h + 1) * bounds[k, j])
                 q_ahead[j] = q[j]
-            _, its_ahead, _, _ = lm_attempt(
+            _, its_ahead, _, _ = lm_iterations(
                 q_ahead, pos_ahead, rot_ahead, pose, box_ahead, tol_p, tol_r, max_iter, tuning,
-                no_trace, np.inf, 0,
+                no_trace, np.inf, 0, work,
             )  # fmt: skip
             for j in range(n):
                 moved = min(max(q_ahead[j], lo_ahead[j]), hi_ahead[j]) - q[j]
                 q[j] = min(max(q[j] + moved / (h + 1), lo[j]), hi[j])
-        code, iterations, _, _ = lm_attempt(
+        code, iterations, _, _ = lm_iterations(
             q, positions[k], rotations[k], pose, box, tol_p, tol_r, max_iter, tuning,
-            no_trace, np.inf, 0,
+            no_trace, np.inf, 0, work,
         )  # fmt: skip
         for j in range(n):
             q[j] = min(max(q[j], lo[j]), hi[j])
