@@ -315,25 +315,41 @@ def test_per_tick_mode_needs_a_paper_solver_and_a_count(right_arm: Chain) -> Non
 
 
 @pytest.mark.parametrize(("name", "preset"), [("ik-pid", None), ("ik-pid", "paper-p"),
-                                             ("state-space", None), ("state-space", "paper")])  # fmt: skip
-def test_box_attempts_equal_the_solvers_own_within_the_limits(
+                                             ("state-space", None), ("state-space", "paper"),
+                                             ("state-space", "tuned")])  # fmt: skip
+def test_paper_solvers_keep_to_a_box_compiled_as_in_the_reference(
     right_arm: Chain, name: str, preset: str | None
 ) -> None:
+    """Tracking's joint box reaches the compiled attempts of ik-pid and state-space: on the
+    kernel's FK they equal the Python reference attempt run on the same box, bit for bit,
+    and every answer lies in the box."""
+    from hydrolek_ik.solvers.tip_kinematics import KernelKinematics
     from hydrolek_ik.targets import sample_targets
-    from hydrolek_ik.tracking.paper_steps import bounded_attempt
 
     solver = create_solver(name, right_arm, preset=preset)
-    run = bounded_attempt(solver)
-    targets = sample_targets(right_arm, 8, seed=5)
+    kernel = KernelKinematics(right_arm)
+    targets = sample_targets(right_arm, 12, seed=5)
+    rng = np.random.default_rng(11)
+    opts = SolveOptions(attempts=1, timeout=60.0)
+    span = right_arm.upper - right_arm.lower
+    inside = 0
     for k in range(len(targets)):
-        # The box attempts mirror the Python reference loops (the compiled kernels take the
-        # chain's limits; a box hook in them is future work), so compare with those.
-        own = solver.solve_reference(targets[k])  # type: ignore[attr-defined]
-        boxed = solver._solve_checked(
-            targets[k], right_arm.mid_configuration.copy(), SolveOptions(), None, run
+        centre = rng.uniform(right_arm.lower, right_arm.upper)
+        half = rng.uniform(0.05, 0.5, right_arm.n) * span
+        lo = np.maximum(right_arm.lower, centre - half)
+        hi = np.minimum(right_arm.upper, centre + half)
+        start = np.clip(right_arm.mid_configuration, lo, hi)
+        compiled = solver._solve_checked(targets[k], start.copy(), opts, None, None, lo, hi)
+        reference = solver._solve_checked(
+            targets[k], start.copy(), opts, kernel, solver._reference_attempt, lo, hi
         )
-        np.testing.assert_array_equal(own.q, boxed.q)
-        assert own.status == boxed.status and own.iterations == boxed.iterations
+        np.testing.assert_array_equal(compiled.q, reference.q)
+        assert compiled.status == reference.status
+        assert compiled.iterations == reference.iterations
+        assert np.all(compiled.q >= lo) and np.all(compiled.q <= hi)
+        unboxed = solver._solve_checked(targets[k], start.copy(), opts, None, None)
+        inside += bool(np.all(unboxed.q >= lo) and np.all(unboxed.q <= hi))
+    assert inside < len(targets)  # the box binds: without it, answers leave it
 
 
 def test_bad_track_arguments(right_arm: Chain, panda: Chain) -> None:

@@ -65,6 +65,7 @@ from hydrolek_ik.solvers.base import (
     check_nonnegative,
     check_positive,
 )
+from hydrolek_ik.solvers.box import box_geometry, kernel_array
 from hydrolek_ik.solvers.compiled import BatchRound, CompiledSolver, kernel_status
 from hydrolek_ik.solvers.compiled_kernels import geometry_arrays
 from hydrolek_ik.solvers.paper_support import (
@@ -72,7 +73,6 @@ from hydrolek_ik.solvers.paper_support import (
     HYDROLEK_REACH,
     is_hydrolek_arm,
     joint_unit_scales,
-    kernel_array,
 )
 
 
@@ -205,7 +205,7 @@ class IKPIDSolver(CompiledSolver):
         inv_len = 1.0 / p.length_unit
         ori_w = p.orientation_scale / p.angle_unit  # length units per radian
         tol_p, tol_r = problem.position_tolerance, problem.orientation_tolerance
-        geometry = self._geometry
+        geometry = box_geometry(self._geometry, problem)  # the problem's joint box as limits
         state = np.empty(ik_pid_kernels.STATE_SIZE)
         trace = problem.trace
         converged = ik_pid_kernels.ik_pid_start(
@@ -249,7 +249,12 @@ class IKPIDSolver(CompiledSolver):
         p = self.params
         kp, ki, kd = p.kp, p.ki, p.kd
         inv_len = 1.0 / p.length_unit
-        scale, lower, upper, order = self._scale, self._lower, self._upper, self._order
+        scale, order = self._scale, self._order
+        lower, upper = (
+            (problem.lower.tolist(), problem.upper.tolist())
+            if problem.bounded
+            else (self._lower, self._upper)
+        )
         placement = problem.kinematics.placement
         tx, ty, tz = (float(v) for v in problem.position)
         rot_t = problem.rotation

@@ -2,8 +2,7 @@
 
 Both work in units other than SI (the paper's gains assume mm and degrees, its matrices a
 y-up frame of the HydroLek), both pick their published presets only on the bundled
-robots they were published for, and both hand arrays to compiled kernels
-(:func:`kernel_array`). Nothing here depends on either solver module.
+robots they were published for. Nothing here depends on either solver module.
 """
 
 from __future__ import annotations
@@ -46,10 +45,3 @@ def is_hydrolek_arm(chain: Chain) -> bool:
 def is_planar_3dof(chain: Chain) -> bool:
     """True for the bundled 3-DOF planar arm of Table III."""
     return chain.robot.name == "planar_3dof" and chain.n == 3
-
-
-def kernel_array(a: FloatArray) -> FloatArray:
-    """``a`` as the C-contiguous float64 array the kernels take (no copy when it is one)."""
-    if a.flags.c_contiguous and a.dtype == np.float64:
-        return a
-    return np.ascontiguousarray(a, dtype=np.float64)

@@ -72,13 +72,13 @@ from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import Status
 from hydrolek_ik.solvers import kinematics, state_space_kernels
 from hydrolek_ik.solvers.base import Attempt, Problem, SolveOptions
+from hydrolek_ik.solvers.box import box_geometry, kernel_array
 from hydrolek_ik.solvers.compiled import BatchRound, CompiledSolver, kernel_status
 from hydrolek_ik.solvers.compiled_kernels import geometry_arrays
 from hydrolek_ik.solvers.paper_support import (
     is_hydrolek_arm,
     is_planar_3dof,
     joint_unit_scales,
-    kernel_array,
 )
 from hydrolek_ik.solvers.state_space_params import (
     PAPER_ANGLE_UNIT,
@@ -379,6 +379,7 @@ class StateSpaceSolver(CompiledSolver):
         target_rot = (
             kernel_array(problem.rotation) if problem.rotation is not None else _NO_ROTATION
         )
+        geometry = box_geometry(self._geometry, problem)  # the problem's joint box as limits
         x = np.zeros(self.chain.n)
         counters = np.zeros(state_space_kernels.COUNTERS_SIZE)
         counters[state_space_kernels.BEST] = math.inf
@@ -389,7 +390,7 @@ class StateSpaceSolver(CompiledSolver):
             last = min(done + _CHUNK, max_iter)
             rows = np.empty((last - done + 1, 2)) if trace is not None else _NO_TRACE
             code, k, written = state_space_kernels.state_space_iterations(
-                q, target_pos, target_rot, pose, self._geometry, table, *self._schedule,
+                q, target_pos, target_rot, pose, geometry, table, *self._schedule,
                 *self._controller, problem.position_tolerance, problem.orientation_tolerance,
                 x, counters, done, last, max_iter, rows,
             )  # fmt: skip
@@ -421,7 +422,7 @@ class StateSpaceSolver(CompiledSolver):
         stall_limit = self.params.stall_iterations
         patience = self.params.patience
         since_best = 0
-        lower, upper = self.chain.lower, self.chain.upper
+        lower, upper = problem.lower, problem.upper  # the chain's limits unless a box is set
         n = self.chain.n
         x = np.zeros(n)
         x_next = np.empty(n)  # the two state buffers swap roles each iteration

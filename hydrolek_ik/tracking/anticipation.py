@@ -24,7 +24,6 @@ import pinocchio as pin
 
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.solvers.options import SolveOptions
-from hydrolek_ik.solvers.problem import AttemptFunction
 from hydrolek_ik.targets import Target
 from hydrolek_ik.tracking.path import Path
 
@@ -70,7 +69,6 @@ def anticipated_start(
     previous: FloatArray,
     bound: FloatArray,
     opts: SolveOptions,
-    run: AttemptFunction | None,
 ) -> tuple[FloatArray, float]:
     """The start of waypoint ``k``'s solve and the time spent on the prediction [s].
 
@@ -81,7 +79,7 @@ def anticipated_start(
     lower = np.maximum(chain.lower, previous - reach)
     upper = np.minimum(chain.upper, previous + reach)
     ahead = solver._solve_checked(
-        predicted_target(path, k, h), previous.copy(), opts, None, run, lower, upper
+        predicted_target(path, k, h), previous.copy(), opts, None, None, lower, upper
     )
     start = previous + (ahead.q - previous) / (h + 1)
     box_lower = np.maximum(chain.lower, previous - bound)

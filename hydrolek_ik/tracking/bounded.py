@@ -14,9 +14,8 @@ can reach in one time step, so the trajectory never jumps; a waypoint that canno
 reached within it gets a status (:class:`~hydrolek_ik.tracking.trajectory.WaypointStatus`)
 and the box-bounded best effort, which moves towards the target at the joints' speed.
 
-``ik-pid`` and ``state-space`` keep to the chain's limits in their own attempts; their
-waypoints are solved with :func:`~hydrolek_ik.tracking.paper_steps.bounded_attempt`, the
-same attempt saturated at the box (other solvers read the box from the problem).
+Every solver's attempt reads the box from the problem (the compiled kernels take it as
+their joint limits).
 
 A waypoint not reached within the box is classified by a second, unbounded solve from
 the previous answer (reporting only; the trajectory keeps the bounded answer): reached
@@ -41,10 +40,9 @@ from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.results import Result, Status
 from hydrolek_ik.solvers.clearance import clear_attempt
 from hydrolek_ik.solvers.options import SolveOptions
-from hydrolek_ik.solvers.problem import AttemptFunction, Problem
+from hydrolek_ik.solvers.problem import Problem
 from hydrolek_ik.targets import Target
 from hydrolek_ik.tracking.anticipation import anticipated_start, horizons
-from hydrolek_ik.tracking.paper_steps import bounded_attempt
 from hydrolek_ik.tracking.path import Path
 from hydrolek_ik.tracking.trajectory import SPEED_SLACK, WaypointStatus
 
@@ -175,9 +173,8 @@ def track_bounded(
     aim = aimed(opts)
     fast = solver._track_waypoints(path.targets, out.q[0].copy(), bounds, ahead, aim)
     if fast is None:
-        run = bounded_attempt(solver)  # ik-pid, state-space: their attempt within the box
         for k in range(1, len(path)):
-            _bounded_waypoint(solver, path, k, bounds[k], int(ahead[k]), opts, run, out)
+            _bounded_waypoint(solver, path, k, bounds[k], int(ahead[k]), opts, out)
     else:
         _recheck(solver, path, bounds, opts, fast, out)
     return out
@@ -190,7 +187,6 @@ def _bounded_waypoint(
     bound: FloatArray,
     h: int,
     opts: SolveOptions,
-    run: AttemptFunction | None,
     out: Waypoints,
 ) -> None:
     """Waypoint ``k`` by the solver's own (bounded) solve, anticipating ``h`` steps."""
@@ -201,8 +197,8 @@ def _bounded_waypoint(
     aim = aimed(opts)
     start, spent = previous.copy(), 0.0
     if h > 0:
-        start, spent = anticipated_start(solver, path, k, h, previous, bound, aim, run)
-    result = solver._solve_checked(path.targets[k], start, aim, None, run, lower, upper)
+        start, spent = anticipated_start(solver, path, k, h, previous, bound, aim)
+    result = solver._solve_checked(path.targets[k], start, aim, None, None, lower, upper)
     out.solve_time_s[k] = result.time_s + spent
     out.iterations[k] = result.iterations
     _settle(solver, path, k, result, previous, opts, out, (lower, upper))

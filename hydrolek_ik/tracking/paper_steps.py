@@ -1,26 +1,18 @@
 """The paper's two iterations (IK-PID, state-space) as steps with state, within a joint box.
 
-Tracking needs what ``ik-pid`` and ``state-space`` do per iteration in two places:
+The per-tick controller mode (:mod:`hydrolek_ik.tracking.ticks`) runs a fixed number of
+``ik-pid`` or ``state-space`` iterations per control tick, their state (``ik-pid``: the
+PID sum and previous error; ``state-space``: ``x``) carried from tick to tick, which the
+solvers' whole-attempt kernels do not expose: these classes are those iterations with
+their state on the object. (Bounded tracking does not need them: the solvers' own
+attempts, compiled and reference, read the problem's joint box.)
 
-* the per-tick controller mode (:mod:`hydrolek_ik.tracking.ticks`): a fixed number of
-  iterations per control tick, the state (``ik-pid``: the PID sum and previous error;
-  ``state-space``: ``x``) carried from tick to tick;
-* bounded tracking: each waypoint solved within its speed box. The solvers' own attempts
-  (``IKPIDSolver._solve_once``, ``StateSpaceSolver._solve_once``) keep to the chain's
-  limits, not to a problem's box, and may not be edited here; :func:`bounded_attempt`
-  gives the same attempt with every move saturated at ``problem.lower``/``upper``. With
-  the box equal to the chain's limits it computes exactly what the solvers' attempts do
-  (tests compare them bit for bit); it is a stand-in until the solvers' attempts read the
-  problem's box themselves.
-
-Both run in Python on Pinocchio FK (the reference steps; see the README for the compiled
-hooks that would make them fast). Units as the solvers': errors in their length and angle
+Both run in Python on Pinocchio FK. Units as the solvers': errors in their length and angle
 units internally, joint values in rad (m for prismatic joints).
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from typing import Any
 
@@ -28,14 +20,10 @@ import numpy as np
 import pinocchio as pin
 
 from hydrolek_ik.model import Chain, FloatArray
-from hydrolek_ik.results import Status
 from hydrolek_ik.solvers.paper_support import joint_unit_scales
-from hydrolek_ik.solvers.problem import Attempt, AttemptFunction, Problem
 
 #: Solvers with these steps (registered names).
 PAPER_SOLVERS = ("ik-pid", "state-space")
-#: A joint move below this counts as none for the state-space stall test [rad or m].
-_STILL = 1e-12
 
 
 class _Tip:
@@ -173,78 +161,4 @@ def _within(pos: float, ori: float, rotation: FloatArray | None, tol: tuple[floa
     return pos <= tol[0] and (rotation is None or ori <= tol[1])
 
 
-def bounded_attempt(solver: Any) -> AttemptFunction | None:
-    """The box-respecting attempt of ``ik-pid`` or ``state-space`` (None for others)."""
-    if solver.name == "ik-pid":
-        return functools.partial(_ik_pid_attempt, solver)
-    if solver.name == "state-space":
-        return functools.partial(_state_space_attempt, solver)
-    return None
-
-
-def _ik_pid_attempt(solver: Any, problem: Problem, q: FloatArray) -> Attempt:
-    """``IKPIDSolver._solve_once`` with the moves saturated at the problem's box."""
-    pid = IKPIDStep(solver)
-    tol = (problem.position_tolerance, problem.orientation_tolerance)
-    rotation = problem.rotation
-    _, pos, ori = problem.error(q)  # start: trace point 0
-    if _within(pos, ori, rotation, tol):
-        return Attempt(Status.CONVERGED, 0, {"joint_moves": 0, "passes": 0})
-    moves = 0
-    for it in range(problem.max_iterations):
-        if it > 0:
-            if problem.timed_out():
-                return Attempt(Status.TIMEOUT, it, {"passes": it})
-            if problem.trace is not None:
-                problem.error(q)
-        moved, reached = pid.run_pass(
-            q, problem.position, rotation, problem.lower, problem.upper, tol
-        )
-        moves += len(pid.order)
-        if reached:
-            if problem.trace is not None:
-                problem.error(q)
-            return Attempt(Status.CONVERGED, it + 1, {"passes": it + 1})
-        if not moved:
-            return Attempt(Status.STALLED, it + 1, {"passes": it + 1})
-    return Attempt(
-        Status.ITERATION_LIMIT, problem.max_iterations, {"passes": problem.max_iterations}
-    )
-
-
-def _state_space_attempt(solver: Any, problem: Problem, q: FloatArray) -> Attempt:
-    """``StateSpaceSolver._solve_once`` with the joints saturated at the problem's box."""
-    ss = StateSpaceStep(solver, problem.dim)
-    stall_limit, patience = solver.params.stall_iterations, solver.params.patience
-    best, idle, since_best = math.inf, 0, 0
-    pose = problem.dim == 6
-    for k in range(problem.max_iterations):
-        e, pos_err, ori_err = problem.error(q)
-        if problem.converged(pos_err, ori_err):
-            return Attempt(Status.CONVERGED, k, {"state": ss.x.tolist()})
-        if problem.timed_out():
-            return Attempt(Status.TIMEOUT, k, {"state": ss.x.tolist()})
-        score = pos_err + ori_err if pose else pos_err
-        improved = score < best
-        best = min(best, score)
-        prev = q.copy()
-        dq = ss.step(q, e, problem.lower, problem.upper)
-        if improved:
-            idle = since_best = 0
-            continue
-        since_best += 1
-        if since_best >= patience:
-            return Attempt(Status.STALLED, k + 1, {"state": ss.x.tolist()})
-        moved = float(np.abs(q - prev).max()) if q.size else 0.0
-        if moved < _STILL or bool(np.any((dq != 0.0) & (q == prev))):
-            idle += 1
-            if idle >= stall_limit:
-                return Attempt(Status.STALLED, k + 1, {"state": ss.x.tolist()})
-        else:
-            idle = 0
-    _, pos_err, ori_err = problem.error(q)
-    status = Status.CONVERGED if problem.converged(pos_err, ori_err) else Status.ITERATION_LIMIT
-    return Attempt(status, problem.max_iterations, {"state": ss.x.tolist()})
-
-
-__all__ = ["PAPER_SOLVERS", "IKPIDStep", "StateSpaceStep", "bounded_attempt"]
+__all__ = ["PAPER_SOLVERS", "IKPIDStep", "StateSpaceStep"]
