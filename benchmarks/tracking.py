@@ -13,7 +13,8 @@ accelerations 2/2/2/4/4/5 rad/s^2), tolerance 1 mm (pose paths: and 1e-3 rad),
    within 1 % of its limits at 85 % of its speed limit, 1201 waypoints at 100 Hz),
    ``--seeds`` seeds, started at the motion's own first configuration. Baseline = each
    waypoint solved warm-started from the previous answer without bounds (``solve``);
-   bounded = ``track`` (default anticipation 0.5 s) and without anticipation. Also the
+   bounded = ``track`` (default anticipation 0.5 s) and without anticipation, and with
+   the start-posture search (``start_search=True``; its wall time). Also the
    same motion's full poses for the pose-capable solvers, and the ``cruise`` profile
    (every joint at 85 % nearly all the time).
 3. **lm per-waypoint time** on the hard case: the compiled loop (kernel ticks plus the
@@ -69,6 +70,10 @@ def _ms(seconds: float) -> str:
 
 def _us(seconds: float) -> str:
     return f"{seconds * 1e6:.1f}"
+
+
+def _s(seconds: float) -> str:
+    return f"{seconds:.1f}"
 
 
 def standard_paths(chain: Chain) -> list[dict[str, Any]]:
@@ -127,14 +132,21 @@ def baseline(solver: Any, path: TrackPath, velocity: np.ndarray) -> dict[str, An
     return {"tracked": tracked, "jumps": jumps, "max_ratio": worst}
 
 
-def bounded(solver: Any, path: TrackPath, anticipation: float | None = None) -> dict[str, Any]:
-    extra = {} if anticipation is None else {"anticipation_s": anticipation}
-    tr = solver.track(path, q0=path.targets.configurations[0], retime=False, **extra)
+def bounded(
+    solver: Any, path: TrackPath, anticipation: float | None = None, search: bool = False
+) -> dict[str, Any]:
+    extra: dict[str, Any] = {} if anticipation is None else {"anticipation_s": anticipation}
+    t0 = time.perf_counter()
+    tr = solver.track(
+        path, q0=path.targets.configurations[0], retime=False, start_search=search, **extra
+    )
+    wall = time.perf_counter() - t0
     return {
         "tracked": tr.tracked, "jumps": tr.jumps, "max_ratio": tr.max_step_ratio,
         "lagging": tr.count(WaypointStatus.LAGGING),
         "not_reached": tr.count(WaypointStatus.NOT_REACHED),
-        "median_s": float(np.median(tr.solve_time_s[1:])),
+        "median_s": float(np.median(tr.solve_time_s[1:])), "wall_s": wall,
+        "start_search": tr.metadata.get("start_search"),
     }  # fmt: skip
 
 
@@ -154,8 +166,10 @@ def hard_case(chain: Chain, seeds: int) -> list[dict[str, Any]]:
             base = [baseline(solver, p, limits.velocity) for p in paths]
             runs = [bounded(solver, p) for p in paths]
             plain = [bounded(solver, p, 0.0) for p in paths]
+            searched = [bounded(solver, p, search=True) for p in paths]
             row = {"profile": profile, "pose": pose, "solver": name, "baseline": base,
-                   "bounded": runs, "bounded_no_anticipation": plain}  # fmt: skip
+                   "bounded": runs, "bounded_no_anticipation": plain,
+                   "bounded_start_search": searched}  # fmt: skip
             rows.append(row)
             total = 1201 * seeds
             print(
@@ -165,7 +179,10 @@ def hard_case(chain: Chain, seeds: int) -> list[dict[str, Any]]:
                 f"{sum(r['tracked'] for r in plain)} | {sum(r['jumps'] for r in plain)} | "
                 f"{sum(r['tracked'] for r in runs)} ({', '.join(str(r['tracked']) for r in runs)}) | "
                 f"{sum(r['jumps'] for r in runs)} | {max(r['max_ratio'] for r in runs):.3f} | "
-                f"{_us(float(np.median([r['median_s'] for r in runs])))} |",
+                f"{_us(float(np.median([r['median_s'] for r in runs])))} | "
+                f"{sum(r['tracked'] for r in searched)} "
+                f"({', '.join(str(r['tracked']) for r in searched)}) | "
+                f"{sum(r['jumps'] for r in searched)} | {_s(sum(r['wall_s'] for r in searched))} |",
                 flush=True,
             )
     return rows
@@ -253,8 +270,9 @@ def main() -> None:
     if 2 in sections:
         print(f"\n| hard path ({args.seeds} seeds) | solver | baseline tracked | baseline jumps | "
               "baseline max step/limit | bounded, no anticipation: tracked | jumps | bounded "
-              "(anticipation 0.5 s): tracked (per seed) | jumps | max step/limit | median us |\n"
-              "|---|---|---|---|---|---|---|---|---|---|---|")  # fmt: skip
+              "(anticipation 0.5 s): tracked (per seed) | jumps | max step/limit | median us | "
+              "with start search: tracked (per seed) | jumps | search s (5 paths) |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")  # fmt: skip
         out["hard"] = hard_case(chain, args.seeds)
     if 3 in sections:
         print("\n| lm, hard paths | median us | p95 us | mean us |\n|---|---|---|---|")

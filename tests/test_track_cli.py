@@ -117,6 +117,10 @@ def test_track_per_tick_mode() -> None:
         ([*SLOW_LINE, "--iterations-per-tick", "0"], "iterations-per-tick"),
         ([*SLOW_LINE, "--rate", "0"], "rate"),
         ([*SLOW_LINE, "--anticipation", "-1"], "anticipation"),
+        (
+            [*SLOW_LINE, "--solver", "ik-pid", "--iterations-per-tick", "1", "--start-search"],
+            "per-tick",
+        ),
         ([*SLOW_LINE, "--joint-limits", "missing.yaml"], "joint limits file not found"),
     ],
 )

@@ -111,6 +111,14 @@ from hydrolek_ik.tracking.trajectory import WaypointStatus
     metavar="S",
     help="Horizon [s] of the anticipated warm start (0: from the previous answer only).",
 )
+@click.option(
+    "--start-search/--no-start-search",
+    default=False,
+    show_default=True,
+    help="When waypoints lag, search for another posture of the first waypoint from which "
+    "more of the path is tracked (the path is known whole; position targets leave the "
+    "posture free). The trajectory then starts there.",
+)
 @options.position_tolerance()
 @options.orientation_tolerance()
 @options.start_configuration()
@@ -166,7 +174,7 @@ def track(obj: CLIContext, **p: Any) -> None:
     trajectory = solver.track(
         path, q0=start, options=opts, limits=limits,
         iterations_per_tick=p["iterations_per_tick"], retime=p["retime"],
-        anticipation_s=p["anticipation"],
+        anticipation_s=p["anticipation"], start_search=p["start_search"],
     )  # fmt: skip
     extra = {"preset": solver.preset, "collision_checked": obj.checks_collisions}
     if out is not None:

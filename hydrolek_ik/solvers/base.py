@@ -416,6 +416,7 @@ class Solver(ABC):
         iterations_per_tick: int | None = None,
         retime: bool = True,
         anticipation_s: float | None = None,
+        start_search: bool = False,
     ) -> Trajectory:
         """Track a moving target within the joints' speed limits.
 
@@ -436,13 +437,15 @@ class Solver(ABC):
             retime: Compute the fastest feasible timing of the joint path (toppra).
             anticipation_s: Horizon [s] of the anticipated warm start (None: the
                 default of :func:`hydrolek_ik.tracking.track`; 0: none).
+            start_search: Search waypoint 0's posture when waypoints lag (see there).
         """
         from hydrolek_ik.tracking.run import track
 
         extra = {} if anticipation_s is None else {"anticipation_s": anticipation_s}
         return track(
             self, path, q0, options,
-            limits=limits, iterations_per_tick=iterations_per_tick, retime=retime, **extra,
+            limits=limits, iterations_per_tick=iterations_per_tick, retime=retime,
+            start_search=start_search, **extra,
         )  # fmt: skip
 
     def _track_waypoints(

@@ -244,17 +244,19 @@ class IKPIDSolver(CompiledSolver):
             r.done, r.ticks,
         )  # fmt: skip
 
+    def _box(self, problem: Problem) -> tuple[list[float], list[float]]:
+        """The problem's joint box as lists (the chain's limits unless it has its own)."""
+        if problem.bounded:
+            return problem.lower.tolist(), problem.upper.tolist()
+        return self._lower, self._upper
+
     def _reference_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
         """One attempt in Python; extras: ``joint_moves`` (k, the PID step counter), ``passes``."""
         p = self.params
         kp, ki, kd = p.kp, p.ki, p.kd
         inv_len = 1.0 / p.length_unit
         scale, order = self._scale, self._order
-        lower, upper = (
-            (problem.lower.tolist(), problem.upper.tolist())
-            if problem.bounded
-            else (self._lower, self._upper)
-        )
+        lower, upper = self._box(problem)
         placement = problem.kinematics.placement
         tx, ty, tz = (float(v) for v in problem.position)
         rot_t = problem.rotation

@@ -15,8 +15,9 @@ motion), :mod:`~.limits` (speed limits, MoveIt joint_limits.yaml), :mod:`~.bound
 (bounded tracking), :mod:`~.lm_kernel` (lm's compiled loop), :mod:`~.ticks` (per-tick
 controllers), :mod:`~.timing` (toppra), :mod:`~.trajectory` (the result),
 :mod:`~.output` (the output folder), :mod:`~.anticipation` (the anticipated warm start),
-:mod:`~.paper_steps` (ik-pid and state-space steps within a box), :mod:`~.run` (the entry
-point).
+:mod:`~.start_search` (waypoint 0's posture searched when waypoints lag),
+:mod:`~.paper_steps` (ik-pid and state-space steps with state, for the per-tick mode),
+:mod:`~.run` (the entry point).
 """
 
 from hydrolek_ik.tracking.limits import (

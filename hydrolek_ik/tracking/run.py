@@ -30,6 +30,7 @@ from hydrolek_ik.tracking.anticipation import DEFAULT_ANTICIPATION_S, check_anti
 from hydrolek_ik.tracking.bounded import Waypoints, track_bounded
 from hydrolek_ik.tracking.limits import JointSpeedLimits, default_limits
 from hydrolek_ik.tracking.path import Path
+from hydrolek_ik.tracking.start_search import search_start
 from hydrolek_ik.tracking.ticks import track_ticks
 from hydrolek_ik.tracking.timing import SplineFit, Timing, fastest_timing
 from hydrolek_ik.tracking.trajectory import Trajectory, WaypointStatus
@@ -48,6 +49,7 @@ def track(
     iterations_per_tick: int | None = None,
     retime: bool = True,
     anticipation_s: float = DEFAULT_ANTICIPATION_S,
+    start_search: bool = False,
 ) -> Trajectory:
     """Track ``path`` with ``solver`` within the joints' speed limits.
 
@@ -64,6 +66,10 @@ def track(
         anticipation_s: Bounded mode: horizon [s] of the anticipated warm start
             (:mod:`~hydrolek_ik.tracking.anticipation`); 0 = warm start from the previous
             answer alone.
+        start_search: Bounded mode: when waypoints lag, search for another posture of
+            waypoint 0 from which more of the path is tracked
+            (:mod:`~hydrolek_ik.tracking.start_search`; the trajectory then starts at
+            that configuration, and ``metadata["start_search"]`` says what it did).
 
     Raises:
         PathError: ``path`` is not a :class:`Path`.
@@ -85,27 +91,38 @@ def track(
         else chain.clip(chain.check_configuration(q0, "q0"))
     )
     anticipation_s = check_anticipation(anticipation_s)
+    if not isinstance(start_search, bool):
+        raise InvalidOption(f"start_search must be True or False; got {start_search!r}")
+    report = None
     if iterations_per_tick is None:
         waypoints = track_bounded(solver, path, start, opts, limits.velocity, anticipation_s)
         mode = "bounded"
-    else:
-        if (
-            isinstance(iterations_per_tick, bool)
-            or not isinstance(iterations_per_tick, (int, np.integer))
-            or iterations_per_tick < 1
-        ):
-            raise InvalidOption(
-                f"iterations_per_tick must be an integer >= 1; got {iterations_per_tick!r}"
+        if start_search:
+            waypoints, report = search_start(
+                solver, path, waypoints, opts, limits.velocity, anticipation_s
             )
-        iterations_per_tick = int(iterations_per_tick)
-        waypoints = track_ticks(solver, path, start, opts, limits.velocity, iterations_per_tick)
-        mode = "per-tick"
+            start = waypoints.q[0].copy()
+    else:
+        if start_search:
+            raise InvalidOption("start_search applies to bounded tracking, not the per-tick mode")
+        ticks = _checked_ticks(iterations_per_tick)
+        waypoints = track_ticks(solver, path, start, opts, limits.velocity, ticks)
+        mode, iterations_per_tick = "per-tick", ticks
     trajectory = _trajectory(solver, path, waypoints, limits, opts, mode, iterations_per_tick)
     if mode == "bounded":
         trajectory.metadata["anticipation_s"] = anticipation_s
+    if report is not None:
+        trajectory.metadata["start_search"] = report.to_dict()
     if retime:
         trajectory.timing = feasible_timing(solver, path, trajectory, start, opts)
     return trajectory
+
+
+def _checked_ticks(value: Any) -> int:
+    """``iterations_per_tick`` as an int >= 1, else InvalidOption."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise InvalidOption(f"iterations_per_tick must be an integer >= 1; got {value!r}")
+    return int(value)
 
 
 def feasible_timing(
