@@ -52,7 +52,7 @@ def hard(right_arm: Chain):  # type: ignore[no-untyped-def]
 def test_the_search_tracks_more_without_a_jump(hard) -> None:  # type: ignore[no-untyped-def]
     _, path, limits, plain, searched = hard
     assert plain.tracked < len(path)  # the case needs the search
-    assert searched.tracked > plain.tracked
+    assert searched.tracked == len(path)  # steered towards a searched guide: every waypoint
     assert searched.jumps == 0 and searched.speed_violations == 0
     dt = np.diff(path.times)[:, None]
     assert np.all(np.abs(np.diff(searched.q, axis=0)) <= limits.velocity * dt * (1 + 1e-9))
@@ -62,6 +62,7 @@ def test_the_search_tracks_more_without_a_jump(hard) -> None:  # type: ignore[no
     assert report["rounds"] >= 1 and report["candidates_tried"] >= 1
     moved = float(np.max(np.abs(searched.q[0] - plain.q[0])))
     assert report["start_moved_rad"] == pytest.approx(moved)
+    assert report["start_kept"] and moved == 0.0  # the steered re-tracking kept waypoint 0
 
 
 def test_searched_statuses_agree_with_an_independent_fk(hard) -> None:  # type: ignore[no-untyped-def]

@@ -157,13 +157,16 @@ def track_bounded(
     opts: SolveOptions,
     velocity: FloatArray,
     anticipation_s: float = 0.0,
+    guide: FloatArray | None = None,
 ) -> Waypoints:
     """Bounded tracking of ``path`` (see the module docstring); ``start`` seeds waypoint 0.
 
     ``solver`` is a :class:`~hydrolek_ik.solvers.base.Solver` (duck-typed here: the
     solvers package depends on this one, not the other way round). ``anticipation_s``:
     the horizon of the anticipated warm start (:mod:`~hydrolek_ik.tracking.anticipation`;
-    0 = start from the previous answer).
+    0 = start from the previous answer). ``guide`` ``(N, n)``: configurations to steer
+    towards; each waypoint's solve then starts at ``guide[k]`` clipped to its box (as close
+    to the guide as the joints' speed allows) instead of anticipating.
     """
     chain = solver.chain
     out = Waypoints.empty(len(path), chain.n)
@@ -171,10 +174,15 @@ def track_bounded(
     bounds = step_bounds(path, velocity)
     ahead = horizons(path, anticipation_s)
     aim = aimed(opts)
-    fast = solver._track_waypoints(path.targets, out.q[0].copy(), bounds, ahead, aim)
+    fast = (
+        None
+        if guide is not None
+        else solver._track_waypoints(path.targets, out.q[0].copy(), bounds, ahead, aim)
+    )
     if fast is None:
         for k in range(1, len(path)):
-            _bounded_waypoint(solver, path, k, bounds[k], int(ahead[k]), opts, out)
+            towards = None if guide is None else guide[k]
+            _bounded_waypoint(solver, path, k, bounds[k], int(ahead[k]), opts, out, towards)
     else:
         _recheck(solver, path, bounds, opts, fast, out)
     return out
@@ -188,15 +196,19 @@ def _bounded_waypoint(
     h: int,
     opts: SolveOptions,
     out: Waypoints,
+    towards: FloatArray | None = None,
 ) -> None:
-    """Waypoint ``k`` by the solver's own (bounded) solve, anticipating ``h`` steps."""
+    """Waypoint ``k`` by the solver's own (bounded) solve, anticipating ``h`` steps (or
+    started at ``towards`` clipped to the box)."""
     chain = solver.chain
     previous = out.q[k - 1]
     lower = np.maximum(chain.lower, previous - bound)
     upper = np.minimum(chain.upper, previous + bound)
     aim = aimed(opts)
     start, spent = previous.copy(), 0.0
-    if h > 0:
+    if towards is not None:
+        start = np.clip(towards, lower, upper)
+    elif h > 0:
         start, spent = anticipated_start(solver, path, k, h, previous, bound, aim)
     result = solver._solve_checked(path.targets[k], start, aim, None, None, lower, upper)
     out.solve_time_s[k] = result.time_s + spent

@@ -99,7 +99,7 @@ def track(
         mode = "bounded"
         if start_search:
             waypoints, report = search_start(
-                solver, path, waypoints, opts, limits.velocity, anticipation_s
+                solver, path, start, waypoints, opts, limits.velocity, anticipation_s
             )
             start = waypoints.q[0].copy()
     else:

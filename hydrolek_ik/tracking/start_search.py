@@ -11,12 +11,17 @@ the whole path does, and a path file gives it whole.
 The search takes the first stretch of untracked waypoints, solves the target of its
 first, middle and last waypoint (the anchor) from ``candidates`` seeded random starts each,
 and from every answer ``c`` tracks the path *backwards* from the anchor to waypoint 0 and
-forwards from the anchor to the end, both bounded. The speed bound is symmetric, so the
+forwards from the anchor to the end, both bounded (the *guide*). The speed bound is symmetric, so the
 backward pass read forwards is a trajectory within the bound too; stitched at the anchor,
 the two passes are a trajectory of the whole path that starts at another configuration
 of waypoint 0 (the arm is brought there before the path starts, as for any waypoint 0
-solve). The stitched trajectory with the most tracked waypoints replaces the current one
-when it tracks more; the search repeats on the first untracked stretch left (or, after a
+solve). The search also re-tracks the path from the original start *steered* towards the
+guide: each waypoint's solve starts at the guide's configuration clipped to the speed box,
+so the posture moves towards the guide's as fast as the spare speed allows, from waypoint
+1 on or from where the guide's tracked run begins (the current trajectory before it);
+where the posture gap closes, the steered run merges with the guide and keeps waypoint 0.
+The candidate with the most tracked waypoints (a kept start preferred on a tie) replaces
+the current trajectory when it tracks more; the search repeats on the first untracked stretch left (or, after a
 round that brought nothing, on the next stretch), for at most ``rounds`` rounds.
 """
 
@@ -50,6 +55,7 @@ class SearchReport:
     candidates_tried: int
     tracked_before: int
     tracked_after: int
+    start_kept: bool
     start_moved_rad: float
     seconds: float
 
@@ -110,15 +116,30 @@ def stitched(
     )
 
 
-def _score(w: Waypoints) -> tuple[int, float]:
-    """Most tracked first, then the smaller summed position error."""
+def _guides(current: Waypoints, guide: Waypoints, anchor: int) -> list[FloatArray]:
+    """What to steer the current trajectory towards: the stitched ``guide`` from waypoint
+    1 on, and (if later) from the first waypoint of the guide's tracked run that reaches
+    ``anchor`` on, the current trajectory before it."""
+    first = anchor
+    while first > 0 and guide.status[first - 1] is WaypointStatus.TRACKED:
+        first -= 1
+    out = [guide.q]
+    if first > 1:
+        out.append(np.vstack([current.q[:first], guide.q[first:]]))
+    return out
+
+
+def _score(w: Waypoints, keeps_start: bool) -> tuple[int, bool, float]:
+    """Most tracked first, then a trajectory that keeps waypoint 0, then the smaller
+    summed position error."""
     tracked = sum(1 for s in w.status if s is WaypointStatus.TRACKED)
-    return tracked, -float(np.sum(w.position_error))
+    return tracked, keeps_start, -float(np.sum(w.position_error))
 
 
 def search_start(
     solver: Any,
     path: Path,
+    start: FloatArray,
     current: Waypoints,
     opts: SolveOptions,
     velocity: FloatArray,
@@ -126,14 +147,14 @@ def search_start(
     candidates: int = CANDIDATES,
     rounds: int = ROUNDS,
 ) -> tuple[Waypoints, SearchReport]:
-    """The search of the module docstring from the bounded tracking ``current``."""
+    """The search of the module docstring from the bounded tracking ``current`` (which
+    started from ``start``)."""
     t0 = time.perf_counter()
     rng = np.random.default_rng(opts.seed)
     chain = solver.chain
     free = dataclasses.replace(aimed(opts), attempts=1)
-    best, best_score = current, _score(current)
-    tried, done = 0, 0
-    after = 0
+    best, best_score = current, _score(current, True)
+    tried, done, after = 0, 0, 0
     for _ in range(rounds):
         stretch = untracked_stretch(best.status, after)
         if stretch is None:
@@ -142,21 +163,28 @@ def search_start(
         improved = False
         for anchor in sorted({stretch[0], (stretch[0] + stretch[1]) // 2, stretch[1]}):
             for _ in range(candidates):
-                start = rng.uniform(chain.lower, chain.upper)
-                answer = solver._solve_checked(path.targets[anchor], start, free)
+                answer = solver._solve_checked(
+                    path.targets[anchor], rng.uniform(chain.lower, chain.upper), free
+                )
                 tried += 1
                 if not answer.success:
                     continue
-                trial = stitched(solver, path, anchor, answer.q, opts, velocity, anticipation_s)
-                score = _score(trial)
-                if score > best_score:
-                    best, best_score, improved = trial, score, True
+                guide = stitched(solver, path, anchor, answer.q, opts, velocity, anticipation_s)
+                trials = [(guide, False)]
+                for towards in _guides(best, guide, anchor):
+                    steered = track_bounded(solver, path, start, opts, velocity, guide=towards)
+                    trials.append((steered, True))
+                for trial, keeps in trials:
+                    score = _score(trial, keeps)
+                    if score > best_score:
+                        best, best_score, improved = trial, score, True
         after = 0 if improved else stretch[1] + 1  # nothing for this stretch: the next one
     report = SearchReport(
         rounds=done,
         candidates_tried=tried,
-        tracked_before=_score(current)[0],
+        tracked_before=_score(current, True)[0],
         tracked_after=best_score[0],
+        start_kept=bool(best_score[1]),
         start_moved_rad=float(np.max(np.abs(best.q[0] - current.q[0]))) if chain.n else 0.0,
         seconds=time.perf_counter() - t0,
     )
