@@ -130,9 +130,18 @@ class CompiledSolver(Solver):
         target, start, opts = self._solve_inputs(target, q0, options)
         if self.collision is not None or opts.record_trace:
             return self._solve_checked(target, start, opts)
-        return solve_lean(self, self._kernel_attempt, target, start, opts)
+        return solve_lean(self, self._lean_attempt, target, start, opts)
 
     def _solve_once(self, problem: Problem, q: FloatArray) -> Attempt:
+        return self._kernel_attempt(problem, q)
+
+    def _lean_attempt(self, problem: Problem, q: FloatArray) -> Attempt | tuple[Status, int]:
+        """The attempt of the lean :meth:`solve`: :meth:`_kernel_attempt`.
+
+        A method whose attempts have no extras may return the plain ``(status,
+        iterations)`` pair here instead (an :class:`Attempt` costs about 0.4 us to make,
+        a few percent of a short solve).
+        """
         return self._kernel_attempt(problem, q)
 
     @abstractmethod

@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -22,7 +23,7 @@ from hydrolek_ik.results import Result, Status
 from hydrolek_ik.solvers.base import Solver
 from hydrolek_ik.solvers.compiled_kernels import clip_in_place
 from hydrolek_ik.solvers.options import SolveOptions
-from hydrolek_ik.solvers.problem import Attempt, Problem
+from hydrolek_ik.solvers.problem import AttemptFunction, Problem
 from hydrolek_ik.targets import Target
 
 _CONVERGED = Status.CONVERGED
@@ -31,13 +32,14 @@ _NUMERICAL = Status.NUMERICAL_ERROR
 
 def solve_lean(
     solver: Solver,
-    run: Callable[[Problem, FloatArray], Attempt],
+    run: AttemptFunction,
     target: Target,
     start: FloatArray,
     opts: SolveOptions,
 ) -> Result:
     """:meth:`Solver._solve_checked` of ``solver`` with attempts ``run``, without collision
-    checks and traces (see the module); ``start`` is not modified."""
+    checks and traces (see the module); ``start`` is not modified. ``run`` returns an
+    :class:`Attempt` or a plain ``(status, iterations)`` pair (no extras)."""
     t0 = time.perf_counter()
     chain = solver.chain
     deadline = t0 + opts.timeout
@@ -50,7 +52,7 @@ def solve_lean(
     best_q = start
     best_status = _NUMERICAL
     best_pos = best_ori = best_score = math.inf
-    best_extras: object = {}
+    best_extras: Mapping[str, Any] | None = None
     total = 0
     attempt = 0
     for attempt in range(1, opts.attempts + 1):
@@ -61,36 +63,33 @@ def solve_lean(
                 rng = np.random.default_rng(opts.seed)
             first = chain.random_configurations(1, rng)[0]
         q = first.copy()
+        extras: Mapping[str, Any] | None = None
         try:
             outcome = run(problem, q)
+            if isinstance(outcome, tuple):  # a plain (status, iterations) pair
+                status, iterations = outcome
+            else:
+                status, iterations, extras = outcome.status, outcome.iterations, outcome.extras
         except (FloatingPointError, np.linalg.LinAlgError, ArithmeticError):
-            outcome = Attempt(_NUMERICAL, 0)
-        status = outcome.status
+            status, iterations = _NUMERICAL, 0
         clip_in_place(q, lower, upper)
         pos, ori = problem.check(q)  # independent re-check by Pinocchio FK
         if not (math.isfinite(pos) and math.isfinite(ori)):  # NaN in q
             status, q = _NUMERICAL, first.copy()
             pos, ori = problem.check(q)
-        total += int(outcome.iterations)
+        total += int(iterations)
         if pos <= tol_p and (not pose or ori <= tol_r):  # solved: this attempt is the answer
+            # Positional: keyword arguments would double the cost of making the Result.
             return Result(
-                q=q,
-                success=True,
-                status=_CONVERGED,
-                iterations=total,
-                attempts=attempt,
-                position_error=pos,
-                orientation_error=ori if pose else None,
-                time_s=time.perf_counter() - t0,
-                solver=solver.name,
-                extras=dict(outcome.extras),
-            )
+                q, True, _CONVERGED, total, attempt, pos, ori if pose else None,
+                time.perf_counter() - t0, solver.name, None, dict(extras) if extras else {},
+            )  # fmt: skip
         if status is _CONVERGED:
             status = Status.RECHECK_FAILED
         score = pos + ori if pose else pos
         if attempt == 1 or score < best_score:
             best_q, best_status, best_pos, best_ori, best_score = q, status, pos, ori, score
-            best_extras = outcome.extras
+            best_extras = extras
         if time.perf_counter() > deadline:
             if attempt < opts.attempts:
                 best_status = Status.TIMEOUT
@@ -105,7 +104,7 @@ def solve_lean(
         orientation_error=best_ori if pose else None,
         time_s=time.perf_counter() - t0,
         solver=solver.name,
-        extras=dict(best_extras),  # type: ignore[call-overload]
+        extras=dict(best_extras) if best_extras else {},
     )
 
 

@@ -140,8 +140,13 @@ class LMSolver(CompiledSolver):
         return Attempt(steered.status, outcome.iterations + steered.iterations, steered.extras)
 
     def _kernel_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
-        pose = problem.rotation is not None
-        target_rot = problem.rotation if pose else self._no_rotation
+        return Attempt(*self._lean_attempt(problem, q))
+
+    def _lean_attempt(self, problem: Problem, q: FloatArray) -> tuple[Status, int]:
+        """The compiled attempt as ``(status, iterations)`` (``lm`` has no extras)."""
+        rotation = problem.rotation
+        pose = rotation is not None
+        target_rot = rotation if pose else self._no_rotation
         packed = box_packed(self._packed, problem)
         if problem.trace is None and problem.max_iterations <= _CHUNK:  # one call: the usual case
             code, iterations, _, _ = lm_kernels.lm_attempt(
@@ -149,7 +154,7 @@ class LMSolver(CompiledSolver):
                 problem.position_tolerance, problem.orientation_tolerance,
                 problem.max_iterations, self._tuning[pose], self._no_trace, math.inf, 0,
             )  # fmt: skip
-            return Attempt(kernel_status(code), iterations)
+            return kernel_status(code), iterations
         done, checkpoint, since = 0, math.inf, 0
         while True:
             chunk = min(_CHUNK, problem.max_iterations - done)
@@ -165,9 +170,9 @@ class LMSolver(CompiledSolver):
             done += iterations
             status = kernel_status(code)
             if status is not Status.ITERATION_LIMIT or done >= problem.max_iterations:
-                return Attempt(status, done)
+                return status, done
             if problem.timed_out():
-                return Attempt(Status.TIMEOUT, done)
+                return Status.TIMEOUT, done
 
     def _reference_attempt(self, problem: Problem, q: FloatArray) -> Attempt:
         """The compiled attempt as a numpy loop (for tests and speed comparisons)."""

@@ -71,11 +71,11 @@ class Problem:
 
     __slots__ = (
         "_err",
+        "_kinematics",
         "_target",
         "chain",
         "deadline",
         "dim",
-        "kinematics",
         "lower",
         "max_iterations",
         "orientation_tolerance",
@@ -100,7 +100,9 @@ class Problem:
         self.chain = chain
         self.lower = chain.lower if lower is None else lower
         self.upper = chain.upper if upper is None else upper
-        self.kinematics = kinematics if kinematics is not None else PinocchioKinematics(chain)
+        # Pinocchio's adapter is made on first use: compiled attempts never ask for it, and
+        # check() reads the tip straight from the thread's Pinocchio data.
+        self._kinematics = kinematics
         self.position = target.position
         self.rotation = target.rotation
         self.dim = 3 if target.rotation is None else 6
@@ -111,6 +113,14 @@ class Problem:
         self.trace: list[tuple[float, float]] | None = None
         self._err: FloatArray | None = None  # error()'s vector, made on first use
         self._target: list[float] = self.position.tolist()
+
+    @property
+    def kinematics(self) -> TipKinematics:
+        """The tip kinematics attempts evaluate (Pinocchio unless another was given)."""
+        kinematics = self._kinematics
+        if kinematics is None:
+            kinematics = self._kinematics = PinocchioKinematics(self.chain)
+        return kinematics
 
     def error(self, q: FloatArray) -> tuple[FloatArray, float, float]:
         """Task-space error of configuration ``q`` and its norms.
@@ -138,7 +148,14 @@ class Problem:
     def check(self, q: FloatArray) -> tuple[float, float]:
         """``(position_error, orientation_error)`` of ``q``: the norms of :meth:`error`
         (bit-identical), without the error vector and the trace (the final re-check)."""
-        translation, rotation = self.kinematics.placement(q)
+        kinematics = self._kinematics
+        if kinematics is None:  # Pinocchio, as PinocchioKinematics.placement evaluates it
+            chain = self.chain
+            data, translation, rotation = chain.tip_views()
+            pin.forwardKinematics(chain.model, data, q)
+            pin.updateFramePlacement(chain.model, data, chain.tip_id)
+        else:
+            translation, rotation = kinematics.placement(q)
         x, y, z = translation.tolist()
         px, py, pz = self._target
         dx, dy, dz = px - x, py - y, pz - z
