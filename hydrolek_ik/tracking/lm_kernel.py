@@ -1,6 +1,6 @@
 """``lm``'s bounded tracking loop in compiled code: every waypoint in one kernel call.
 
-Each waypoint ``k >= 1`` is one :func:`~hydrolek_ik.solvers.lm_kernels.lm_attempt` (the
+Each waypoint ``k >= 1`` is one :func:`~hydrolek_ik.solvers.lm_kernels.lm_iterations` (the
 same attempt that ``LMSolver.solve`` runs) warm-started from the previous answer, on the
 joint box ``[max(lower, q_prev - bound_k), min(upper, q_prev + bound_k)]`` passed as the
 limits of its geometry tuple, after the anticipated warm start of
@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from hydrolek_ik.solvers.kinematics import jit_kernel, log3, ticks
-from hydrolek_ik.solvers.lm_kernels import lm_attempt
+from hydrolek_ik.solvers.lm_kernels import lm_iterations, lm_work
 
 
 @jit_kernel
@@ -97,6 +97,7 @@ def lm_track(  # type: ignore[no-untyped-def]
     rel = np.empty((3, 3))
     step = np.empty((3, 3))
     vec = np.empty(3)
+    work = lm_work(n)  # lm_iterations' scratch, shared by every waypoint's attempts
     no_trace = np.empty((0, 2))
     for j in range(n):
         out_q[0, j] = q[j]
@@ -113,16 +114,16 @@ def lm_track(  # type: ignore[no-untyped-def]
                 lo_ahead[j] = max(lower[j], q[j] - (h + 1) * bounds[k, j])
                 hi_ahead[j] = min(upper[j], q[j] + (h + 1) * bounds[k, j])
                 q_ahead[j] = q[j]
-            _, its_ahead, _, _ = lm_attempt(
+            _, its_ahead, _, _ = lm_iterations(
                 q_ahead, pos_ahead, rot_ahead, pose, box_ahead, tol_p, tol_r, max_iter, tuning,
-                no_trace, np.inf, 0,
+                no_trace, np.inf, 0, work,
             )  # fmt: skip
             for j in range(n):
                 moved = min(max(q_ahead[j], lo_ahead[j]), hi_ahead[j]) - q[j]
                 q[j] = min(max(q[j] + moved / (h + 1), lo[j]), hi[j])
-        code, iterations, _, _ = lm_attempt(
+        code, iterations, _, _ = lm_iterations(
             q, positions[k], rotations[k], pose, box, tol_p, tol_r, max_iter, tuning,
-            no_trace, np.inf, 0,
+            no_trace, np.inf, 0, work,
         )  # fmt: skip
         for j in range(n):
             q[j] = min(max(q[j], lo[j]), hi[j])
