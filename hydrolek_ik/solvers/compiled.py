@@ -22,6 +22,7 @@ import time
 from abc import abstractmethod
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import ClassVar
 
 import numba
@@ -33,6 +34,7 @@ from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import STATUS_CODES, BatchResult, Result, Status
 from hydrolek_ik.solvers import kinematics
 from hydrolek_ik.solvers.base import Attempt, Problem, SolveOptions, Solver, as_target_set
+from hydrolek_ik.solvers.compiled_kernels import clip_in_place, packed_limits
 from hydrolek_ik.solvers.lean_solve import solve_lean
 from hydrolek_ik.solvers.recheck import BatchRecheck
 from hydrolek_ik.solvers.tip_kinematics import KernelKinematics
@@ -130,10 +132,15 @@ class CompiledSolver(Solver):
         target, start, opts = self._solve_inputs(target, q0, options)
         if self.collision is not None or opts.record_trace:
             return self._solve_checked(target, start, opts)
-        return solve_lean(self, self._lean_attempt, target, start, opts)
+        return solve_lean(self, self._lean_attempt, target, start, opts, self._packed_limits)
 
     def _solve_once(self, problem: Problem, q: FloatArray) -> Attempt:
         return self._kernel_attempt(problem, q)
+
+    @cached_property
+    def _packed_limits(self) -> FloatArray:
+        """The chain's limits packed for the lean solve's clip (made once per solver)."""
+        return packed_limits(self.chain.lower, self.chain.upper)
 
     def _lean_attempt(self, problem: Problem, q: FloatArray) -> Attempt | tuple[Status, int]:
         """The attempt of the lean :meth:`solve`: :meth:`_kernel_attempt`.
@@ -200,6 +207,7 @@ class CompiledSolver(Solver):
         measures the solve and not Numba.
         """
         kinematics.TickClock.calibrate()  # short batches time their targets with it
+        clip_in_place(self.chain.mid_configuration.copy(), self._packed_limits)  # lean solve's
         one = TargetSet(np.zeros((1, 3)))
         # Writable starts, as solve_batch passes them (a read-only view would compile a
         # second signature, loaded at the first timed batch).

@@ -36,16 +36,18 @@ def solve_lean(
     target: Target,
     start: FloatArray,
     opts: SolveOptions,
+    limits: FloatArray,
 ) -> Result:
     """:meth:`Solver._solve_checked` of ``solver`` with attempts ``run``, without collision
     checks and traces (see the module); ``start`` is not modified. ``run`` returns an
-    :class:`Attempt` or a plain ``(status, iterations)`` pair (no extras)."""
+    :class:`Attempt` or a plain ``(status, iterations)`` pair (no extras); ``limits`` is
+    the chain's joint limits as :func:`~hydrolek_ik.solvers.compiled_kernels.packed_limits`
+    packs them."""
     t0 = time.perf_counter()
     chain = solver.chain
     deadline = t0 + opts.timeout
     max_iter = opts.max_iterations or solver.default_max_iterations
     problem = Problem(chain, target, opts, max_iter, deadline)
-    lower, upper = chain.lower, chain.upper
     tol_p, tol_r = problem.position_tolerance, problem.orientation_tolerance
     pose = problem.rotation is not None
     rng: np.random.Generator | None = None
@@ -72,7 +74,7 @@ def solve_lean(
                 status, iterations, extras = outcome.status, outcome.iterations, outcome.extras
         except (FloatingPointError, np.linalg.LinAlgError, ArithmeticError):
             status, iterations = _NUMERICAL, 0
-        clip_in_place(q, lower, upper)
+        clip_in_place(q, limits)
         pos, ori = problem.check(q)  # independent re-check by Pinocchio FK
         if not (math.isfinite(pos) and math.isfinite(ori)):  # NaN in q
             status, q = _NUMERICAL, first.copy()
