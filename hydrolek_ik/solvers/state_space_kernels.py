@@ -53,6 +53,10 @@ from hydrolek_ik.solvers.kinematics import (
     ticks,
 )
 
+#: Schedule rows with at most this many edges are searched by counting, longer ones by
+#: bisection.
+_LINEAR_EDGES = 8
+
 #: ``counters`` layout.
 BEST, IDLE, SINCE_BEST = 0, 1, 2
 COUNTERS_SIZE = 3
@@ -178,16 +182,23 @@ def state_space_steps(  # type: ignore[no-untyped-def]
         # taking arrays costs reference-count updates on every iteration (measured ~1/3 of
         # the iteration), which the compiler cannot drop across this loop's exits.
         cell = 0
-        for s in range(joints.shape[0]):  # Python's bisect_right, comparison for comparison
+        for s in range(joints.shape[0]):  # Python's bisect_right
             value = q[joints[s]]
             lo = 0
             hi = counts[s]
-            while lo < hi:
-                mid = (lo + hi) // 2
-                if value < edges[s, mid]:
-                    hi = mid
-                else:
-                    lo = mid + 1
+            if hi <= _LINEAR_EDGES:
+                # The edges not above the value, counted without branches (the same index
+                # as bisection for strictly increasing edges, NaN included: every
+                # comparison false, as bisect_right's): no mispredicted jumps per joint.
+                for m in range(hi):
+                    lo += not (value < edges[s, m])
+            else:
+                while lo < hi:
+                    mid = (lo + hi) // 2
+                    if value < edges[s, mid]:
+                        hi = mid
+                    else:
+                        lo = mid + 1
             cell += strides[s] * lo
         if dim == 3 and n > 1:  # be = B_cell e, rounded as gemv's three-term tail
             e0, e1, e2 = e[0], e[1], e[2]
