@@ -90,6 +90,19 @@ def test_seeds_must_match_the_targets(right_arm: Chain) -> None:
         create_solver("lm", right_arm).solve_batch(targets, seeds=[1, 2, -3])
 
 
+def _record_block_modes(solver: object, monkeypatch: pytest.MonkeyPatch) -> list[bool]:
+    """The ``serial`` flag of every block the solver's batch driver runs, in order."""
+    modes: list[bool] = []
+    run_block = solver._run_block  # type: ignore[attr-defined]
+
+    def spy(r, serial):  # type: ignore[no-untyped-def]
+        modes.append(serial)
+        run_block(r, serial)
+
+    monkeypatch.setattr(solver, "_run_block", spy)
+    return modes
+
+
 def test_large_batch_rechecked_beside_the_kernels(
     right_arm: Chain, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -98,14 +111,7 @@ def test_large_batch_rechecked_beside_the_kernels(
     # equal the single solves'.
     solver = create_solver("lm", right_arm)
     monkeypatch.setattr(solver, "serial_seconds", 1e-6)  # every later block parallel
-    modes: list[bool] = []
-    run_block = solver._run_block
-
-    def spy(r, serial):  # type: ignore[no-untyped-def]
-        modes.append(serial)
-        run_block(r, serial)
-
-    monkeypatch.setattr(solver, "_run_block", spy)
+    modes = _record_block_modes(solver, monkeypatch)
     count = solver.background_recheck + 17
     targets = sample_targets(right_arm, count, seed=9)
     batch = solver.solve_batch(targets)
@@ -129,14 +135,7 @@ def test_small_batch_runs_on_the_calling_thread(
 ) -> None:
     # Little compute: no parallel block (waking the threads would cost more than the work).
     solver = create_solver("lm", right_arm)
-    modes: list[bool] = []
-    run_block = solver._run_block
-
-    def spy(r, serial):  # type: ignore[no-untyped-def]
-        modes.append(serial)
-        run_block(r, serial)
-
-    monkeypatch.setattr(solver, "_run_block", spy)
+    modes = _record_block_modes(solver, monkeypatch)
     targets = sample_targets(right_arm, 300, seed=3)
     batch = solver.solve_batch(targets, options=SolveOptions(attempts=3))
     assert modes and all(modes)
