@@ -2,12 +2,28 @@
 
 from __future__ import annotations
 
+import dataclasses
+import errno
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from hydrolek_ik.exceptions import InvalidTarget
-from hydrolek_ik.targets import Target, TargetSet, matrix_to_quaternion
+from hydrolek_ik.model import Chain
+from hydrolek_ik.targets import (
+    QUATERNIONS_KEY,
+    Target,
+    TargetSet,
+    _quaternions,
+    length_scale,
+    matrix_to_quaternion,
+    read_targets,
+    sample_targets,
+    targets_csv_text,
+    write_targets,
+)
 
 
 def test_quaternion_rpy_and_matrix_constructors_agree() -> None:
@@ -46,3 +62,293 @@ def test_target_set_from_targets() -> None:
 def test_bad_targets_raise(bad) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(InvalidTarget):
         bad()
+
+
+# The tests below pin the behaviour mutation testing found unchecked (mutation/targets.toml,
+# mutation/targets_survivors.md): each expected value is written out here, not computed by
+# the module under test.
+
+
+def test_length_units_scale_to_metres() -> None:
+    np.testing.assert_array_equal(Target.from_xyz(1, 2, -3).position, [1.0, 2.0, -3.0])
+    np.testing.assert_allclose(Target.from_xyz(90, 10, -30, units="cm").position, [0.9, 0.1, -0.3])
+    assert [length_scale(u) for u in ("m", "cm", "mm")] == [1.0, 0.01, 0.001]
+    with pytest.raises(InvalidTarget, match="unknown length unit 'km'; use one of m, cm, mm"):
+        length_scale("km")
+
+
+def test_values_in_messages_are_shown_whole_up_to_80_characters() -> None:
+    with pytest.raises(InvalidTarget, match=r"got str '0\.9'$"):
+        Target.from_xyz("0.9", 0, 0)  # type: ignore[arg-type]
+    exactly_80 = "a" * 78  # repr adds the two quotes
+    with pytest.raises(InvalidTarget) as info:
+        Target.from_xyz(exactly_80, 0, 0)  # type: ignore[arg-type]
+    assert str(info.value).endswith(f"got str '{exactly_80}'")
+    with pytest.raises(InvalidTarget) as info:
+        Target.from_xyz(exactly_80 + "b", 0, 0)  # type: ignore[arg-type]  # repr of 81
+    assert str(info.value).endswith("got str '" + "a" * 76 + "...")
+
+
+class _RefusesArray:
+    def __array__(self, dtype: object = None, copy: object = None) -> np.ndarray:
+        raise TypeError("no array here")
+
+
+@pytest.mark.parametrize(
+    ("make", "kind"),
+    [
+        (lambda v: Target(v), "position"),
+        (lambda v: TargetSet(v), "positions"),
+    ],
+)
+def test_non_numbers_are_refused_naming_what_was_given(make, kind) -> None:  # type: ignore[no-untyped-def]
+    cases = [
+        ([["a", "b", "c"]] if kind == "positions" else ["a", "b", "c"], "got list"),
+        ([[0.0, 0.0, None]] if kind == "positions" else [0.0, 0.0, None], "got a ragged or mixed"),
+        (np.array([0.0, 0.0, None], dtype=object), "got ndarray"),
+        ([np.datetime64("2020-01-01")] * 3, "got list"),  # dtype kind "M", before "O"
+        ([[1.0, 2.0], [3.0]], "inhomogeneous"),  # numpy raises ValueError
+        (_RefusesArray(), "no array here"),  # numpy raises TypeError
+    ]
+    for value, fragment in cases:
+        with pytest.raises(InvalidTarget, match=f"target {kind} must be numbers") as info:
+            make(value)
+        assert fragment in str(info.value), (value, str(info.value))
+
+
+@pytest.mark.parametrize("position", [[1.0, 2.0], [1.0, 2.0, 3.0, 4.0], [[1.0], [2.0], [3.0]]])
+def test_a_position_of_another_shape_is_refused(position: list) -> None:  # type: ignore[type-arg]
+    with pytest.raises(InvalidTarget, match=r"target position must have shape \(3,\)"):
+        Target(position)
+
+
+def test_quaternion_norm_tolerance_is_1e_3() -> None:
+    half_turn_z = np.diag([-1.0, -1.0, 1.0])
+    for scale in (1.0, 1.0009, 0.9991):  # accepted and normalised
+        target = Target.from_quaternion([0, 0, 0], [0.0, 0.0, scale, 0.0])
+        np.testing.assert_allclose(target.rotation, half_turn_z, atol=1e-15)
+    for scale in (1.0011, 0.9989, 0.5, 1.5):
+        with pytest.raises(InvalidTarget, match="unit norm"):
+            Target.from_quaternion([0, 0, 0], [0.0, 0.0, 0.0, scale])
+
+
+def _axis_angle_quaternion(axis: np.ndarray, angle: float) -> np.ndarray:
+    """(qx, qy, qz, qw) of a rotation by ``angle`` in [0, pi] about ``axis``: qw >= 0."""
+    u = axis / np.linalg.norm(axis)
+    return np.array([*(np.sin(angle / 2) * u), np.cos(angle / 2)])
+
+
+def _rodrigues(axis: np.ndarray, angle: float) -> np.ndarray:
+    u = axis / np.linalg.norm(axis)
+    k = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+
+
+@pytest.mark.parametrize(
+    ("axis", "angle"),
+    [([0.3, -0.5, 0.8], 0.4), ([0.3, 0.5, -0.8], 2.9), ([-1.0, 0.2, 0.1], 3.0), ([0, 1, 0], 1.7)],
+)
+def test_matrix_to_quaternion_has_qw_positive(axis: list[float], angle: float) -> None:
+    expected = _axis_angle_quaternion(np.array(axis), angle)
+    np.testing.assert_allclose(
+        matrix_to_quaternion(_rodrigues(np.array(axis), angle)), expected, atol=1e-12
+    )
+
+
+def test_pinocchio_gives_negative_qw_for_the_matrices_above() -> None:
+    """The qw >= 0 flip is exercised: Pinocchio alone answers qw < 0 for some of them."""
+    rot = _rodrigues(np.array([-1.0, 0.2, 0.1]), 3.0)
+    assert pin.Quaternion(rot).w < 0
+
+
+def test_rotation_tolerance_is_1e_6_inclusive() -> None:
+    at_tolerance = np.eye(3)
+    at_tolerance[0, 1] = 1e-6  # R R^T - I: 1e-6 off the diagonal, 1e-12 on it
+    Target(np.zeros(3), at_tolerance)
+    TargetSet(np.zeros((1, 3)), at_tolerance[None])
+    beyond = np.eye(3)
+    beyond[0, 1] = 1e-5
+    with pytest.raises(InvalidTarget, match="proper rotation"):
+        Target(np.zeros(3), beyond)
+    with pytest.raises(InvalidTarget, match="proper rotation"):
+        TargetSet(np.zeros((1, 3)), beyond[None])
+
+
+def test_reflections_are_refused() -> None:
+    mirror = np.diag([1.0, 1.0, -1.0])
+    with pytest.raises(InvalidTarget, match="proper rotation"):
+        Target(np.zeros(3), mirror)
+    with pytest.raises(InvalidTarget, match="proper rotation"):
+        TargetSet(np.zeros((2, 3)), np.stack([np.eye(3), mirror]))
+
+
+def test_targets_are_immutable() -> None:
+    target = Target(np.zeros(3))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        target.position = np.ones(3)  # type: ignore[misc]
+
+
+@pytest.mark.parametrize("positions", [np.zeros(3), np.zeros((2, 4)), np.zeros((2, 3, 1))])
+def test_target_set_positions_must_be_n_by_3(positions: np.ndarray) -> None:
+    with pytest.raises(InvalidTarget, match=r"must have shape \(N, 3\)"):
+        TargetSet(positions)
+
+
+def test_target_set_rotations() -> None:
+    rots = np.stack([pin.rpy.rpyToMatrix(0.3, -0.2, 1.1), pin.rpy.rpyToMatrix(-1.0, 0.4, 2.5)])
+    assert np.linalg.det(rots).min() < 1.0  # in floating point: not exactly 1
+    tset = TargetSet(np.zeros((2, 3)), rots)
+    assert tset.has_orientation
+    np.testing.assert_array_equal(tset[1].rotation, rots[1])
+    for shape in [(1, 3, 3), (3, 3, 3), (2, 2, 3), (2, 3, 2), (2, 4, 3), (2, 3, 4), (2, 9)]:
+        with pytest.raises(InvalidTarget, match=r"must have shape \(2, 3, 3\)"):
+            TargetSet(np.zeros((2, 3)), np.zeros(shape))
+    bad = rots.copy()
+    bad[1, 0, 0] = np.nan
+    with pytest.raises(InvalidTarget, match=r"must have shape \(2, 3, 3\)"):
+        TargetSet(np.zeros((2, 3)), bad)
+    empty = TargetSet(np.zeros((0, 3)), np.zeros((0, 3, 3)))
+    assert len(empty) == 0 and empty.has_orientation
+
+
+def test_target_set_from_pose_targets_keeps_the_rotations() -> None:
+    rot = pin.rpy.rpyToMatrix(0.3, -0.2, 1.1)
+    tset = TargetSet.from_targets([Target(np.zeros(3), rot), Target(np.ones(3), np.eye(3))])
+    assert tset.rotations is not None
+    np.testing.assert_array_equal(tset.rotations, [rot, np.eye(3)])
+
+
+def test_sample_targets_are_fk_of_their_configurations(right_arm: Chain) -> None:
+    one = sample_targets(right_arm, 1)
+    assert len(one) == 1 and not one.has_orientation
+    poses = sample_targets(right_arm, 3, seed=5, orientation=True)
+    assert poses.rotations is not None and poses.configurations is not None
+    for i, q in enumerate(poses.configurations):
+        reference = right_arm.fk(q)  # Pinocchio, one configuration at a time
+        np.testing.assert_allclose(poses.positions[i], reference[:3, 3], atol=1e-12)
+        np.testing.assert_allclose(poses.rotations[i], reference[:3, :3], atol=1e-12)
+
+
+def test_sample_targets_seed_and_stream_accept_zero_and_above(right_arm: Chain) -> None:
+    for kwargs in (
+        {"seed": 0},
+        {"seed": 1},
+        {"stream": 0},
+        {"stream": 1},
+        {"seed": 0, "stream": 3},
+    ):
+        assert len(sample_targets(right_arm, 2, **kwargs)) == 2  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "fragment"),
+    [
+        ({"count": 0}, "target count"),
+        ({"count": -1}, "target count"),
+        ({"count": 2.5}, "target count"),
+        ({"count": "3"}, "target count"),
+        ({"count": True}, "target count"),
+        ({"seed": -1}, "seed must be"),
+        ({"seed": 1.5}, "seed must be"),
+        ({"seed": "1"}, "seed must be"),
+        ({"seed": True}, "seed must be"),
+        ({"stream": -1}, "stream must be"),
+        ({"stream": -2}, "stream must be"),
+        ({"stream": 0.5}, "stream must be"),
+        ({"stream": True}, "stream must be"),
+    ],
+)
+def test_sample_targets_refuses_bad_counts_seeds_and_streams(
+    right_arm: Chain,
+    kwargs: dict,
+    fragment: str,  # type: ignore[type-arg]
+) -> None:
+    args = {"count": 2, **kwargs}
+    with pytest.raises(InvalidTarget, match=fragment):
+        sample_targets(right_arm, **args)
+
+
+def _write(path: Path, text: str) -> Path:
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_csv_targets_in_any_file_name_blank_rows_skipped(tmp_path: Path) -> None:
+    text = "x,y,z\n1,2,3\n\n , ,\n4,5,6\n"
+    for name in ("t.csv", "t.txt", "t.CSV", "targets"):
+        tset = read_targets(_write(tmp_path / name, text))
+        np.testing.assert_array_equal(tset.positions, [[1, 2, 3], [4, 5, 6]])
+        assert not tset.has_orientation
+
+
+def test_npy_targets_any_case_of_suffix(tmp_path: Path) -> None:
+    data = np.array([[1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 1.0]])
+    for name in ("t.npy", "t.NPY"):
+        np.save(tmp_path / "tmp.npy", data)
+        (tmp_path / "tmp.npy").rename(tmp_path / name)
+        tset = read_targets(tmp_path / name)
+        np.testing.assert_array_equal(tset.positions, [[1.0, 2.0, 3.0]])
+        assert tset.rotations is not None
+        np.testing.assert_array_equal(tset.rotations[0], np.eye(3))
+
+
+def test_unreadable_npy_is_an_invalid_target(tmp_path: Path) -> None:
+    np.save(tmp_path / "objects.npy", np.array([[1, "a", None]], dtype=object))
+    _write(tmp_path / "garbage.npy", "x,y,z\n1,2,3\n")
+    for name in ("objects.npy", "garbage.npy"):
+        with pytest.raises(InvalidTarget, match=r"not a readable numeric \.npy array"):
+            read_targets(tmp_path / name)
+
+
+@pytest.mark.parametrize(
+    ("error", "shown"),
+    [(OSError(errno.EIO, "Input/output error"), "Input/output error"), (OSError("boom"), "boom")],
+)
+def test_read_error_shows_the_reason(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, error: OSError, shown: str
+) -> None:
+    path = _write(tmp_path / "t.csv", "x,y,z\n1,2,3\n")
+
+    def fail(self: Path) -> bytes:
+        raise error
+
+    monkeypatch.setattr(Path, "read_bytes", fail)
+    with pytest.raises(InvalidTarget, match=f"cannot read targets: {shown}$"):
+        read_targets(path)
+
+
+def test_bad_quaternion_message_names_the_data_row(tmp_path: Path) -> None:
+    text = "x,y,z,qx,qy,qz,qw\n0,0,0,0,0,0,1\n0,0,0,0,0,0,2\n"
+    with pytest.raises(InvalidTarget, match=r"target 1 \(data row 2\): quaternion must"):
+        read_targets(_write(tmp_path / "t.csv", text))
+
+
+def test_non_finite_message_names_the_first_bad_data_row(tmp_path: Path) -> None:
+    text = "x,y,z\n1,2,3\n4,5,nan\n7,8,9\ninf,0,0\n"
+    with pytest.raises(InvalidTarget, match=r"first in data row 2\)"):
+        read_targets(_write(tmp_path / "t.csv", text))
+
+
+def test_pose_file_is_written_back_as_it_was_read(tmp_path: Path) -> None:
+    # qw < 0 and a quaternion normalised only to 1e-4: not what matrix_to_quaternion gives
+    text = "x,y,z,qx,qy,qz,qw\n0.5,-0.25,1.0,0.0,0.0,0.6,-0.8\n1.0,2.0,3.0,0.0,0.0,0.0,1.0001\n"
+    tset = read_targets(_write(tmp_path / "t.csv", text))
+    np.testing.assert_array_equal(tset.positions, [[0.5, -0.25, 1.0], [1.0, 2.0, 3.0]])
+    np.testing.assert_array_equal(
+        tset.metadata[QUATERNIONS_KEY], [[0.0, 0.0, 0.6, -0.8], [0.0, 0.0, 0.0, 1.0001]]
+    )
+    assert targets_csv_text(tset) == text
+    write_targets(tmp_path / "again.csv", tset)
+    assert (tmp_path / "again.csv").read_text(encoding="utf-8") == text
+
+
+def test_pose_set_without_usable_file_quaternions_writes_computed_ones(tmp_path: Path) -> None:
+    half_turn_z = np.diag([-1.0, -1.0, 1.0])
+    rots = np.stack([np.eye(3), half_turn_z])
+    expected = "x,y,z,qx,qy,qz,qw\n0.0,0.0,0.0,0.0,0.0,0.0,1.0\n1.0,1.0,1.0,0.0,0.0,1.0,0.0\n"
+    positions = np.array([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]])
+    for given in (None, np.array([[0.0, 0.0, 0.0, 1.0]] * 2), np.zeros((2, 3)), np.zeros((3, 4))):
+        metadata = {} if given is None else {QUATERNIONS_KEY: given}
+        assert targets_csv_text(TargetSet(positions, rots, metadata=metadata)) == expected
+    with pytest.raises(InvalidTarget, match="no quaternions"):
+        _quaternions(TargetSet(positions))
