@@ -7,6 +7,9 @@ rm -f "$session"
 cosmic-ray init "$config" "$session"
 python "$(dirname "$0")/skip_annotations.py" "$session"   # equivalent mutants: never evaluated
 cr-filter-pragma "$session"   # lines marked "# pragma: no mutate" (equivalent; the reason is beside them)
+if [[ -n "${SAMPLE:-}" ]]; then   # SAMPLE=N: a uniform random sample of N mutants (SEED=S)
+    python "$(dirname "$0")/sample_session.py" "$session" "$SAMPLE" --seed "${SEED:-0}"
+fi
 cosmic-ray baseline "$config" || { echo "the tests fail without mutations" >&2; exit 1; }
 cosmic-ray exec "$config" "$session"
 cr-report "$session" --show-pending | tail -n 40
