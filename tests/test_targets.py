@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import errno
+import re
 from pathlib import Path
 
 import numpy as np
@@ -352,3 +353,88 @@ def test_pose_set_without_usable_file_quaternions_writes_computed_ones(tmp_path:
         assert targets_csv_text(TargetSet(positions, rots, metadata=metadata)) == expected
     with pytest.raises(InvalidTarget, match="no quaternions"):
         _quaternions(TargetSet(positions))
+
+
+def test_sample_targets_draw_documented_uniforms(right_arm: Chain) -> None:
+    def drawn(rng: np.random.Generator, count: int) -> np.ndarray:
+        span = right_arm.upper - right_arm.lower
+        return right_arm.lower + span * rng.random((count, right_arm.n))
+
+    default = sample_targets(right_arm, 3)
+    assert default.seed == 0 and default.configurations is not None
+    np.testing.assert_array_equal(default.configurations, drawn(np.random.default_rng(0), 3))
+    streamed = sample_targets(right_arm, 3, seed=4, stream=2)
+    assert streamed.configurations is not None
+    np.testing.assert_array_equal(streamed.configurations, drawn(np.random.default_rng((4, 2)), 3))
+
+
+@pytest.mark.parametrize(
+    ("array", "fragment"),
+    [
+        (np.zeros(3), r"shape \(N, 3\) or \(N, 7\); got \(3,\)"),
+        (np.zeros((2, 3, 1)), r"shape \(N, 3\) or \(N, 7\); got \(2, 3, 1\)"),
+        (np.zeros((2, 8)), r"shape \(N, 3\) or \(N, 7\); got \(2, 8\)"),
+        (np.zeros((0, 3)), "no targets"),
+        (np.array([[0.0, np.inf, 0.0]]), "non-finite values"),
+        (np.zeros(2, dtype=[("a", "f8"), ("b", "f8")]), "not a readable numeric"),  # TypeError
+    ],
+)
+def test_npy_targets_must_be_n_by_3_or_7_finite_numbers(
+    tmp_path: Path, array: np.ndarray, fragment: str
+) -> None:
+    np.save(tmp_path / "t.npy", array)
+    with pytest.raises(InvalidTarget, match=fragment):
+        read_targets(tmp_path / "t.npy")
+
+
+def test_npy_read_error_is_an_invalid_target(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    np.save(tmp_path / "t.npy", np.zeros((1, 3)))
+
+    def vanished(*args: object, **kwargs: object) -> np.ndarray:
+        raise FileNotFoundError(errno.ENOENT, "No such file or directory")  # removed meanwhile
+
+    monkeypatch.setattr(np, "load", vanished)
+    with pytest.raises(InvalidTarget, match=r"not a readable numeric \.npy array: .*No such file"):
+        read_targets(tmp_path / "t.npy")
+
+
+def test_csv_messages_name_the_file_line(tmp_path: Path) -> None:
+    with pytest.raises(InvalidTarget, match=r"t\.csv:2: expected 3 values, got 2$"):
+        read_targets(_write(tmp_path / "t.csv", "x,y,z\n1,2\n"))
+    with pytest.raises(InvalidTarget, match=r"t\.csv:4: could not convert"):
+        read_targets(_write(tmp_path / "t.csv", "x,y,z\n1,2,3\n\nx,2,3\n"))
+    with pytest.raises(InvalidTarget, match=r"t\.csv:3: expected 7 values, got 8$"):
+        read_targets(
+            _write(tmp_path / "t.csv", "x,y,z,qx,qy,qz,qw\n0,0,0,0,0,0,1\n0,0,0,0,0,0,1,0\n")
+        )
+
+
+def test_csv_that_the_reader_rejects_is_an_invalid_target(tmp_path: Path) -> None:
+    huge_field = "x,y,z\n" + "1" * 200_000 + ",2,3\n"  # beyond csv's field size limit
+    with pytest.raises(InvalidTarget, match="not valid CSV: field larger than field limit"):
+        read_targets(_write(tmp_path / "t.csv", huge_field))
+
+
+@pytest.mark.parametrize(
+    ("bad_row", "shown"), [(1, "target 1 (data row 2)"), (2, "target 2 (data row 3)")]
+)
+def test_bad_quaternion_message_names_each_data_row(
+    tmp_path: Path, bad_row: int, shown: str
+) -> None:
+    rows = ["0,0,0,0,0,0,1"] * 3
+    rows[bad_row] = "0,0,0,0,0,0,2"
+    text = "x,y,z,qx,qy,qz,qw\n" + "\n".join(rows) + "\n"
+    with pytest.raises(InvalidTarget, match=re.escape(shown) + ": quaternion must"):
+        read_targets(_write(tmp_path / "t.csv", text))
+
+
+@pytest.mark.parametrize("bad_row", [1, 2])
+def test_non_finite_message_names_each_first_bad_data_row(tmp_path: Path, bad_row: int) -> None:
+    rows = ["1,2,3"] * 4
+    rows[bad_row] = "4,nan,6"
+    rows[3] = "inf,0,0"
+    text = "x,y,z\n" + "\n".join(rows) + "\n"
+    with pytest.raises(InvalidTarget, match=rf"first in data row {bad_row + 1}\)"):
+        read_targets(_write(tmp_path / "t.csv", text))
