@@ -438,3 +438,16 @@ def test_non_finite_message_names_each_first_bad_data_row(tmp_path: Path, bad_ro
     text = "x,y,z\n" + "\n".join(rows) + "\n"
     with pytest.raises(InvalidTarget, match=rf"first in data row {bad_row + 1}\)"):
         read_targets(_write(tmp_path / "t.csv", text))
+
+
+def test_type_messages_say_what_was_expected() -> None:
+    with pytest.raises(InvalidTarget, match=r"^target x must be numbers \(a number\); got str"):
+        Target.from_xyz("0.9", 0, 0)  # type: ignore[arg-type]
+    with pytest.raises(
+        InvalidTarget, match=r"^target position must be numbers \(1-D array of shape \(3,\)\)"
+    ):
+        Target(["a", "b", "c"])
+    with pytest.raises(
+        InvalidTarget, match=r"^pose matrix must be numbers \(2-D array of shape \(4, 4\)\)"
+    ):
+        Target.from_matrix([["a"] * 4] * 4)
