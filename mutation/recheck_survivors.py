@@ -13,12 +13,15 @@ they still die) need running. The script
    applies it to the file on disk (``cosmic-ray apply``), runs the configuration's test
    command, records killed or survived, and restores the file with ``git checkout``;
 4. prints the kill rate the full session would report now: killed / (killed + survived)
-   over the mutants that are not skipped, counting unsampled killed mutants as killed.
+   over the mutants that are not skipped, counting unsampled killed mutants as killed;
+5. with ``--record``, writes each verdict back into the session, so that a recheck after
+   the next round of tests re-runs only the mutants that still survive (use it only while
+   the module is the one the session mutated).
 
 Usage::
 
     python mutation/recheck_survivors.py mutation/validate.toml SESSION.sqlite \\
-        --base COMMIT [--killed N] [--seed S]
+        --base COMMIT [--killed N] [--seed S] [--record]
 
 ``--base`` is the commit the session mutated (its diffs are checked against it). The module
 must have no uncommitted changes (it is restored with ``git checkout``).
@@ -66,6 +69,7 @@ class Mutant:
     row: int
     col: int
     outcome: str  # KILLED, SURVIVED or SKIPPED (in its session)
+    job_id: str = ""
 
     @property
     def label(self) -> str:
@@ -101,7 +105,8 @@ def read_session(session: Path) -> list[Mutant]:
     with sqlite3.connect(session) as db:
         rows = db.execute(
             "SELECT s.module_path, s.operator_name, s.occurrence, s.start_pos_row,"
-            " s.start_pos_col, coalesce(r.test_outcome, r.worker_outcome) FROM mutation_specs s"
+            " s.start_pos_col, coalesce(r.test_outcome, r.worker_outcome), s.job_id"
+            " FROM mutation_specs s"
             " LEFT JOIN work_results r ON r.job_id = s.job_id"
         ).fetchall()
     mutants = [Mutant(*row) for row in rows]
@@ -180,6 +185,12 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--killed", type=int, default=0, help="also re-run N killed mutants")
     parser.add_argument("--seed", type=int, default=0, help="seed of the killed sample")
     parser.add_argument("--plan", action="store_true", help="list what would run, run nothing")
+    parser.add_argument(
+        "--record",
+        action="store_true",
+        help="write each re-run verdict back into the session (the next recheck then re-runs"
+        " only what still survives); only when the session mutated the current module",
+    )
     args = parser.parse_args(argv)
 
     config = load_config(str(args.config))
@@ -198,7 +209,7 @@ def main(argv: list[str]) -> int:
     new_sigs = signatures(new, source)
     pairs = match(old, old_sigs, new, new_sigs)
 
-    to_run: list[tuple[Mutant, str]] = []  # (current mutant, why)
+    to_run: list[tuple[Mutant, Mutant | None, str]] = []  # (current, session's, why)
     killed_pool = []
     tally: dict[str, int] = defaultdict(int)
     for m in new:
@@ -208,13 +219,13 @@ def main(argv: list[str]) -> int:
             if was is not None and was.outcome != "SKIPPED":
                 print(f"now skipped: {m.label} (was {was.outcome} at {was.label})")
         elif was is None:
-            to_run.append((m, "new"))
+            to_run.append((m, None, "new"))
         elif was.outcome == "SURVIVED":
-            to_run.append((m, f"survivor {was.label}"))
+            to_run.append((m, was, f"survivor {was.label}"))
         elif was.outcome == "KILLED":
-            killed_pool.append((m, f"killed {was.label}"))
+            killed_pool.append((m, was, f"killed {was.label}"))
         else:
-            to_run.append((m, f"{was.outcome.lower()} {was.label}"))
+            to_run.append((m, was, f"{was.outcome.lower()} {was.label}"))
     gone = len(old) - len(pairs)
     sample = random.Random(args.seed).sample(killed_pool, min(args.killed, len(killed_pool)))
     print(
@@ -222,7 +233,7 @@ def main(argv: list[str]) -> int:
         f" {gone} of the session's no longer exist; running {len(to_run)} + {len(sample)} sampled killed"
     )
     if args.plan:
-        for m, why in to_run + sample:
+        for m, _, why in to_run + sample:
             print(f"would run {m.label:<48} ({why})")
         return 0
     if run(test_command, env={**os.environ, "OPENBLAS_NUM_THREADS": "1"}).returncode != 0:
@@ -230,7 +241,7 @@ def main(argv: list[str]) -> int:
         return 2
 
     jobs = to_run + sample
-    for index, (m, why) in enumerate(jobs, 1):
+    for index, (m, was, why) in enumerate(jobs, 1):
         start = time.monotonic()
         expected = mutate_code(source, cosmic_ray.plugins.get_operator(m.operator)(), m.occurrence)
         verdict = test_mutant(m, expected, test_command, config.timeout)
@@ -239,6 +250,12 @@ def main(argv: list[str]) -> int:
             flush=True,
         )
         tally[verdict.lower()] += 1
+        if args.record and was is not None:
+            with sqlite3.connect(args.session) as db:
+                db.execute(
+                    "UPDATE work_results SET test_outcome = ? WHERE job_id = ?",
+                    (verdict, was.job_id),
+                )
     unsampled = len(killed_pool) - len(sample)
     killed, survived = tally["killed"] + unsampled, tally["survived"]
     print(
