@@ -189,7 +189,9 @@ def test_targets_are_immutable() -> None:
         target.position = np.ones(3)  # type: ignore[misc]
 
 
-@pytest.mark.parametrize("positions", [np.zeros(3), np.zeros((2, 4)), np.zeros((2, 3, 1))])
+@pytest.mark.parametrize(
+    "positions", [np.zeros(3), np.zeros((2, 2)), np.zeros((2, 4)), np.zeros((2, 3, 1))]
+)
 def test_target_set_positions_must_be_n_by_3(positions: np.ndarray) -> None:
     with pytest.raises(InvalidTarget, match=r"must have shape \(N, 3\)"):
         TargetSet(positions)
