@@ -5,7 +5,8 @@ its survivors, any mutants new to the module, and a sample of its killed mutants
 they still die) need running. The script
 
 1. enumerates the current module's mutants in a scratch session (``cosmic-ray init``, then
-   ``skip_annotations.py`` and ``cr-filter-pragma``, as ``run.sh`` does);
+   ``skip_annotations.py``, ``cr-filter-pragma`` and ``cr-filter-operators``, as ``run.sh``
+   does);
 2. matches each one with the finished session's mutant that makes the same change (same
    operator, same tokens replaced, same tokens around them, in order), so that edits to
    the module that shift occurrence numbers or lines do not confuse the two;
@@ -133,6 +134,7 @@ def current_mutants(config: Path, workdir: Path) -> list[Mutant]:
         ["cosmic-ray", "init", str(config), str(session)],
         [sys.executable, str(HERE / "skip_annotations.py"), str(session)],
         ["cr-filter-pragma", str(session)],
+        ["cr-filter-operators", str(session), str(config)],
     ):
         subprocess.run(command, check=True, capture_output=True)
     return read_session(session)

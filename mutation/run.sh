@@ -7,6 +7,7 @@ rm -f "$session"
 cosmic-ray init "$config" "$session"
 python "$(dirname "$0")/skip_annotations.py" "$session"   # equivalent mutants: never evaluated
 cr-filter-pragma "$session"   # lines marked "# pragma: no mutate" (equivalent; the reason is beside them)
+cr-filter-operators "$session" "$config"   # operators a configuration excludes (kernels_*.toml: RemoveDecorator)
 if [[ -n "${SAMPLE:-}" ]]; then   # SAMPLE=N: a uniform random sample of N mutants (SEED=S)
     python "$(dirname "$0")/sample_session.py" "$session" "$SAMPLE" --seed "${SEED:-0}"
 fi
