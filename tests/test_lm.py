@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import Chain
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers import SolveOptions, create_solver
+from hydrolek_ik.solvers import SolveOptions, create_solver, kinematics, lm_kernels
 from hydrolek_ik.targets import Target, sample_targets
 
 
@@ -98,3 +100,32 @@ def test_batch_timeout_is_a_result(right_arm: Chain) -> None:
 def test_invalid_parameters(right_arm: Chain, params: dict[str, float]) -> None:
     with pytest.raises(InvalidOption):
         create_solver("lm", right_arm, **params)
+
+
+@pytest.mark.parametrize("pose", [False, True])
+def test_compiled_tolerances_are_inclusive_like_the_reference(right_arm: Chain, pose: bool) -> None:
+    """An error equal to the tolerance is converged (``Problem.converged`` uses ``<=``)."""
+    solver = create_solver("lm", right_arm)
+    q0 = right_arm.mid_configuration.copy()
+    target = right_arm.fk(q0 + 0.05)
+    target_rot = target[:3, :3].copy() if pose else np.eye(3)
+    trace = np.empty((1, 2))
+
+    def first_iteration(tol_p: float, tol_r: float) -> tuple[int, int]:
+        code, iterations, _, _ = lm_kernels.lm_attempt(
+            q0.copy(), target[:3, 3].copy(), target_rot, pose, solver._packed, tol_p, tol_r, 1,
+            solver._tuning[pose], trace, math.inf, 0,
+        )  # fmt: skip
+        return int(code), int(iterations)
+
+    first_iteration(1.0, 1.0)  # records the errors at q0 in trace[0]
+    pos_err, ori_err = float(trace[0, 0]), float(trace[0, 1]) if pose else 1.0
+    assert pos_err > 0.01 and (not pose or ori_err > 0.01)
+    assert first_iteration(pos_err, ori_err) == (kinematics.CONVERGED, 0)
+    below = np.nextafter(pos_err, 0.0)
+    assert first_iteration(below, ori_err) == (kinematics.ITERATION_LIMIT, 1)
+    if pose:
+        assert first_iteration(pos_err, np.nextafter(ori_err, 0.0)) == (
+            kinematics.ITERATION_LIMIT,
+            1,
+        )
