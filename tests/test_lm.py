@@ -129,3 +129,30 @@ def test_compiled_tolerances_are_inclusive_like_the_reference(right_arm: Chain, 
             kinematics.ITERATION_LIMIT,
             1,
         )
+
+
+@pytest.mark.parametrize("max_iterations", [1, 2])
+def test_trace_of_a_short_run_starts_with_the_error_at_the_start(
+    right_arm: Chain, max_iterations: int
+) -> None:
+    q0 = right_arm.mid_configuration.copy()
+    target = right_arm.fk_position(q0 + 0.4)
+    solver = create_solver("lm", right_arm)
+    options = SolveOptions(max_iterations=max_iterations, attempts=1, record_trace=True)
+    result = solver.solve(target, q0=q0, options=options)
+    assert result.trace is not None and result.trace.shape == (max_iterations, 2)
+    start_error = float(np.linalg.norm(target - right_arm.fk_position(q0)))  # Pinocchio
+    assert abs(result.trace[0, 0] - start_error) < 1e-12
+    assert np.isnan(result.trace[0, 1])  # position-only: no orientation error
+
+
+def test_long_patience_stalls_as_the_reference(right_arm: Chain) -> None:
+    """A patience above 256 (beyond CPython's small-int cache) stalls at the same iteration."""
+    solver = create_solver("lm", right_arm, patience=300)
+    options = SolveOptions(max_iterations=1000, attempts=1, timeout=60.0)  # no clock in it
+    far = np.array([10.0, 0.0, 0.0])  # unreachable: the error stops shrinking
+    q0 = right_arm.mid_configuration.copy()
+    compiled = solver.solve(far, q0=q0, options=options)
+    reference = solver.solve_reference(far, q0=q0, options=options, kinematics="kernel")
+    assert compiled.status is Status.STALLED and reference.status is Status.STALLED
+    assert compiled.iterations == reference.iterations >= 300
