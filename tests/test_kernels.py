@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hydrolek_ik.model import Chain
+from hydrolek_ik.model import Chain, RobotModel
 from hydrolek_ik.solvers import SolveOptions, create_solver
 from hydrolek_ik.solvers import kinematics as kernels
 from hydrolek_ik.targets import sample_targets
@@ -124,3 +124,81 @@ def test_tick_clock_measures_a_known_wait() -> None:
         return
     waited = float(clock.seconds(np.array([stop - start]))[0])
     assert 0.045 < waited < 5.0  # sleep may overrun on a loaded machine, never underrun
+
+
+_OBLIQUE_URDF = """<robot name="oblique">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/>
+  <link name="tip"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0.1 -0.05 0.2" rpy="0.3 -0.2 0.5"/><axis xyz="0.267 0.535 0.802"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.3 0.1 -0.1" rpy="-0.7 0.4 0.1"/><axis xyz="-0.6 0.7 -0.387"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="prismatic"><parent link="l2"/><child link="l3"/>
+    <origin xyz="0.05 0.25 0.1" rpy="0.2 0.9 -0.4"/><axis xyz="0.48 -0.6 0.64"/>
+    <limit lower="-0.3" upper="0.3" effort="1" velocity="1"/></joint>
+  <joint name="j4" type="revolute"><parent link="l3"/><child link="l4"/>
+    <origin xyz="-0.1 0.2 0.3" rpy="1.1 -0.3 0.6"/><axis xyz="0.8 -0.1 0.59"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="tool" type="fixed"><parent link="l4"/><child link="tip"/>
+    <origin xyz="0.12 -0.07 0.2" rpy="0.5 0.6 -0.7"/></joint>
+</robot>"""
+
+
+def test_fk_jacobian_equals_pinocchio_on_oblique_axes() -> None:
+    """Joint axes off the coordinate axes: every term of Rodrigues' formula counts."""
+    chain = RobotModel(_OBLIQUE_URDF).chain("base", "tip")
+    geom = kernels.ChainGeometry(chain)
+    for q in chain.random_configurations(50, np.random.default_rng(6)):
+        pos, rot, jac = geom.fk_jacobian(q)
+        pose = chain.fk(q)  # Pinocchio
+        np.testing.assert_allclose(pos, pose[:3, 3], atol=1e-12)
+        np.testing.assert_allclose(rot, pose[:3, :3], atol=1e-12)
+        np.testing.assert_allclose(jac, chain.jacobian(q), atol=1e-12)
+        pos_only, rot_only = geom.fk_pose(q)
+        assert np.array_equal(pos_only, pos) and np.array_equal(rot_only, rot)
+
+
+@pytest.mark.parametrize(
+    "axis",
+    [
+        [0.95, 0.3, 1e-4], [0.95, -1e-4, 0.3], [-0.3, 0.95, 1e-4], [1e-4, 0.95, -0.3],
+        [0.3, 1e-4, -0.95], [-1e-4, 0.3, 0.95], [0.6, -0.55, 0.58], [-0.2, -0.7, -0.68],
+    ],
+)  # fmt: skip
+@pytest.mark.parametrize("angle", [np.pi - 9e-4, np.pi - 5e-4, np.pi - 1e-5, np.pi])
+def test_log3_near_pi_each_dominant_axis(axis: list[float], angle: float) -> None:
+    """Near pi the axis comes from the diagonal and its signs from the symmetric part."""
+    v = np.asarray(axis) / np.linalg.norm(axis) * angle
+    rot = pin.exp3(v)
+    out = np.empty(3)
+    kernels.log3(rot, out)
+    # acos is ill-conditioned at -1: the angle is good to ~1e-8 there, hence 1e-6; a
+    # wrong sign of one axis component (the small ones are 1e-4) costs > 1e-4
+    np.testing.assert_allclose(pin.exp3(out), rot, atol=1e-6)
+    assert abs(np.linalg.norm(out) - angle) < 1e-6
+
+
+def test_rotation_error_is_the_angle_of_the_relative_rotation() -> None:
+    rng = np.random.default_rng(7)
+    rel, vec = np.empty((3, 3)), np.empty(3)
+    for _ in range(20):
+        target_rot = pin.exp3(rng.uniform(-1.5, 1.5, 3))
+        rot = pin.exp3(rng.uniform(-1.5, 1.5, 3))
+        angle = kernels.rotation_error(target_rot, rot, rel, vec)
+        expected = pin.log3(target_rot @ rot.T)  # Pinocchio
+        np.testing.assert_allclose(rel, target_rot @ rot.T, atol=1e-15)
+        np.testing.assert_allclose(vec, expected, atol=1e-9)
+        assert abs(angle - np.linalg.norm(expected)) < 1e-9
+
+
+def test_a_window_shorter_than_the_calibration_keeps_the_process_rate(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(kernels.TickClock, "process_rate", 123.0)
+    monkeypatch.setattr(kernels.TickClock, "MIN_CALIBRATION_S", 60.0)  # no window is long enough
+    clock = kernels.TickClock()
+    assert clock.rate_so_far() == 0.0
+    clock.stop()
+    assert clock.rate == 123.0 and kernels.TickClock.process_rate == 123.0
