@@ -202,3 +202,14 @@ def test_a_window_shorter_than_the_calibration_keeps_the_process_rate(
     assert clock.rate_so_far() == 0.0
     clock.stop()
     assert clock.rate == 123.0 and kernels.TickClock.process_rate == 123.0
+
+
+def test_calibrate_measures_once_per_process(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(kernels.TickClock, "process_rate", 123.0)
+    assert kernels.TickClock.calibrate() == 123.0  # known: not measured again
+    monkeypatch.setattr(kernels.TickClock, "process_rate", 0.0)
+    rate = kernels.TickClock.calibrate()
+    if int(kernels.ticks()) == 0:  # a CPU without a cycle counter
+        assert rate == 0.0
+        return
+    assert rate > 1e6 and kernels.TickClock.process_rate == rate  # ticks per second
