@@ -213,3 +213,14 @@ def test_calibrate_measures_once_per_process(monkeypatch: pytest.MonkeyPatch) ->
         assert rate == 0.0
         return
     assert rate > 1e6 and kernels.TickClock.process_rate == rate  # ticks per second
+
+
+@pytest.mark.parametrize("angle", [1e-9, 1e-6, 3e-5, 9e-5, 2e-4, 1e-2, 0.7, 2.5])
+def test_log3_relative_accuracy_away_from_pi(angle: float) -> None:
+    """Small angles too: relative to the angle, not absolute (where 1e-9 would hide them)."""
+    for axis in ([0.3, -0.5, 0.8], [-0.9, 0.1, 0.4], [0.0, 0.0, 1.0]):
+        v = np.asarray(axis) / np.linalg.norm(axis) * angle
+        out = np.empty(3)
+        kernels.log3(pin.exp3(v), out)
+        np.testing.assert_allclose(out, pin.log3(pin.exp3(v)), rtol=0, atol=1e-12 * angle)
+        np.testing.assert_allclose(out, v, rtol=0, atol=1e-9 * angle)
