@@ -165,6 +165,7 @@ def test_fk_jacobian_equals_pinocchio_on_oblique_axes() -> None:
     [
         [0.95, 0.3, 1e-4], [0.95, -1e-4, 0.3], [-0.3, 0.95, 1e-4], [1e-4, 0.95, -0.3],
         [0.3, 1e-4, -0.95], [-1e-4, 0.3, 0.95], [0.6, -0.55, 0.58], [-0.2, -0.7, -0.68],
+        [-0.95, 0.3, 1e-4], [0.3, -0.95, -1e-4], [1e-4, -0.3, -0.95],  # the sign flips
     ],
 )  # fmt: skip
 @pytest.mark.parametrize("angle", [np.pi - 9e-4, np.pi - 5e-4, np.pi - 1e-5, np.pi])
