@@ -17,12 +17,13 @@ they still die) need running. The script
    over the mutants that are not skipped, counting unsampled killed mutants as killed;
 5. with ``--record``, writes each verdict back into the session, so that a recheck after
    the next round of tests re-runs only the mutants that still survive (use it only while
-   the module is the one the session mutated).
+   the module is the one the session mutated); with ``--sampled`` (a session that
+   ``sample_session.py`` cut down), only the session's mutants are rechecked and counted.
 
 Usage::
 
     python mutation/recheck_survivors.py mutation/validate.toml SESSION.sqlite \\
-        --base COMMIT [--killed N] [--seed S] [--record]
+        --base COMMIT [--killed N] [--seed S] [--record] [--sampled]
 
 ``--base`` is the commit the session mutated (its diffs are checked against it). The module
 must have no uncommitted changes (it is restored with ``git checkout``).
@@ -188,6 +189,12 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--seed", type=int, default=0, help="seed of the killed sample")
     parser.add_argument("--plan", action="store_true", help="list what would run, run nothing")
     parser.add_argument(
+        "--sampled",
+        action="store_true",
+        help="the session is a sample (sample_session.py): recheck and count only its mutants,"
+        " not the module's others",
+    )
+    parser.add_argument(
         "--record",
         action="store_true",
         help="write each re-run verdict back into the session (the next recheck then re-runs"
@@ -216,6 +223,8 @@ def main(argv: list[str]) -> int:
     tally: dict[str, int] = defaultdict(int)
     for m in new:
         was = pairs.get((m.operator, m.occurrence))
+        if args.sampled and was is None:
+            continue  # not in the sample
         if m.outcome == "SKIPPED":
             tally["skipped"] += 1
             if was is not None and was.outcome != "SKIPPED":
