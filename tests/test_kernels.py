@@ -160,14 +160,24 @@ def test_fk_jacobian_equals_pinocchio_on_oblique_axes() -> None:
         assert np.array_equal(pos_only, pos) and np.array_equal(rot_only, rot)
 
 
-@pytest.mark.parametrize(
-    "axis",
-    [
-        [0.95, 0.3, 1e-4], [0.95, -1e-4, 0.3], [-0.3, 0.95, 1e-4], [1e-4, 0.95, -0.3],
-        [0.3, 1e-4, -0.95], [-1e-4, 0.3, 0.95], [0.6, -0.55, 0.58], [-0.2, -0.7, -0.68],
-        [-0.95, 0.3, 1e-4], [0.3, -0.95, -1e-4], [1e-4, -0.3, -0.95],  # the sign flips
-    ],
-)  # fmt: skip
+def _near_pi_axes() -> list[list[float]]:
+    """Each component dominant, either sign, the two others of opposite signs and unequal
+    sizes (the sign rules of each branch differ there), the axis-aligned ones exactly, and
+    two general axes."""
+    axes = []
+    for dominant in range(3):
+        for sign in (1.0, -1.0):
+            for small in ((0.3, -1e-4), (-1e-4, 0.3), (0.3, 1e-4)):
+                axis = list(small)
+                axis.insert(dominant, 0.95 * sign)
+                axes.append(axis)
+            aligned = [0.0, 0.0, 0.0]
+            aligned[dominant] = sign
+            axes.append(aligned)
+    return [*axes, [0.6, -0.55, 0.58], [-0.2, -0.7, -0.68]]
+
+
+@pytest.mark.parametrize("axis", _near_pi_axes())
 @pytest.mark.parametrize("angle", [np.pi - 9e-4, np.pi - 5e-4, np.pi - 1e-5, np.pi])
 def test_log3_near_pi_each_dominant_axis(axis: list[float], angle: float) -> None:
     """Near pi the axis comes from the diagonal and its signs from the symmetric part."""
