@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import Chain
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers import SolveOptions, create_solver
+from hydrolek_ik.solvers import SolveOptions, create_solver, kinematics, lm_kernels
 from hydrolek_ik.targets import Target, sample_targets
 
 
@@ -98,3 +100,59 @@ def test_batch_timeout_is_a_result(right_arm: Chain) -> None:
 def test_invalid_parameters(right_arm: Chain, params: dict[str, float]) -> None:
     with pytest.raises(InvalidOption):
         create_solver("lm", right_arm, **params)
+
+
+@pytest.mark.parametrize("pose", [False, True])
+def test_compiled_tolerances_are_inclusive_like_the_reference(right_arm: Chain, pose: bool) -> None:
+    """An error equal to the tolerance is converged (``Problem.converged`` uses ``<=``)."""
+    solver = create_solver("lm", right_arm)
+    q0 = right_arm.mid_configuration.copy()
+    target = right_arm.fk(q0 + 0.05)
+    target_rot = target[:3, :3].copy() if pose else np.eye(3)
+    trace = np.empty((1, 2))
+
+    def first_iteration(tol_p: float, tol_r: float) -> tuple[int, int]:
+        code, iterations, _, _ = lm_kernels.lm_attempt(
+            q0.copy(), target[:3, 3].copy(), target_rot, pose, solver._packed, tol_p, tol_r, 1,
+            solver._tuning[pose], trace, math.inf, 0,
+        )  # fmt: skip
+        return int(code), int(iterations)
+
+    first_iteration(1.0, 1.0)  # records the errors at q0 in trace[0]
+    pos_err, ori_err = float(trace[0, 0]), float(trace[0, 1]) if pose else 1.0
+    assert pos_err > 0.01 and (not pose or ori_err > 0.01)
+    assert first_iteration(pos_err, ori_err) == (kinematics.CONVERGED, 0)
+    below = np.nextafter(pos_err, 0.0)
+    assert first_iteration(below, ori_err) == (kinematics.ITERATION_LIMIT, 1)
+    if pose:
+        assert first_iteration(pos_err, np.nextafter(ori_err, 0.0)) == (
+            kinematics.ITERATION_LIMIT,
+            1,
+        )
+
+
+@pytest.mark.parametrize("max_iterations", [1, 2])
+def test_trace_of_a_short_run_starts_with_the_error_at_the_start(
+    right_arm: Chain, max_iterations: int
+) -> None:
+    q0 = right_arm.mid_configuration.copy()
+    target = right_arm.fk_position(q0 + 0.4)
+    solver = create_solver("lm", right_arm)
+    options = SolveOptions(max_iterations=max_iterations, attempts=1, record_trace=True)
+    result = solver.solve(target, q0=q0, options=options)
+    assert result.trace is not None and result.trace.shape == (max_iterations, 2)
+    start_error = float(np.linalg.norm(target - right_arm.fk_position(q0)))  # Pinocchio
+    assert abs(result.trace[0, 0] - start_error) < 1e-12
+    assert np.isnan(result.trace[0, 1])  # position-only: no orientation error
+
+
+def test_long_patience_stalls_as_the_reference(right_arm: Chain) -> None:
+    """A patience above 256 (beyond CPython's small-int cache) stalls at the same iteration."""
+    solver = create_solver("lm", right_arm, patience=300)
+    options = SolveOptions(max_iterations=1000, attempts=1, timeout=60.0)  # no clock in it
+    far = np.array([10.0, 0.0, 0.0])  # unreachable: the error stops shrinking
+    q0 = right_arm.mid_configuration.copy()
+    compiled = solver.solve(far, q0=q0, options=options)
+    reference = solver.solve_reference(far, q0=q0, options=options, kinematics="kernel")
+    assert compiled.status is Status.STALLED and reference.status is Status.STALLED
+    assert compiled.iterations == reference.iterations >= 300
