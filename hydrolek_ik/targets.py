@@ -266,10 +266,7 @@ def read_targets(path: str | os.PathLike[str]) -> TargetSet:
     if not p.is_file():
         raise InvalidTarget(f"target file not found: {p}")
     if p.suffix.lower() == ".npy":
-        try:
-            data = np.asarray(np.load(p, allow_pickle=False), dtype=float)
-        except (ValueError, TypeError, OSError) as exc:
-            raise InvalidTarget(f"{p}: not a readable numeric .npy array: {exc}") from exc
+        data = _npy_array(p)
         if data.ndim != 2 or data.shape[1] not in (3, 7):
             raise InvalidTarget(f"{p}: array must have shape (N, 3) or (N, 7); got {data.shape}")
         if not np.all(np.isfinite(data)):
@@ -282,6 +279,23 @@ def read_targets(path: str | os.PathLike[str]) -> TargetSet:
     except OSError as exc:
         raise InvalidTarget(f"{p}: cannot read targets: {exc.strerror or exc}") from exc
     return parse_targets_csv(text, str(p))
+
+
+def _npy_array(p: Path) -> FloatArray:
+    """The float64 array of a ``.npy`` file whose dtype is real numbers (integers or
+    floats: not strings, booleans, complex numbers or objects), else InvalidTarget."""
+    try:
+        raw = np.load(p, allow_pickle=False)
+    except (ValueError, TypeError, OSError, EOFError) as exc:  # EOFError: an empty file
+        reason = exc if str(exc) else "empty file"
+        raise InvalidTarget(f"{p}: not a readable numeric .npy array: {reason}") from exc
+    if not isinstance(raw, np.ndarray) or raw.dtype.kind not in "iuf":
+        kind = getattr(raw, "dtype", type(raw).__name__)
+        raise InvalidTarget(
+            f"{p}: not a readable numeric .npy array: its values are {kind}, not real numbers "
+            "(int or float)"
+        )
+    return np.asarray(raw, dtype=float)
 
 
 def parse_targets_csv(text: str, source: str) -> TargetSet:

@@ -389,6 +389,31 @@ def test_npy_targets_must_be_n_by_3_or_7_finite_numbers(
         read_targets(tmp_path / "t.npy")
 
 
+@pytest.mark.parametrize(
+    ("array", "kind"),
+    [
+        (np.array([["0.9", "0", "0"]]), "<U3"),  # number strings are not numbers here
+        (np.array([[0.9 + 1j, 0.0, 0.0]]), "complex128"),  # no silently dropped parts
+        (np.array([[True, False, True]]), "bool"),
+    ],
+)
+def test_npy_targets_must_hold_real_numbers(tmp_path: Path, array: np.ndarray, kind: str) -> None:
+    np.save(tmp_path / "t.npy", array)
+    with pytest.raises(InvalidTarget, match=rf"its values are {kind}, not real numbers"):
+        read_targets(tmp_path / "t.npy")
+
+
+def test_npy_integers_are_read_as_metres(tmp_path: Path) -> None:
+    np.save(tmp_path / "t.npy", np.array([[1, 0, 2]], dtype=np.int32))
+    np.testing.assert_array_equal(read_targets(tmp_path / "t.npy").positions, [[1.0, 0.0, 2.0]])
+
+
+def test_an_empty_npy_file_is_an_invalid_target(tmp_path: Path) -> None:
+    (tmp_path / "t.npy").write_bytes(b"")
+    with pytest.raises(InvalidTarget, match=r"not a readable numeric \.npy array"):
+        read_targets(tmp_path / "t.npy")
+
+
 def test_npy_read_error_is_an_invalid_target(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
