@@ -255,3 +255,25 @@ def test_timeout_is_honoured_between_chunks(
     wall = time.perf_counter() - t0
     assert result.status is Status.TIMEOUT
     assert wall < 0.2
+
+
+def test_pose_stalls_end_where_the_reference_stalls(right_arm: Chain) -> None:
+    """Unreachable pose targets end by the stall rules, whose "best" score is the position
+    plus the orientation error. Compiled and reference (on the kernel FK) differ only in
+    the last bits of the orientation error (``log3``), which moves a stall by at most an
+    iteration here (measured: 38 of 40 equal, the others 1 apart); another score (e.g.
+    ``pos ** ori``, a mutant that survived the faithfulness tests) moves one by 6."""
+    from hydrolek_ik.targets import Target
+
+    solver = create_solver("state-space", right_arm, preset="jacobian-pose")
+    reachable = sample_targets(right_arm, 40, seed=4, orientation=True)
+    gaps = []
+    for k in range(len(reachable)):
+        rotation = reachable.rotations[k]  # type: ignore[index]
+        target = Target(reachable.positions[k] * 3.0, rotation)  # beyond the reach
+        compiled = solver.solve(target, options=OPTIONS)
+        reference = solver.solve_reference(target, options=OPTIONS, kinematics="kernel")  # type: ignore[attr-defined]
+        assert compiled.status is reference.status is Status.STALLED
+        gaps.append(abs(compiled.iterations - reference.iterations))
+    assert max(gaps) <= 2, gaps
+    assert sum(g == 0 for g in gaps) >= 36, gaps
