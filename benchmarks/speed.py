@@ -70,6 +70,7 @@ import pinocchio as pin
 from hydrolek_ik import SolveOptions, create_solver, load_chain, sample_targets
 from hydrolek_ik.environment import environment_info
 from hydrolek_ik.model import Chain
+from hydrolek_ik.reproduce.paper import PAPER_TABLE2
 from hydrolek_ik.solvers import kinematics
 from hydrolek_ik.solvers.compiled import CompiledSolver
 from hydrolek_ik.solvers.recheck import BatchRecheck, recheck_errors
@@ -80,13 +81,11 @@ METHODS = (
     "mink",
 )  # fmt: skip
 TOLERANCES_MM = (5.0, 2.0, 1.0, 0.1)
-#: The paper's Table II, mean ms per solve at 5 / 2 / 1 / 0.1 mm (None: n.a.).
+#: The paper's Table II, mean ms per solve at 5 / 2 / 1 / 0.1 mm (None: n.a.), keyed by the
+#: method as this benchmark runs it (the figures are those of hydrolek_ik.reproduce.paper).
 PAPER_MS: dict[str, tuple[float | None, ...]] = {
-    "pinv": (0.823, 1.115, 1.368, 1.727),
-    "transpose": (0.951, 1.327, 1.602, 2.391),
-    "dls": (1.091, 1.524, 1.780, 2.538),
-    "ik-pid:paper": (16.258, 16.231, 16.147, None),
-    "state-space:paper": (0.604, 0.763, 0.875, 1.310),
+    {"ik-pid": "ik-pid:paper", "state-space": "state-space:paper"}.get(m, m): ms
+    for m, ms in PAPER_TABLE2.items()
 }
 #: Rows of our Table II: (label, the paper's row it is compared with).
 TABLE_II = [(m, m) for m in PAPER_MS] + [("state-space:tuned", "state-space:paper")]
