@@ -18,6 +18,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from hydrolek_ik import files
+from hydrolek_ik.csv_table import numeric_rows
 from hydrolek_ik.exceptions import InvalidTarget
 from hydrolek_ik.model import Chain, FloatArray
 
@@ -330,28 +331,11 @@ def _target_set(data: FloatArray, source: str) -> TargetSet:
 
 
 def _csv_array(text: str, source: str) -> FloatArray:
-    try:
-        rows = list(csv.reader(io.StringIO(text, newline="")))
-    except csv.Error as exc:
-        raise InvalidTarget(f"{source}: not valid CSV: {exc}") from exc
-    if not rows:
-        raise InvalidTarget(f"{source}: empty file")
-    header = [h.strip() for h in rows[0]]
-    valid = (list(POSITION_HEADER), list(POSE_HEADER))
-    if header not in valid:
-        raise InvalidTarget(
-            f"{source}: header must be 'x,y,z' or 'x,y,z,qx,qy,qz,qw'; got {','.join(header)!r}"
-        )
-    out = []
-    for lineno, row in enumerate(rows[1:], start=2):
-        if not row or all(not c.strip() for c in row):
-            continue
-        if len(row) != len(header):
-            raise InvalidTarget(f"{source}:{lineno}: expected {len(header)} values, got {len(row)}")
-        try:
-            out.append([float(c) for c in row])
-        except ValueError as exc:
-            raise InvalidTarget(f"{source}:{lineno}: {exc}") from exc
+    header, rows = numeric_rows(
+        text, source, (POSITION_HEADER, POSE_HEADER), "'x,y,z' or 'x,y,z,qx,qy,qz,qw'",
+        InvalidTarget,
+    )  # fmt: skip
+    out = [values for _, values in rows]
     arr = np.array(out, dtype=float).reshape(-1, len(header))
     if not np.all(np.isfinite(arr)):
         bad = int(np.argwhere(~np.isfinite(arr))[0][0])

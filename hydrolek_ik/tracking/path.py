@@ -8,8 +8,6 @@ increasing; positions in metres in the chain's base frame. The CSV format has th
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import os
 import pathlib
@@ -20,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from hydrolek_ik import files
+from hydrolek_ik.csv_table import numeric_rows
 from hydrolek_ik.exceptions import InvalidTarget, PathError
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.targets import QUATERNIONS_KEY, TargetSet, quaternion_to_matrix, targets_csv_text
@@ -150,28 +149,12 @@ def _path(
 
 def _csv_rows(text: str, source: str) -> FloatArray:
     """The numbers of a path CSV, ``(N, 4)`` or ``(N, 8)``, header checked."""
-    try:
-        rows = list(csv.reader(io.StringIO(text, newline="")))
-    except csv.Error as exc:
-        raise PathError(f"{source}: not valid CSV: {exc}") from exc
-    if not rows:
-        raise PathError(f"{source}: empty file")
-    header = [h.strip() for h in rows[0]]
-    if header not in (list(POSITION_HEADER), list(POSE_HEADER)):
-        raise PathError(
-            f"{source}: header must be 't,x,y,z' or 't,x,y,z,qx,qy,qz,qw' (s, m); got "
-            f"{','.join(header)!r}"
-        )
+    _, rows = numeric_rows(
+        text, source, (POSITION_HEADER, POSE_HEADER), "'t,x,y,z' or 't,x,y,z,qx,qy,qz,qw' (s, m)",
+        PathError,
+    )  # fmt: skip
     out = []
-    for lineno, row in enumerate(rows[1:], start=2):
-        if not row or all(not c.strip() for c in row):
-            continue
-        if len(row) != len(header):
-            raise PathError(f"{source}:{lineno}: expected {len(header)} values, got {len(row)}")
-        try:
-            values = [float(c) for c in row]
-        except ValueError as exc:
-            raise PathError(f"{source}:{lineno}: {exc}") from exc
+    for lineno, values in rows:
         if not all(math.isfinite(v) for v in values):
             raise PathError(f"{source}:{lineno}: values must be finite numbers (s, m)")
         out.append(values)
