@@ -97,14 +97,14 @@ def lm_attempt(  # type: ignore[no-untyped-def]
     :func:`~hydrolek_ik.solvers.compiled_kernels.packed_geometry` (one array to unbox)."""
     return lm_iterations(
         q, target_pos, target_rot, pose, geometry_views(packed), tol_p, tol_r, max_iter,
-        tuning, trace, checkpoint, since, lm_work(q.shape[0]),
+        tuning, trace, checkpoint, since, False, lm_work(q.shape[0]),
     )  # fmt: skip
 
 
 @jit_inline
 def lm_iterations(  # type: ignore[no-untyped-def]
     q, target_pos, target_rot, pose, geometry, tol_p, tol_r, max_iter, tuning, trace,
-    checkpoint, since, work,
+    checkpoint, since, start_known, work,
 ):  # fmt: skip
     """Up to ``max_iter`` LM iterations from ``q`` (updated in place).
 
@@ -117,7 +117,9 @@ def lm_iterations(  # type: ignore[no-untyped-def]
     ``tuning`` is ``(w_ori, w_err, bias, max_step, patience, progress_ratio)``, ``trace``
     is ``(k, 2)`` (position, orientation error per iteration) or ``(0, 2)``. The stall
     state ``(checkpoint, since)`` (start: ``(inf, 0)``) carries over between calls.
-    ``work`` is scratch from :func:`lm_work`.
+    ``work`` is scratch from :func:`lm_work`; with ``start_known`` its tip position,
+    rotation and Jacobian (``work[0]``, ``work[2]``, ``work[4]``) already hold those of
+    ``q`` (:func:`load_start_evaluation`) and the first iteration does not compute them.
 
     Returns:
         ``(status, iterations, checkpoint, since)``.
@@ -129,7 +131,8 @@ def lm_iterations(  # type: ignore[no-untyped-def]
     pos, vec, r, rel, jac, e, dq, q_new, lhs, y, fkw = work
     record = trace.shape[0] > 0
     for k in range(max_iter):
-        fk_jacobian_work(q, rot, trans, axes, revolute, tip_rot, tip_trans, pos, r, jac, fkw)
+        if k > 0 or not start_known:
+            fk_jacobian_work(q, rot, trans, axes, revolute, tip_rot, tip_trans, pos, r, jac, fkw)
         pos_err, ori_err = tip_error(pos, r, target_pos, target_rot, pose, e, rel, vec)
         for a in range(3, m):
             e[a] *= w_ori
@@ -196,6 +199,43 @@ def _cap_and_clip(q, dq, lower, upper, max_step, q_new):  # type: ignore[no-unty
     return clipped
 
 
+@jit_kernel
+def start_cache(n):  # type: ignore[no-untyped-def]
+    """Scratch of :func:`load_start_evaluation`: ``(q, pos, rot, jac)``, ``q`` NaN (empty)."""
+    return np.full(n, np.nan), np.empty(3), np.empty((3, 3)), np.empty((6, n))
+
+
+@jit_inline
+def load_start_evaluation(q, geometry, cache, work):  # type: ignore[no-untyped-def]
+    """Tip position, rotation and Jacobian at ``q`` into ``work`` (:func:`lm_work`).
+
+    Taken from ``cache`` (:func:`start_cache`) when ``q`` equals the configuration it
+    holds, bit for bit, else computed and cached: the targets of a batch round mostly
+    share their start (the mid-range, or the round's shared restart), so one chunk of a
+    round evaluates it once instead of once per target (the same numbers either way).
+    """
+    rot, trans, axes, revolute, tip_rot, tip_trans, _, _ = geometry
+    cq, cpos, cr, cjac = cache
+    n = q.shape[0]
+    same = True
+    for j in range(n):  # bit for bit: the sign of a zero too; NaN never equals (evaluated)
+        same &= q[j] == cq[j] and math.copysign(1.0, q[j]) == math.copysign(1.0, cq[j])
+    if not same:
+        fk_jacobian_work(
+            q, rot, trans, axes, revolute, tip_rot, tip_trans, cpos, cr, cjac, work[10]
+        )  # fmt: skip
+        for j in range(n):
+            cq[j] = q[j]
+    pos, r, jac = work[0], work[2], work[4]
+    for a in range(3):
+        pos[a] = cpos[a]
+        for b in range(3):
+            r[a, b] = cr[a, b]
+    for a in range(6):
+        for j in range(n):
+            jac[a, j] = cjac[a, j]
+
+
 @jit_parallel_kernel
 def lm_batch_round(  # type: ignore[no-untyped-def]
     active, attempt, starts, target_pos, target_rot, pose, geometry, tol_p, tol_r, max_iter,
@@ -206,8 +246,9 @@ def lm_batch_round(  # type: ignore[no-untyped-def]
     One round of :meth:`hydrolek_ik.solvers.compiled.CompiledSolver.solve_batch`, in
     chunks of :data:`~hydrolek_ik.solvers.compiled_kernels.ROUND_CHUNK` targets with
     their scratch allocated once: per target, the start of
-    :func:`~hydrolek_ik.solvers.compiled_kernels.load_start`, one whole
-    :func:`lm_iterations`, and the bookkeeping of
+    :func:`~hydrolek_ik.solvers.compiled_kernels.load_start` and its evaluation
+    (:func:`load_start_evaluation`, shared by the chunk's targets with the same start),
+    one whole :func:`lm_iterations`, and the bookkeeping of
     :func:`~hydrolek_ik.solvers.compiled_kernels.record_attempt` (``geometry`` is the tuple
     of :func:`~hydrolek_ik.solvers.compiled_kernels.geometry_arrays`).
     """
@@ -218,13 +259,15 @@ def lm_batch_round(  # type: ignore[no-untyped-def]
         q = np.empty(n)
         work = lm_work(n)
         rec = record_work(n)
+        cache = start_cache(n)
         for k in range(c * ROUND_CHUNK, chunk_end(c, count)):
             t0 = np.int64(ticks())
             i = active[k]
             load_start(i, starts, q)
+            load_start_evaluation(q, geometry, cache, work)
             st, its, _, _ = lm_iterations(
                 q, target_pos[i], target_rot[i], pose, geometry, tol_p, tol_r, max_iter,
-                tuning, empty_trace, np.inf, 0, work,
+                tuning, empty_trace, np.inf, 0, True, work,
             )  # fmt: skip
             record_attempt(
                 i, attempt, st, its, t0, q, starts, target_pos[i], target_rot[i], pose,

@@ -65,14 +65,16 @@ COUNTERS_SIZE = 3
 @jit_inline
 def task_error(  # type: ignore[no-untyped-def]
     q, target_pos, target_rot, pose, rot, trans, axes, revolute, tip_rot, tip_trans, scratch,
-    pos, r, rel, vec, e,
+    pos, r, rel, vec, e, evaluate,
 ):  # fmt: skip
     """``Problem.error`` on the kernel's FK: writes ``e`` (3 or 6), returns the two norms.
 
-    Arrays come one by one, not in tuples: unpacking a tuple of arrays inside the
-    iteration loop costs reference-count updates on every iteration.
+    With ``evaluate`` False, ``(pos, r)`` already hold the tip pose of ``q``. Arrays come
+    one by one, not in tuples: unpacking a tuple of arrays inside the iteration loop
+    costs reference-count updates on every iteration.
     """
-    fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos, r)
+    if evaluate:
+        fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos, r)
     e[0] = target_pos[0] - pos[0]
     e[1] = target_pos[1] - pos[1]
     e[2] = target_pos[2] - pos[2]
@@ -126,7 +128,8 @@ def state_space_iterations(  # type: ignore[no-untyped-def]
     return state_space_steps(
         q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
         a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, tol_p, tol_r, x,
-        counters, first, last, max_iter, trace, state_space_work(q.shape[0], table.shape[2]),
+        counters, first, last, max_iter, trace, False,
+        state_space_work(q.shape[0], table.shape[2]),
     )  # fmt: skip
 
 
@@ -134,7 +137,7 @@ def state_space_iterations(  # type: ignore[no-untyped-def]
 def state_space_steps(  # type: ignore[no-untyped-def]
     q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
     a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, tol_p, tol_r, x, counters,
-    first, last, max_iter, trace, work,
+    first, last, max_iter, trace, start_known, work,
 ):  # fmt: skip
     """Iterations ``first .. last - 1`` (``q``, ``x`` and ``counters`` updated in place).
 
@@ -144,7 +147,9 @@ def state_space_steps(  # type: ignore[no-untyped-def]
     on if ``last < max_iter``; at ``max_iter`` the final joints are checked once more
     and may still converge). ``trace`` (``(0, 2)`` for none, else at least
     ``last - first + 1`` rows) receives ``(position, orientation or nan)`` of every error
-    evaluation; ``rows`` is how many were written.
+    evaluation; ``rows`` is how many were written. With ``start_known``, ``work``'s tip
+    pose (``work[1]``, ``work[2]``) already holds that of ``q`` and the first iteration
+    does not compute it (:func:`load_start_pose`).
 
     One long function on purpose: the schedule look-up, the products and the stall test
     are written out in the loop because an inlined helper that takes arrays costs
@@ -165,7 +170,7 @@ def state_space_steps(  # type: ignore[no-untyped-def]
     for k in range(first, last):
         pos_err, ori_err = task_error(
             q, target_pos, target_rot, pose, rot, trans, axes, revolute, tip_rot, tip_trans,
-            scratch, pos, r, rel, vec, e,
+            scratch, pos, r, rel, vec, e, k > first or not start_known,
         )  # fmt: skip
         if record:
             trace[rows, 0] = pos_err
@@ -261,7 +266,7 @@ def state_space_steps(  # type: ignore[no-untyped-def]
     if code == ITERATION_LIMIT and last >= max_iter:  # the reference's final check
         pos_err, ori_err = task_error(
             q, target_pos, target_rot, pose, rot, trans, axes, revolute, tip_rot, tip_trans,
-            scratch, pos, r, rel, vec, e,
+            scratch, pos, r, rel, vec, e, True,
         )  # fmt: skip
         if record:
             trace[rows, 0] = pos_err
@@ -271,6 +276,37 @@ def state_space_steps(  # type: ignore[no-untyped-def]
             code = CONVERGED
         k_end = max_iter
     return code, k_end, rows
+
+
+@jit_kernel
+def start_pose_cache(n):  # type: ignore[no-untyped-def]
+    """Scratch of :func:`load_start_pose`: ``(q, pos, rot)``, ``q`` NaN (empty)."""
+    return np.full(n, np.nan), np.empty(3), np.empty((3, 3))
+
+
+@jit_inline
+def load_start_pose(q, geometry, cache, work):  # type: ignore[no-untyped-def]
+    """Tip pose at ``q`` into ``work``'s ``(pos, r)`` (:func:`state_space_work`).
+
+    Taken from ``cache`` (:func:`start_pose_cache`) when ``q`` equals the configuration
+    it holds, bit for bit, else computed and cached: a batch round's targets mostly share
+    their start, so a chunk evaluates it once (the same numbers either way).
+    """
+    rot, trans, axes, revolute, tip_rot, tip_trans, _, _ = geometry
+    cq, cpos, cr = cache
+    n = q.shape[0]
+    same = True
+    for j in range(n):  # bit for bit: the sign of a zero too; NaN never equals (evaluated)
+        same &= q[j] == cq[j] and math.copysign(1.0, q[j]) == math.copysign(1.0, cq[j])
+    if not same:
+        fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, work[0], cpos, cr)
+        for j in range(n):
+            cq[j] = q[j]
+    pos, r = work[1], work[2]
+    for a in range(3):
+        pos[a] = cpos[a]
+        for b in range(3):
+            r[a, b] = cr[a, b]
 
 
 @jit_parallel_kernel
@@ -283,8 +319,9 @@ def state_space_batch_round(  # type: ignore[no-untyped-def]
 
     In chunks of :data:`~hydrolek_ik.solvers.compiled_kernels.ROUND_CHUNK` targets with
     their scratch allocated once; per target:
-    :func:`~hydrolek_ik.solvers.compiled_kernels.load_start`, one whole attempt of
-    :func:`state_space_steps`, then :func:`~hydrolek_ik.solvers.
+    :func:`~hydrolek_ik.solvers.compiled_kernels.load_start` and its tip pose
+    (:func:`load_start_pose`, shared by the chunk's targets with the same start), one
+    whole attempt of :func:`state_space_steps`, then :func:`~hydrolek_ik.solvers.
     compiled_kernels.record_attempt` (the bookkeeping of :meth:`Solver.solve`).
     """
     n = starts.shape[1]
@@ -296,6 +333,7 @@ def state_space_batch_round(  # type: ignore[no-untyped-def]
         counters = np.empty(COUNTERS_SIZE)
         work = state_space_work(n, table.shape[2])
         rec = record_work(n)
+        cache = start_pose_cache(n)
         for k in range(ch * ROUND_CHUNK, chunk_end(ch, count)):
             t0 = np.int64(ticks())
             i = active[k]
@@ -303,10 +341,11 @@ def state_space_batch_round(  # type: ignore[no-untyped-def]
             counters[:] = 0.0
             counters[BEST] = np.inf
             load_start(i, starts, q)
+            load_start_pose(q, geometry, cache, work)
             code, iterations, _ = state_space_steps(
                 q, target_pos[i], target_rot[i], pose, geometry, table, joints, edges, counts,
                 strides, a, c, a_zero, a_diagonal, c_diagonal, before, stall_limit, patience,
-                tol_p, tol_r, x, counters, 0, max_iter, max_iter, no_trace, work,
+                tol_p, tol_r, x, counters, 0, max_iter, max_iter, no_trace, True, work,
             )  # fmt: skip
             record_attempt(
                 i, attempt, code, iterations, t0, q, starts, target_pos[i], target_rot[i],
