@@ -47,6 +47,23 @@ jit_parallel_kernel: Any = nb.njit(cache=True, parallel=True, nogil=True)
 jit_inline: Any = nb.njit(cache=True, fastmath=False, nogil=True, inline="always")
 
 
+def _counting_free_options() -> dict[str, Any]:
+    """Numba options of :data:`jit_counting_free`: NRT off where this Numba has the switch."""
+    from numba.core.cpu import CPUTargetOptions
+
+    return {"_nrt": False} if hasattr(CPUTargetOptions, "_nrt") else {}
+
+
+#: Loops over a batch chunk's targets, compiled without Numba's reference counting (NRT).
+#: Inlining still counts references: every array handed to an inlined helper, or taken
+#: from a tuple, costs an atomic increment and decrement (about 10 ns each on the machines
+#: measured), and one target's attempt hands over some 60 arrays. Such a function must not
+#: allocate (Numba refuses to compile it then): its caller allocates the scratch and holds
+#: every array for the call's duration. Without the switch (a Numba lacking ``_nrt``) it is
+#: an ordinary kernel, with the same results.
+jit_counting_free: Any = nb.njit(cache=True, fastmath=False, nogil=True, **_counting_free_options())
+
+
 class ChainGeometry:
     """Contiguous arrays describing a serial chain, as the kernels take them.
 

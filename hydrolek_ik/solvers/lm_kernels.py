@@ -29,6 +29,7 @@ from hydrolek_ik.solvers.kinematics import (
     STALLED,
     fk_jacobian_work,
     fk_work,
+    jit_counting_free,
     jit_inline,
     jit_kernel,
     jit_parallel_kernel,
@@ -257,20 +258,38 @@ def lm_batch_round(  # type: ignore[no-untyped-def]
     empty_trace = np.empty((0, 2))
     for c in nb.prange(round_chunks(count)):
         q = np.empty(n)
-        work = lm_work(n)
-        rec = record_work(n)
-        cache = start_cache(n)
-        for k in range(c * ROUND_CHUNK, chunk_end(c, count)):
-            t0 = np.int64(ticks())
-            i = active[k]
-            load_start(i, starts, q)
-            load_start_evaluation(q, geometry, cache, work)
-            st, its, _, _ = lm_iterations(
-                q, target_pos[i], target_rot[i], pose, geometry, tol_p, tol_r, max_iter,
-                tuning, empty_trace, np.inf, 0, True, work,
-            )  # fmt: skip
-            record_attempt(
-                i, attempt, st, its, t0, q, starts, target_pos[i], target_rot[i], pose,
-                geometry, tol_p, tol_r, out_q, out_best, out_status, out_iter, out_attempts,
-                out_done, out_ticks, rec, work[0], work[2], True,
-            )  # fmt: skip
+        scratch = (q, lm_work(n), record_work(n), start_cache(n), empty_trace)
+        lm_chunk(
+            c * ROUND_CHUNK, chunk_end(c, count), active, attempt, starts, target_pos,
+            target_rot, pose, geometry, tol_p, tol_r, max_iter, tuning, out_q, out_best,
+            out_status, out_iter, out_attempts, out_done, out_ticks, scratch,
+        )  # fmt: skip
+
+
+@jit_counting_free
+def lm_chunk(  # type: ignore[no-untyped-def]
+    first, last, active, attempt, starts, target_pos, target_rot, pose, geometry, tol_p, tol_r,
+    max_iter, tuning, out_q, out_best, out_status, out_iter, out_attempts, out_done, out_ticks,
+    scratch,
+):  # fmt: skip
+    """Targets ``active[first:last]`` of :func:`lm_batch_round` on one thread, no allocation.
+
+    ``scratch`` is ``(q, lm_work, record_work, start_cache, empty trace)``, allocated by the
+    caller; compiled without reference counting (:data:`~hydrolek_ik.solvers.kinematics.
+    jit_counting_free`), which was most of a converged target's cost.
+    """
+    q, work, rec, cache, empty_trace = scratch
+    for k in range(first, last):
+        t0 = np.int64(ticks())
+        i = active[k]
+        load_start(i, starts, q)
+        load_start_evaluation(q, geometry, cache, work)
+        st, its, _, _ = lm_iterations(
+            q, target_pos[i], target_rot[i], pose, geometry, tol_p, tol_r, max_iter,
+            tuning, empty_trace, np.inf, 0, True, work,
+        )  # fmt: skip
+        record_attempt(
+            i, attempt, st, its, t0, q, starts, target_pos[i], target_rot[i], pose,
+            geometry, tol_p, tol_r, out_q, out_best, out_status, out_iter, out_attempts,
+            out_done, out_ticks, rec, work[0], work[2], True,
+        )  # fmt: skip

@@ -46,6 +46,7 @@ from hydrolek_ik.solvers.kinematics import (
     STALLED,
     fk_pose,
     fk_scratch,
+    jit_counting_free,
     jit_inline,
     jit_kernel,
     jit_parallel_kernel,
@@ -327,28 +328,59 @@ def state_space_batch_round(  # type: ignore[no-untyped-def]
     n = starts.shape[1]
     count = active.shape[0]
     no_trace = np.empty((0, 2))
+    method = (
+        table, joints, edges, counts, strides, a, c, a_zero, a_diagonal, c_diagonal, before,
+        stall_limit, patience,
+    )  # fmt: skip
     for ch in nb.prange(round_chunks(count)):
-        q = np.empty(n)
-        x = np.empty(n)
-        counters = np.empty(COUNTERS_SIZE)
-        work = state_space_work(n, table.shape[2])
-        rec = record_work(n)
-        cache = start_pose_cache(n)
-        for k in range(ch * ROUND_CHUNK, chunk_end(ch, count)):
-            t0 = np.int64(ticks())
-            i = active[k]
-            x[:] = 0.0
-            counters[:] = 0.0
-            counters[BEST] = np.inf
-            load_start(i, starts, q)
-            load_start_pose(q, geometry, cache, work)
-            code, iterations, _ = state_space_steps(
-                q, target_pos[i], target_rot[i], pose, geometry, table, joints, edges, counts,
-                strides, a, c, a_zero, a_diagonal, c_diagonal, before, stall_limit, patience,
-                tol_p, tol_r, x, counters, 0, max_iter, max_iter, no_trace, True, work,
-            )  # fmt: skip
-            record_attempt(
-                i, attempt, code, iterations, t0, q, starts, target_pos[i], target_rot[i],
-                pose, geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter,
-                out_attempts, out_done, out_ticks, rec, work[1], work[2], True,
-            )  # fmt: skip
+        scratch = (
+            np.empty(n), np.empty(n), np.empty(COUNTERS_SIZE),
+            state_space_work(n, table.shape[2]), record_work(n), start_pose_cache(n), no_trace,
+        )  # fmt: skip
+        state_space_chunk(
+            ch * ROUND_CHUNK, chunk_end(ch, count), active, attempt, starts, target_pos,
+            target_rot, pose, geometry, tol_p, tol_r, max_iter, method, out_q, out_best,
+            out_codes, out_iter, out_attempts, out_done, out_ticks, scratch,
+        )  # fmt: skip
+
+
+@jit_counting_free
+def state_space_chunk(  # type: ignore[no-untyped-def]
+    first, last, active, attempt, starts, target_pos, target_rot, pose, geometry, tol_p, tol_r,
+    max_iter, method, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks,
+    scratch,
+):  # fmt: skip
+    """Targets ``active[first:last]`` of :func:`state_space_batch_round` on one thread.
+
+    ``method`` is the round's ``(table, joints, edges, counts, strides, a, c, a_zero,
+    a_diagonal, c_diagonal, before, stall_limit, patience)``, ``scratch`` ``(q, x,
+    counters, state_space_work, record_work, start_pose_cache, empty trace)`` allocated by
+    the caller; compiled without reference counting (:data:`~hydrolek_ik.solvers.
+    kinematics.jit_counting_free`: no allocation here).
+    """
+    table, joints, edges, counts, strides, a, c, a_zero, a_diagonal, c_diagonal, before = method[
+        :11
+    ]
+    stall_limit, patience = method[11], method[12]
+    q, x, counters, work, rec, cache, no_trace = scratch
+    n = q.shape[0]
+    for k in range(first, last):
+        t0 = np.int64(ticks())
+        i = active[k]
+        for j in range(n):
+            x[j] = 0.0
+        counters[BEST] = np.inf
+        counters[IDLE] = 0.0
+        counters[SINCE_BEST] = 0.0
+        load_start(i, starts, q)
+        load_start_pose(q, geometry, cache, work)
+        code, iterations, _ = state_space_steps(
+            q, target_pos[i], target_rot[i], pose, geometry, table, joints, edges, counts,
+            strides, a, c, a_zero, a_diagonal, c_diagonal, before, stall_limit, patience,
+            tol_p, tol_r, x, counters, 0, max_iter, max_iter, no_trace, True, work,
+        )  # fmt: skip
+        record_attempt(
+            i, attempt, code, iterations, t0, q, starts, target_pos[i], target_rot[i],
+            pose, geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter,
+            out_attempts, out_done, out_ticks, rec, work[1], work[2], True,
+        )  # fmt: skip
