@@ -20,8 +20,10 @@ mid-range start, one attempt, 1 mm:
    the joint step taken, ``y`` the tip's move), reset to the cell's ``B`` whenever the
    configuration enters another schedule cell. The prototype's plain iteration
    (no correction) is run too and compared with the compiled kernel target by target,
-   which validates it. Stall rules are left out (a run stops at convergence or
-   ``--cap`` iterations); means are over the targets each variant solved.
+   which validates it. Beside them, the same loop with ``B`` the exact pseudo-inverse of
+   the position Jacobian at the current configuration: what an ever finer schedule
+   tends to. Stall rules are left out (a run stops at convergence or ``--cap``
+   iterations); means are over the targets each variant solved.
 
 Usage::
 
@@ -75,9 +77,21 @@ def cost_model(solver: object, targets: TargetSet, repeats: int) -> float:
 
 
 def prototype(
-    solver: StateSpaceSolver, chain: Chain, positions: np.ndarray, secant: bool, cap: int
+    solver: StateSpaceSolver,
+    chain: Chain,
+    positions: np.ndarray,
+    mode: str,
+    cap: int,
+    medians: list[float],
 ) -> np.ndarray:
-    """Iterations to 1 mm per target (``cap`` when not reached) of the NumPy prototype."""
+    """Iterations to 1 mm per target (``cap`` when not reached) of the NumPy prototype.
+
+    ``mode``: ``plain`` (the tuned schedule), ``secant`` (with the corrections) or
+    ``exact`` (``B`` = the position Jacobian's pseudo-inverse at the current
+    configuration: the limit of an ever finer schedule with gain 1, no damping). The
+    median position error over all targets before each of the first 6 iterations is
+    appended to ``medians`` [m].
+    """
     table = solver.effective_input_table(3)
     if table is None:
         raise SystemExit("the prototype needs a scheduled preset (state-space:tuned)")
@@ -91,14 +105,25 @@ def prototype(
     q_prev, e_prev = q.copy(), np.zeros((count, 3))
     cells_prev = np.full(count, -1)
     for k in range(cap):
-        e = positions - chain.fk_batch(q)[:, :3, 3]
-        newly = ~done & (np.linalg.norm(e, axis=1) <= 1e-3)
+        if mode == "exact":
+            poses, jac = chain.fk_jacobian_batch(q)
+            e = positions - poses[:, :3, 3]
+        else:
+            e = positions - chain.fk_batch(q)[:, :3, 3]
+        norms = np.linalg.norm(e, axis=1)
+        if k < 6:
+            medians.append(float(np.median(norms)))
+        newly = ~done & (norms <= 1e-3)
         its[newly] = k
         done |= newly
         if done.all():
             break
+        if mode == "exact":
+            x = a * x + np.einsum("inm,im->in", np.linalg.pinv(jac[:, :3, :]), e)
+            q = np.clip(q + x, chain.lower, chain.upper)
+            continue
         cells = np.array([solver.schedule_cell(qi) for qi in q])
-        if not secant or k == 0:
+        if mode == "plain" or k == 0:
             h = table[cells].copy()
         else:
             step, moved = q - q_prev, e_prev - e
@@ -162,8 +187,11 @@ def main() -> None:
     )
     m = args.prototype_n
     solver = ss["solver"]
-    plain = prototype(solver, chain, targets.positions[:m], False, args.cap)
-    secant = prototype(solver, chain, targets.positions[:m], True, args.cap)
+    medians: dict[str, list[float]] = {"plain": [], "secant": [], "exact": []}
+    plain, secant, exact = (
+        prototype(solver, chain, targets.positions[:m], mode, args.cap, medians[mode])
+        for mode in medians
+    )
     kernel_its = ss["batch"].iterations[:m]
     kernel_ok = ss["batch"].success[:m]
     agree = int(np.count_nonzero(plain[kernel_ok] == kernel_its[kernel_ok]))
@@ -174,6 +202,7 @@ def main() -> None:
         ("kernel (compiled, stall rules, 2000 iterations)", kernel_its, kernel_ok),
         ("prototype, plain", plain, plain < args.cap),
         ("prototype, secant + reset", secant, secant < args.cap),
+        ("prototype, exact pseudo-inverse at q (undamped Gauss-Newton)", exact, exact < args.cap),
     )
     for name, its, ok in variants:
         print(
@@ -183,6 +212,9 @@ def main() -> None:
     print(
         f"\nPlain prototype = kernel iterations on {agree} of {int(kernel_ok.sum())} solved targets."
     )
+    print("\nMedian position error [mm] before iterations 0-5, all targets:\n")
+    for mode, values in medians.items():
+        print(f"- {mode}: " + ", ".join(f"{1e3 * v:.2f}" for v in values))
 
 
 if __name__ == "__main__":
