@@ -33,6 +33,7 @@ from hydrolek_ik.solvers.kinematics import (
     STALLED,
     fk_jacobian_work,
     fk_work,
+    jit_counting_free,
     jit_inline,
     jit_kernel,
     jit_parallel_kernel,
@@ -346,19 +347,37 @@ def jacobian_batch_round(  # type: ignore[no-untyped-def]
     count = active.shape[0]
     empty_trace = np.empty((0, 2))
     for c in nb.prange(round_chunks(count)):
-        q = np.empty(n)
-        work = jacobian_work(n)
-        rec = record_work(n)
-        for k in range(c * ROUND_CHUNK, chunk_end(c, count)):
-            t0 = np.int64(ticks())
-            i = active[k]
-            load_start(i, starts, q)
-            code, its, _, _ = jacobian_iterations(
-                q, target_pos[i], target_rot[i], pose, geometry, tol_p, tol_r, max_iter, True,
-                0, tuning, empty_trace, work,
-            )  # fmt: skip
-            record_attempt(
-                i, attempt, code, its, t0, q, starts, target_pos[i], target_rot[i], pose,
-                geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts,
-                out_done, out_ticks, rec, work[0], work[1], True,
-            )  # fmt: skip
+        scratch = (np.empty(n), jacobian_work(n), record_work(n), empty_trace)
+        jacobian_chunk(
+            c * ROUND_CHUNK, chunk_end(c, count), active, attempt, starts, target_pos,
+            target_rot, pose, geometry, tol_p, tol_r, max_iter, tuning, out_q, out_best,
+            out_codes, out_iter, out_attempts, out_done, out_ticks, scratch,
+        )  # fmt: skip
+
+
+@jit_counting_free
+def jacobian_chunk(  # type: ignore[no-untyped-def]
+    first, last, active, attempt, starts, target_pos, target_rot, pose, geometry, tol_p, tol_r,
+    max_iter, tuning, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks,
+    scratch,
+):  # fmt: skip
+    """Targets ``active[first:last]`` of :func:`jacobian_batch_round` on one thread.
+
+    ``scratch`` is ``(q, jacobian_work, record_work, empty trace)``, allocated by the
+    caller; compiled without reference counting (:data:`~hydrolek_ik.solvers.kinematics.
+    jit_counting_free`: no allocation here).
+    """
+    q, work, rec, empty_trace = scratch
+    for k in range(first, last):
+        t0 = np.int64(ticks())
+        i = active[k]
+        load_start(i, starts, q)
+        code, its, _, _ = jacobian_iterations(
+            q, target_pos[i], target_rot[i], pose, geometry, tol_p, tol_r, max_iter, True,
+            0, tuning, empty_trace, work,
+        )  # fmt: skip
+        record_attempt(
+            i, attempt, code, its, t0, q, starts, target_pos[i], target_rot[i], pose,
+            geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts,
+            out_done, out_ticks, rec, work[0], work[1], True,
+        )  # fmt: skip
