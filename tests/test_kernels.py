@@ -235,3 +235,13 @@ def test_log3_relative_accuracy_away_from_pi(angle: float) -> None:
         kernels.log3(pin.exp3(v), out)
         np.testing.assert_allclose(out, pin.log3(pin.exp3(v)), rtol=0, atol=1e-12 * angle)
         np.testing.assert_allclose(out, v, rtol=0, atol=1e-9 * angle)
+
+
+def test_counting_free_switch_follows_numba(monkeypatch: pytest.MonkeyPatch) -> None:
+    # The chunk loops compile without NRT where Numba has the switch, and as ordinary
+    # kernels where it does not (same results: tests/test_compiled_*.py run them).
+    from numba.core import cpu
+
+    assert kernels._counting_free_options() == {"_nrt": False}
+    monkeypatch.setattr(cpu, "CPUTargetOptions", type("WithoutSwitch", (), {}))
+    assert kernels._counting_free_options() == {}
