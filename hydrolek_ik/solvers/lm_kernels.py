@@ -96,9 +96,22 @@ def lm_attempt(  # type: ignore[no-untyped-def]
 ):  # fmt: skip
     """:func:`lm_iterations` of one solve, on fresh scratch and the geometry of
     :func:`~hydrolek_ik.solvers.compiled_kernels.packed_geometry` (one array to unbox)."""
+    return _lm_attempt_on(
+        q, target_pos, target_rot, pose, packed, tol_p, tol_r, max_iter, tuning, trace,
+        checkpoint, since, lm_work(q.shape[0]),
+    )  # fmt: skip
+
+
+@jit_counting_free
+def _lm_attempt_on(  # type: ignore[no-untyped-def]
+    q, target_pos, target_rot, pose, packed, tol_p, tol_r, max_iter, tuning, trace,
+    checkpoint, since, work,
+):  # fmt: skip
+    """:func:`lm_attempt` on the scratch ``work`` its caller allocated (no reference
+    counting: :data:`~hydrolek_ik.solvers.kinematics.jit_counting_free`)."""
     return lm_iterations(
         q, target_pos, target_rot, pose, geometry_views(packed), tol_p, tol_r, max_iter,
-        tuning, trace, checkpoint, since, False, lm_work(q.shape[0]),
+        tuning, trace, checkpoint, since, False, work,
     )  # fmt: skip
 
 
