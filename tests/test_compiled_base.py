@@ -11,7 +11,7 @@ import pytest
 
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import Chain
-from hydrolek_ik.solvers import SolveOptions, create_solver
+from hydrolek_ik.solvers import SolveOptions, compiled_kernels, create_solver
 from hydrolek_ik.solvers import kinematics as kernels
 from hydrolek_ik.solvers.compiled import CompiledSolver
 from hydrolek_ik.targets import sample_targets
@@ -193,3 +193,39 @@ def test_lean_solve_equals_the_generic_loop(
         assert lean.position_error == generic.position_error
         assert lean.orientation_error == generic.orientation_error
         assert lean.extras == generic.extras
+
+
+@pytest.mark.parametrize(
+    ("name", "preset"), [("lm", None), ("state-space", "paper"), ("state-space", "tuned")]
+)
+def test_batch_rounds_share_a_start_evaluation_bit_for_bit(
+    name: str, preset: str | None, right_arm: Chain
+) -> None:
+    # A chunk of a batch round reuses the tip pose (lm: and Jacobian) of a start shared
+    # with the previous target (load_start_evaluation, load_start_pose): starts
+    # alternating between configurations, two differing only in the sign of a zero, must
+    # give exactly the single solves' answers (one attempt: no ranking of restarts).
+    a = right_arm.random_configurations(1, np.random.default_rng(21))[0]
+    b = a.copy()
+    b[1] = 0.0
+    c = b.copy()
+    c[1] = -0.0
+    starts = np.array([a, a, b, c, c, b, a, c, b, b, a, a, a, c, b, a, c, c, b, a] * 3)
+    targets = sample_targets(right_arm, len(starts), seed=22)
+    solver = create_solver(name, right_arm, preset=preset)
+    opts = SolveOptions(attempts=1, max_iterations=300, timeout=120.0)
+    batch = solver.solve_batch(targets, q0=starts, options=opts)
+    for i in range(len(targets)):
+        single = solver.solve(targets[i], q0=starts[i], options=opts)
+        assert (batch[i].status, batch[i].iterations) == (single.status, single.iterations)
+        assert batch.q[i].tobytes() == single.q.tobytes()
+
+
+def test_start_caches_compare_bit_for_bit() -> None:
+    q = np.array([0.5, 0.0, -1.0])
+    assert compiled_kernels.same_bits(q, q.copy())
+    assert not compiled_kernels.same_bits(q, np.array([0.5, -0.0, -1.0]))  # sign of a zero
+    assert not compiled_kernels.same_bits(q, np.array([0.5, 0.0, -1.0 + 1e-16]))
+    nan = np.array([0.5, np.nan, -1.0])
+    assert not compiled_kernels.same_bits(nan, nan.copy())  # NaN: evaluated afresh
+    assert not compiled_kernels.same_bits(q, np.full(3, np.nan))  # an empty cache

@@ -203,48 +203,6 @@ def test_batch_equals_single_solves(right_arm: Chain, method: str, preset: str, 
     assert batch.attempts.max() > 1  # restarts happened
 
 
-@pytest.mark.parametrize("preset", ["paper", "tuned"])
-def test_state_space_batch_shares_a_start_pose_bit_for_bit(right_arm: Chain, preset: str) -> None:
-    # A batch round's chunk reuses the tip pose of a start shared with the previous target
-    # (state_space_kernels.load_start_pose); alternating starts, two differing only in the
-    # sign of a zero, must give exactly the single solves' answers (one attempt each).
-    a = right_arm.random_configurations(1, np.random.default_rng(21))[0]
-    b = a.copy()
-    b[1] = 0.0
-    c = b.copy()
-    c[1] = -0.0
-    starts = np.array([a, a, b, c, c, b, a, c, b, b, a, a, a, c, b, a, c, c, b, a] * 3)
-    targets = sample_targets(right_arm, len(starts), seed=22)
-    solver = make_solver("state-space", preset, right_arm)
-    opts = SolveOptions(attempts=1, max_iterations=300, timeout=120.0)
-    batch = solver.solve_batch(targets, q0=starts, options=opts)
-    for i in range(len(targets)):
-        single = solver.solve(targets[i], q0=starts[i], options=opts)
-        assert (batch[i].status, batch[i].iterations) == (single.status, single.iterations)
-        assert batch.q[i].tobytes() == single.q.tobytes()
-
-
-def test_start_pose_cache_tells_signed_zeros_apart(right_arm: Chain) -> None:
-    from hydrolek_ik.solvers import kinematics, state_space_kernels
-
-    solver = make_solver("state-space", "tuned", right_arm)
-    geometry = solver._geometry
-    n = right_arm.n
-    cache = state_space_kernels.start_pose_cache(n)
-    work = state_space_kernels.state_space_work(n, 3)
-    q = np.zeros(n)
-    state_space_kernels.load_start_pose(q, geometry, cache, work)
-    pos, rot, jac = np.empty(3), np.empty((3, 3)), np.empty((6, n))
-    kinematics.fk_jacobian(q, *geometry[:6], pos, rot, jac)
-    assert (work[1] == pos).all() and (work[2] == rot).all()
-    q[2] = -0.0
-    state_space_kernels.load_start_pose(q, geometry, cache, work)
-    assert math.copysign(1.0, cache[0][2]) == -1.0  # re-evaluated, not taken from +0.0
-    q[2] = math.nan
-    state_space_kernels.load_start_pose(q, geometry, cache, work)
-    assert math.isnan(cache[0][2])
-
-
 @pytest.mark.parametrize("method", ["ik-pid", "state-space"])
 def test_traces_equal_the_reference(right_arm: Chain, method: str) -> None:
     solver = make_solver(method, "paper", right_arm)

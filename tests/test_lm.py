@@ -84,47 +84,6 @@ def test_vectorised_batch_matches_quality(panda: Chain, orientation: bool) -> No
         assert bool(batch.success[i]) == (batch[i].status is Status.CONVERGED)
 
 
-def test_batch_rounds_share_a_start_evaluation_bit_for_bit(right_arm: Chain) -> None:
-    # Chunks of a batch round reuse the tip pose and Jacobian of a start shared with the
-    # previous target (lm_kernels.load_start_evaluation): starts alternating between
-    # configurations, one differing from another only in the sign of a zero, must give
-    # exactly the single solves' answers.
-    a = right_arm.random_configurations(1, np.random.default_rng(21))[0]
-    b = a.copy()
-    b[1] = 0.0
-    c = b.copy()
-    c[1] = -0.0
-    pattern = [a, a, b, c, c, b, a, c, b, b, a, a, a, c, b, a, c, c, b, a]
-    starts = np.array(pattern * 3)
-    targets = sample_targets(right_arm, len(starts), seed=22)
-    solver = create_solver("lm", right_arm)
-    opts = SolveOptions(attempts=1)  # one attempt: no ranking of restarts (Pinocchio's FK)
-    batch = solver.solve_batch(targets, q0=starts, options=opts)
-    for i in range(len(targets)):
-        single = solver.solve(targets[i], q0=starts[i], options=opts)
-        assert (batch[i].status, batch[i].iterations) == (single.status, single.iterations)
-        assert batch.q[i].tobytes() == single.q.tobytes()
-
-
-def test_start_evaluation_cache_tells_signed_zeros_apart(right_arm: Chain) -> None:
-    solver = create_solver("lm", right_arm)
-    geometry = solver._geometry
-    n = right_arm.n
-    cache = lm_kernels.start_cache(n)
-    work = lm_kernels.lm_work(n)
-    q = np.zeros(n)
-    lm_kernels.load_start_evaluation(q, geometry, cache, work)
-    pos, rot, jac = np.empty(3), np.empty((3, 3)), np.empty((6, n))
-    kinematics.fk_jacobian(q, *geometry[:6], pos, rot, jac)
-    assert (work[0] == pos).all() and (work[2] == rot).all() and (work[4] == jac).all()
-    q[2] = -0.0
-    lm_kernels.load_start_evaluation(q, geometry, cache, work)
-    assert math.copysign(1.0, cache[0][2]) == -1.0  # re-evaluated, not taken from +0.0
-    q[2] = math.nan
-    lm_kernels.load_start_evaluation(q, geometry, cache, work)
-    assert math.isnan(cache[0][2])
-
-
 def test_batch_timeout_is_a_result(right_arm: Chain) -> None:
     targets = sample_targets(right_arm, 50, seed=1)
     batch = create_solver("lm", right_arm).solve_batch(

@@ -136,6 +136,16 @@ def record_work(n):  # type: ignore[no-untyped-def]
     return fk_scratch(n), np.empty(3), np.empty((3, 3)), np.empty(6), np.empty((3, 3)), np.empty(3)
 
 
+@jit_inline
+def same_bits(q, cached):  # type: ignore[no-untyped-def]
+    """True when ``q`` equals ``cached`` bit for bit: the sign of a zero too; a NaN never
+    equals (so a cache holding NaN, or a NaN start, is always evaluated afresh)."""
+    same = True
+    for j in range(q.shape[0]):
+        same &= q[j] == cached[j] and math.copysign(1.0, q[j]) == math.copysign(1.0, cached[j])
+    return same
+
+
 @jit_kernel
 def load_start(i, starts, q):  # type: ignore[no-untyped-def]
     """The start of target ``i``'s attempt, ``starts[i]``, into ``q``.

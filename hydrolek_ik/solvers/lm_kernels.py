@@ -20,6 +20,7 @@ from hydrolek_ik.solvers.compiled_kernels import (
     record_attempt,
     record_work,
     round_chunks,
+    same_bits,
     tip_error,
 )
 from hydrolek_ik.solvers.kinematics import (
@@ -231,10 +232,7 @@ def load_start_evaluation(q, geometry, cache, work):  # type: ignore[no-untyped-
     rot, trans, axes, revolute, tip_rot, tip_trans, _, _ = geometry
     cq, cpos, cr, cjac = cache
     n = q.shape[0]
-    same = True
-    for j in range(n):  # bit for bit: the sign of a zero too; NaN never equals (evaluated)
-        same &= q[j] == cq[j] and math.copysign(1.0, q[j]) == math.copysign(1.0, cq[j])
-    if not same:
+    if not same_bits(q, cq):
         fk_jacobian_work(
             q, rot, trans, axes, revolute, tip_rot, tip_trans, cpos, cr, cjac, work[10]
         )  # fmt: skip

@@ -39,6 +39,7 @@ from hydrolek_ik.solvers.compiled_kernels import (
     record_attempt,
     record_work,
     round_chunks,
+    same_bits,
 )
 from hydrolek_ik.solvers.kinematics import (
     CONVERGED,
@@ -296,10 +297,7 @@ def load_start_pose(q, geometry, cache, work):  # type: ignore[no-untyped-def]
     rot, trans, axes, revolute, tip_rot, tip_trans, _, _ = geometry
     cq, cpos, cr = cache
     n = q.shape[0]
-    same = True
-    for j in range(n):  # bit for bit: the sign of a zero too; NaN never equals (evaluated)
-        same &= q[j] == cq[j] and math.copysign(1.0, q[j]) == math.copysign(1.0, cq[j])
-    if not same:
+    if not same_bits(q, cq):
         fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, work[0], cpos, cr)
         for j in range(n):
             cq[j] = q[j]
