@@ -12,7 +12,7 @@ import pytest
 from hydrolek_ik.exceptions import InvalidOption, PresetNotFound
 from hydrolek_ik.model import Chain
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers import SolveOptions, create_solver
+from hydrolek_ik.solvers import SolveOptions, create_solver, ik_pid_kernels, kinematics
 from hydrolek_ik.solvers.ik_pid import IKPIDSolver
 from hydrolek_ik.targets import Target, sample_targets
 
@@ -146,6 +146,51 @@ def test_matches_hand_written_algorithm(
     assert result.extras["joint_moves"] == moves
     assert result.iterations == passes
     assert planar.within_limits(result.q, slack=0.0)
+
+
+@pytest.mark.parametrize("pose", [False, True])
+def test_compiled_start_tolerances_are_inclusive_like_the_reference(
+    right_arm: Chain, pose: bool
+) -> None:
+    """A start whose error equals the tolerance is converged (``Problem.converged``: ``<=``)."""
+    solver = IKPIDSolver(right_arm, preset="paper")
+    q0 = right_arm.mid_configuration.copy()
+    target = right_arm.fk(q0 + 0.05)
+    target_rot = target[:3, :3].copy() if pose else np.eye(3)
+    state = np.empty(ik_pid_kernels.STATE_SIZE)
+
+    def start(tol_p: float, tol_r: float) -> bool:
+        converged = ik_pid_kernels.ik_pid_start(
+            q0.copy(), target[:3, 3].copy(), target_rot, pose, solver._geometry, 1.0, 1.0,
+            tol_p, tol_r, state,
+        )  # fmt: skip
+        return bool(converged)
+
+    assert not start(0.0, 0.0)
+    pos_err = float(state[ik_pid_kernels.POS])
+    ori_err = float(state[ik_pid_kernels.ORI]) if pose else 1.0
+    assert pos_err > 0.01 and (not pose or ori_err > 0.01)
+    assert start(pos_err, ori_err)
+    assert not start(float(np.nextafter(pos_err, 0.0)), ori_err)
+    if pose:
+        assert not start(pos_err, float(np.nextafter(ori_err, 0.0)))
+    # The passes check the same way after a move: a tolerance equal to the error the first
+    # move reaches ends the attempt there, converged.
+    q = q0.copy()
+    ik_pid_kernels.ik_pid_start(
+        q, target[:3, 3].copy(), target_rot, pose, solver._geometry, 1.0, 1.0, 0.0, 0.0, state
+    )
+    args = (target[:3, 3].copy(), target_rot, pose, solver._geometry, solver._kernel_scale)
+    gains = (solver.params.kp, solver.params.ki, solver.params.kd, 1.0, 1.0)
+    probe = state.copy()
+    ik_pid_kernels.ik_pid_passes(q.copy(), *args, *gains, 0.0, 0.0, probe, 0, 1, np.empty((0, 2)))
+    assert probe[ik_pid_kernels.MOVES] == right_arm.n  # one whole pass, no convergence
+    first_pos = float(probe[ik_pid_kernels.POS])
+    first_ori = float(probe[ik_pid_kernels.ORI]) if pose else 1.0
+    code, passes, _ = ik_pid_kernels.ik_pid_passes(
+        q.copy(), *args, *gains, first_pos, first_ori, state.copy(), 0, 1, np.empty((0, 2))
+    )
+    assert (code, passes) == (kinematics.CONVERGED, 1)
 
 
 def test_saturates_exactly_at_the_limit(planar: Chain) -> None:
