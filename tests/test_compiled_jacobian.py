@@ -302,6 +302,28 @@ def test_straight_planar_arm_stalls_like_the_reference(name: str, planar: Chain)
         np.testing.assert_array_equal(compiled.q, q0)
 
 
+def test_straight_planar_arm_stall_count_crosses_chunks(planar: Chain) -> None:
+    """A stall count longer than a chunk (256 iterations): carried from chunk to chunk.
+
+    Transpose's step is exactly zero on the straight arm (eq. (12) is 0/0), so every
+    iteration counts as still and the attempt stalls at iteration ``stall_steps``; its trace
+    has one point per iteration (none repeated at the chunk boundary), as the reference's.
+    """
+    q0 = np.zeros(planar.n)
+    target = Target(planar.fk(q0)[:3, 3] * 0.5)
+    solver = create_solver("transpose", planar, stall_steps=300)
+    opts = SolveOptions(record_trace=True, max_iterations=1000, timeout=30.0)
+    compiled = solver.solve(target, q0=q0, options=opts)
+    ref = solver.solve_reference(target, q0=q0, options=opts, kinematics="kernel")
+    assert (compiled.status, compiled.iterations) == (Status.STALLED, 300)
+    assert not _differs(compiled, ref), (compiled, ref)
+    assert compiled.trace is not None and ref.trace is not None
+    assert compiled.trace.shape == ref.trace.shape == (300, 2)  # the errors before each step
+    np.testing.assert_array_equal(compiled.trace, ref.trace)
+    batch = solver.solve_batch(TargetSet(target.position[None, :]), q0=q0, options=opts)
+    assert (batch[0].status, batch[0].iterations) == (Status.STALLED, 300)
+
+
 def test_subclass_with_only_a_python_step(right_arm: Chain) -> None:
     """A JacobianStepSolver that names no compiled rule runs its Python step everywhere."""
     from hydrolek_ik.solvers.dls import DLSParams
