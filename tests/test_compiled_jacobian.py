@@ -25,7 +25,7 @@ import pytest
 
 from hydrolek_ik.model import Chain
 from hydrolek_ik.results import Result, Status
-from hydrolek_ik.solvers import SolveOptions, create_solver, jacobian
+from hydrolek_ik.solvers import SolveOptions, create_solver, jacobian, jacobian_kernels, kinematics
 from hydrolek_ik.solvers.compiled import CompiledSolver
 from hydrolek_ik.solvers.jacobian import JacobianStepSolver
 from hydrolek_ik.targets import Target, TargetSet, sample_targets
@@ -322,6 +322,47 @@ def test_straight_planar_arm_stall_count_crosses_chunks(planar: Chain) -> None:
     np.testing.assert_array_equal(compiled.trace, ref.trace)
     batch = solver.solve_batch(TargetSet(target.position[None, :]), q0=q0, options=opts)
     assert (batch[0].status, batch[0].iterations) == (Status.STALLED, 300)
+
+
+@pytest.mark.parametrize(
+    ("m", "n", "rank"),
+    [(3, 7, 3), (6, 7, 6), (6, 6, 6), (6, 3, 3), (3, 2, 2), (6, 4, 2), (6, 7, 4), (3, 3, 0)],
+)
+def test_pinv_step_equals_numpy_lstsq(m: int, n: int, rank: int) -> None:
+    """The kernel's minimum-norm least squares against numpy's, wide and tall, rank-deficient.
+
+    Tall Jacobians (more rows than joints: pose targets of arms with fewer than 6 joints)
+    take the SVD of ``J`` itself, wide ones that of ``J^T``; a rank below ``min(m, n)``
+    leaves singular values at rounding level, which the ``rcond`` cut-off discards.
+    """
+    rng = np.random.default_rng(m * 100 + n * 10 + rank)
+    rcond = 1e-6
+    size = max(6, n)
+    for _ in range(5):
+        jac = np.zeros((6, n))
+        jac[:m] = rng.standard_normal((m, rank)) @ rng.standard_normal((rank, n))
+        e = rng.standard_normal(6)
+        dq = np.full(n, np.nan)
+        b = np.empty((size, size))
+        v = np.empty((size, size))
+        jacobian_kernels.pinv_step(jac, e, m, rcond, dq, b, v)
+        expected = np.linalg.lstsq(jac[:m], e[:m], rcond=rcond)[0]
+        np.testing.assert_allclose(
+            dq, expected, rtol=0, atol=1e-9 * max(1.0, np.abs(expected).max())
+        )
+
+
+def test_unknown_step_rule_is_a_numerical_error(right_arm: Chain) -> None:
+    """A tuning tuple naming no step rule ends the attempt at once (the step reports failure)."""
+    solver = create_solver("dls", right_arm)
+    tuning = (99, *solver._tuning[1:])
+    q = right_arm.mid_configuration.copy()
+    code, iterations, _, _ = jacobian_kernels.jacobian_attempt(
+        q, np.array([10.0, 0.0, 0.0]), np.eye(3), False, solver._geometry, 1e-3, 1e-3, 5, True,
+        0, tuning, np.empty((0, 2)),
+    )  # fmt: skip
+    assert (code, iterations) == (kinematics.NUMERICAL_ERROR, 0)
+    np.testing.assert_array_equal(q, right_arm.mid_configuration)
 
 
 def test_subclass_with_only_a_python_step(right_arm: Chain) -> None:
