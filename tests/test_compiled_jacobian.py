@@ -352,6 +352,31 @@ def test_pinv_step_equals_numpy_lstsq(m: int, n: int, rank: int) -> None:
         )
 
 
+def test_dls_step_equals_numpy_solve() -> None:
+    """``J^T (J J^T + lambda^2 I)^-1 e`` against numpy, with row swaps of partial pivoting.
+
+    Random Jacobians (3 and 6 rows), and one whose first column's largest entry is an
+    off-diagonal -1: the pivot is then negative (the matrix is positive definite all the
+    same: 0.75 * 2.25 > 1).
+    """
+    rng = np.random.default_rng(12)
+    cases = [(rng.standard_normal((m, 7)), 0.01) for m in (3, 6, 6)]
+    cases.append((np.array([[0.5, 0.5], [-1.0, -1.0]]), 0.25))
+    for jac_m, damping_sq in cases:
+        m, n = jac_m.shape
+        jac = np.zeros((6, n))
+        jac[:m] = jac_m
+        e = rng.standard_normal(6)
+        dq = np.full(n, np.nan)
+        size = max(6, n)
+        ok = jacobian_kernels.dls_step(
+            jac, e, m, damping_sq, dq, np.empty((size, size)), np.empty(6)
+        )
+        expected = jac_m.T @ np.linalg.solve(jac_m @ jac_m.T + damping_sq * np.eye(m), e[:m])
+        assert ok
+        np.testing.assert_allclose(dq, expected, rtol=1e-12, atol=1e-12)
+
+
 def test_unknown_step_rule_is_a_numerical_error(right_arm: Chain) -> None:
     """A tuning tuple naming no step rule ends the attempt at once (the step reports failure)."""
     solver = create_solver("dls", right_arm)
