@@ -55,6 +55,33 @@ def ur5() -> Chain:
     return _example_chain("ur5")
 
 
+OBLIQUE_URDF = """<robot name="oblique">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/>
+  <link name="tip"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0.1 -0.05 0.2" rpy="0.3 -0.2 0.5"/><axis xyz="0.267 0.535 0.802"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.3 0.1 -0.1" rpy="-0.7 0.4 0.1"/><axis xyz="-0.6 0.7 -0.387"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="prismatic"><parent link="l2"/><child link="l3"/>
+    <origin xyz="0.05 0.25 0.1" rpy="0.2 0.9 -0.4"/><axis xyz="0.48 -0.6 0.64"/>
+    <limit lower="-0.3" upper="0.3" effort="1" velocity="1"/></joint>
+  <joint name="j4" type="revolute"><parent link="l3"/><child link="l4"/>
+    <origin xyz="-0.1 0.2 0.3" rpy="1.1 -0.3 0.6"/><axis xyz="0.8 -0.1 0.59"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="tool" type="fixed"><parent link="l4"/><child link="tip"/>
+    <origin xyz="0.12 -0.07 0.2" rpy="0.5 0.6 -0.7"/></joint>
+</robot>"""
+
+
+@pytest.fixture(scope="session")
+def oblique() -> Chain:
+    """Four joints with axes off the coordinate axes (one prismatic), base -> tip: every term
+    of Rodrigues' formula counts (the bundled and example arms turn about coordinate axes)."""
+    return RobotModel(OBLIQUE_URDF).chain("base", "tip")
+
+
 def _example_chain(name: str) -> Chain:
     robot = EXAMPLE_ROBOTS[name]
     return RobotModel.load(example_robot_urdf(name)).chain(robot.base, robot.tip)

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hydrolek_ik.model import Chain, RobotModel
+from hydrolek_ik.model import Chain
 from hydrolek_ik.solvers import SolveOptions, create_solver
 from hydrolek_ik.solvers import kinematics as kernels
 from hydrolek_ik.targets import sample_targets
@@ -126,29 +126,9 @@ def test_tick_clock_measures_a_known_wait() -> None:
     assert 0.045 < waited < 5.0  # sleep may overrun on a loaded machine, never underrun
 
 
-_OBLIQUE_URDF = """<robot name="oblique">
-  <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/>
-  <link name="tip"/>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
-    <origin xyz="0.1 -0.05 0.2" rpy="0.3 -0.2 0.5"/><axis xyz="0.267 0.535 0.802"/>
-    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
-    <origin xyz="0.3 0.1 -0.1" rpy="-0.7 0.4 0.1"/><axis xyz="-0.6 0.7 -0.387"/>
-    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-  <joint name="j3" type="prismatic"><parent link="l2"/><child link="l3"/>
-    <origin xyz="0.05 0.25 0.1" rpy="0.2 0.9 -0.4"/><axis xyz="0.48 -0.6 0.64"/>
-    <limit lower="-0.3" upper="0.3" effort="1" velocity="1"/></joint>
-  <joint name="j4" type="revolute"><parent link="l3"/><child link="l4"/>
-    <origin xyz="-0.1 0.2 0.3" rpy="1.1 -0.3 0.6"/><axis xyz="0.8 -0.1 0.59"/>
-    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-  <joint name="tool" type="fixed"><parent link="l4"/><child link="tip"/>
-    <origin xyz="0.12 -0.07 0.2" rpy="0.5 0.6 -0.7"/></joint>
-</robot>"""
-
-
-def test_fk_jacobian_equals_pinocchio_on_oblique_axes() -> None:
+def test_fk_jacobian_equals_pinocchio_on_oblique_axes(oblique: Chain) -> None:
     """Joint axes off the coordinate axes: every term of Rodrigues' formula counts."""
-    chain = RobotModel(_OBLIQUE_URDF).chain("base", "tip")
+    chain = oblique
     geom = kernels.ChainGeometry(chain)
     for q in chain.random_configurations(50, np.random.default_rng(6)):
         pos, rot, jac = geom.fk_jacobian(q)

@@ -39,7 +39,7 @@ def test_jacobian_matches_finite_differences(name: str, request: pytest.FixtureR
         np.testing.assert_allclose(chain.jacobian_batch(q[None])[0], expected, atol=1e-6)
 
 
-@pytest.mark.parametrize("name", ["right_arm", "left_arm", "planar", "panda", "ur5"])
+@pytest.mark.parametrize("name", ["right_arm", "left_arm", "planar", "panda", "ur5", "oblique"])
 def test_batched_fk_equals_pinocchio(name: str, request: pytest.FixtureRequest) -> None:
     chain: Chain = request.getfixturevalue(name)
     qs = chain.random_configurations(200, np.random.default_rng(3))
