@@ -13,6 +13,7 @@ from hydrolek_ik.exceptions import (
     FrameNotFound,
     InvalidConfiguration,
     ModelFileNotFound,
+    UnsupportedJoint,
 )
 from hydrolek_ik.model import Chain, RobotModel, load_chain
 
@@ -143,3 +144,28 @@ def test_limits_and_helpers(right_arm: Chain) -> None:
     assert zero[4] == pytest.approx(np.radians(-4.16))  # joint 5 range excludes 0
     assert not right_arm.within_limits(np.zeros(6))
     np.testing.assert_allclose(right_arm.clip(np.zeros(6)), zero)
+
+
+_CONTINUOUS_URDF = """<robot name="continuous">
+  <link name="base"/><link name="l1"/><link name="tip"/>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="tip"/>
+    <origin xyz="0.3 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"""
+
+
+def test_chain_through_a_continuous_joint_is_unsupported() -> None:
+    """A continuous joint (2 configuration values in Pinocchio) is rejected by name; a chain
+    beyond it is fine."""
+    robot = RobotModel(_CONTINUOUS_URDF)
+    with pytest.raises(UnsupportedJoint, match=r"'j1' \(JointModelRUBZ\) is not a 1-DOF"):
+        robot.chain("base", "tip")
+    assert robot.chain("l1", "tip").joint_names == ["j2"]
+
+
+def test_limits_and_mid_configuration_are_read_only(right_arm: Chain) -> None:
+    for arr in (right_arm.lower, right_arm.upper, right_arm.mid_configuration):
+        with pytest.raises(ValueError, match="read-only"):
+            arr[0] = 0.0
