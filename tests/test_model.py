@@ -169,3 +169,10 @@ def test_limits_and_mid_configuration_are_read_only(right_arm: Chain) -> None:
     for arr in (right_arm.lower, right_arm.upper, right_arm.mid_configuration):
         with pytest.raises(ValueError, match="read-only"):
             arr[0] = 0.0
+
+
+def test_chain_from_the_root_link_includes_the_first_joint(planar: Chain, panda: Chain) -> None:
+    """Pinocchio's joint 1 is the robot's first joint (0 is the universe): a chain from the
+    root link starts with it."""
+    assert planar.joint_names == ["joint_1", "joint_2", "joint_3"]
+    assert panda.joint_names == [f"panda_joint{i}" for i in range(1, 8)]
