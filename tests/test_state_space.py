@@ -11,9 +11,9 @@ import pytest
 from hydrolek_ik.exceptions import InvalidOption, PresetNotFound
 from hydrolek_ik.model import Chain
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers import SolveOptions, create_solver
+from hydrolek_ik.solvers import SolveOptions, create_solver, state_space
 from hydrolek_ik.solvers.state_space import PAPER_B, PAPER_ERROR_FRAME, StateSpaceSolver
-from hydrolek_ik.targets import Target, sample_targets
+from hydrolek_ik.targets import Target, TargetSet, sample_targets
 
 PLANAR_B = np.array([[0.0, -1.0], [-1.0, 0.0], [-1.0, -1.0]])
 
@@ -276,3 +276,23 @@ def test_jacobian_pose_preset_solves_pose_targets(right_arm: Chain) -> None:
     for i in np.flatnonzero(batch.success):
         pose = right_arm.fk(batch.q[i])
         assert np.linalg.norm(pose[:3, 3] - targets.positions[i]) <= 1e-3
+
+
+@pytest.mark.parametrize("chunk", [1, 7])
+def test_counters_carry_over_between_chunks_of_any_size(
+    right_arm: Chain, chunk: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A single solve runs its attempt in chunks (2048 iterations), carrying the best score and
+    the idle and since-best counts between them; a batch runs it in one kernel call. With
+    chunks of 1 and 7 iterations the boundaries fall where the arm moves without improving
+    and then idles (unreachable targets), and every solve still equals the batch bit for bit.
+    """
+    far = TargetSet(sample_targets(right_arm, 30, seed=2).positions * 1.6)
+    solver = create_solver("state-space", right_arm, preset="paper")
+    opts = SolveOptions(attempts=1, timeout=30.0, max_iterations=400)
+    batch = solver.solve_batch(far, options=opts)
+    monkeypatch.setattr(state_space, "_CHUNK", chunk)
+    for i in range(len(far)):
+        single = solver.solve(far[i], options=opts)
+        assert (single.status, single.iterations) == (batch[i].status, batch[i].iterations), i
+        np.testing.assert_array_equal(single.q, batch[i].q)
