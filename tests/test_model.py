@@ -30,7 +30,7 @@ def numeric_jacobian(chain: Chain, q: np.ndarray, h: float = 1e-6) -> np.ndarray
     return jac
 
 
-@pytest.mark.parametrize("name", ["right_arm", "left_arm", "planar", "panda", "ur5"])
+@pytest.mark.parametrize("name", ["right_arm", "left_arm", "planar", "panda", "ur5", "oblique"])
 def test_jacobian_matches_finite_differences(name: str, request: pytest.FixtureRequest) -> None:
     chain: Chain = request.getfixturevalue(name)
     rng = np.random.default_rng(7)
@@ -146,23 +146,71 @@ def test_limits_and_helpers(right_arm: Chain) -> None:
     np.testing.assert_allclose(right_arm.clip(np.zeros(6)), zero)
 
 
-_CONTINUOUS_URDF = """<robot name="continuous">
+def _two_joint_urdf(first: str, second_extra: str = "") -> str:
+    """A two-joint arm; ``first`` is the first joint's type and contents."""
+    return f"""<robot name="two">
   <link name="base"/><link name="l1"/><link name="tip"/>
-  <joint name="j1" type="continuous"><parent link="base"/><child link="l1"/>
-    <axis xyz="0 0 1"/></joint>
+  <joint name="j1" {first}</joint>
   <joint name="j2" type="revolute"><parent link="l1"/><child link="tip"/>
     <origin xyz="0.3 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>{second_extra}</joint>
 </robot>"""
 
 
-def test_chain_through_a_continuous_joint_is_unsupported() -> None:
-    """A continuous joint (2 configuration values in Pinocchio) is rejected by name; a chain
-    beyond it is fine."""
-    robot = RobotModel(_CONTINUOUS_URDF)
-    with pytest.raises(UnsupportedJoint, match=r"'j1' \(JointModelRUBZ\) is not a 1-DOF"):
-        robot.chain("base", "tip")
+_J1 = '<parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>'
+_J1_LIMITS = '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
+
+
+@pytest.mark.parametrize(
+    ("urdf", "message"),
+    [
+        # A continuous joint has 2 configuration values (cos, sin) in Pinocchio.
+        (_two_joint_urdf(f'type="continuous">{_J1}'), r"'j1' \(JointModelRUBZ\) is not a 1-DOF"),
+        # A mimic joint follows another one: not a degree of freedom of its own.
+        (
+            _two_joint_urdf(f'type="revolute">{_J1}{_J1_LIMITS}', '<mimic joint="j1"/>'),
+            r"'j2' \(JointModelMimic\) is not a 1-DOF",
+        ),
+    ],
+)
+def test_chain_through_a_joint_that_is_not_one_dof_is_unsupported(urdf: str, message: str) -> None:
+    with pytest.raises(UnsupportedJoint, match=message):
+        RobotModel(urdf).chain("base", "tip")
+
+
+def test_chain_beyond_a_continuous_joint_and_with_a_zero_range_joint() -> None:
+    """A chain that leaves the continuous joint out loads; so does a joint whose limits are
+    equal (a locked joint: lower > upper is the URDF error)."""
+    robot = RobotModel(_two_joint_urdf(f'type="continuous">{_J1}'))
     assert robot.chain("l1", "tip").joint_names == ["j2"]
+    locked = '<limit lower="0.5" upper="0.5" effort="1" velocity="1"/>'
+    chain = RobotModel(_two_joint_urdf(f'type="revolute">{_J1}{locked}')).chain("base", "tip")
+    assert chain.lower[0] == chain.upper[0] == 0.5
+
+
+def test_float_arrays_of_the_wrong_shape_are_invalid(right_arm: Chain) -> None:
+    n = right_arm.n
+    for shape in [(n - 1,), (n + 1,), (), (1, n)]:
+        with pytest.raises(InvalidConfiguration):
+            right_arm.fk(np.zeros(shape))
+
+
+def test_within_limits_uses_the_slack_on_both_sides(right_arm: Chain) -> None:
+    """An absolute slack [rad], beyond either limit (the arm's limits have both signs)."""
+    for bound, outward in ((right_arm.lower, -1.0), (right_arm.upper, 1.0)):
+        assert right_arm.within_limits(bound + outward * 0.5e-9)
+        assert not right_arm.within_limits(bound + outward * 2e-9)
+        assert right_arm.within_limits(bound + outward * 2e-3, slack=3e-3)
+        assert right_arm.within_limits(bound, slack=0.0)
+
+
+def test_random_configurations_fill_the_limits(right_arm: Chain) -> None:
+    qs = right_arm.random_configurations(500, np.random.default_rng(0))
+    assert qs.shape == (500, right_arm.n)
+    assert np.all(qs >= right_arm.lower) and np.all(qs <= right_arm.upper)
+    span = right_arm.upper - right_arm.lower
+    assert np.all(qs.min(axis=0) < right_arm.lower + 0.05 * span)
+    assert np.all(qs.max(axis=0) > right_arm.upper - 0.05 * span)
 
 
 def test_limits_and_mid_configuration_are_read_only(right_arm: Chain) -> None:
