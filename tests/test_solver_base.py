@@ -5,10 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import Chain
 from hydrolek_ik.results import Status
+from hydrolek_ik.solvers import create_solver
 from hydrolek_ik.solvers.base import Problem, SolveOptions, Solver
-from hydrolek_ik.targets import Target
+from hydrolek_ik.targets import Target, sample_targets
 
 
 class _Scripted(Solver):
@@ -75,3 +77,13 @@ def test_start_outside_limits_is_clipped(right_arm: Chain) -> None:
     solver.script = [(right_arm.mid_configuration, Status.STALLED)]
     solver.solve(np.array([5.0, 0.0, 0.0]), q0=np.zeros(6))
     np.testing.assert_allclose(solver.starts[0], right_arm.zero_configuration)
+
+
+def test_per_target_starts_of_the_wrong_shape_are_rejected(right_arm: Chain) -> None:
+    """``q0`` for a batch is one start ``(n,)`` or one per target ``(count, n)``, nothing else."""
+    targets = sample_targets(right_arm, 3, seed=1)
+    solver = create_solver("dls", right_arm)
+    n = right_arm.n
+    for shape in [(2, n), (4, n), (3, n - 1), (3, n + 1), (1, 3, n)]:
+        with pytest.raises(InvalidOption, match="q0 must have shape"):
+            solver.solve_batch(targets, q0=np.zeros(shape))
