@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -87,3 +89,25 @@ def test_per_target_starts_of_the_wrong_shape_are_rejected(right_arm: Chain) -> 
     for shape in [(2, n), (4, n), (3, n - 1), (3, n + 1), (1, 3, n)]:
         with pytest.raises(InvalidOption, match="q0 must have shape"):
             solver.solve_batch(targets, q0=np.zeros(shape))
+
+
+def test_budget_spent_between_attempts_is_a_timeout(right_arm: Chain) -> None:
+    """Restarts stop at the deadline; an unreached best answer then reports TIMEOUT."""
+
+    class _Slow(_Scripted):
+        def _solve_once(self, problem: Problem, q: np.ndarray) -> tuple[Status, int]:
+            time.sleep(0.02)
+            return super()._solve_once(problem, q)
+
+    solver = _Slow(right_arm)
+    solver.script = [(right_arm.mid_configuration, Status.STALLED)] * 3
+    result = solver.solve(np.array([5.0, 0.0, 0.0]), options=SolveOptions(attempts=3, timeout=0.01))
+    assert (result.status, result.attempts) == (Status.TIMEOUT, 1)
+
+
+def test_default_batch_reports_progress_per_target(right_arm: Chain) -> None:
+    solver = _Scripted(right_arm)
+    solver.script = [(right_arm.mid_configuration, Status.STALLED)] * 4
+    seen: list[int] = []
+    solver.solve_batch(np.tile([5.0, 0.0, 0.0], (4, 1)), progress=seen.append)
+    assert seen == [1, 2, 3, 4]
