@@ -66,6 +66,17 @@ def test_transpose_step_is_eq_12(right_arm: Chain) -> None:
     np.testing.assert_allclose(q, expected, atol=1e-12)
 
 
+def test_transpose_reference_step_by_hand(right_arm: Chain) -> None:
+    """The Python reference step on hand-checkable inputs: ``J = I``, ``e`` a unit vector
+    (``|J^T e|^2 = |J J^T e|^2 = 1`` exactly, so ``alpha = 1``), a scaled ``J``
+    (``alpha = 1 / 4``), and ``e = 0`` (the 0/0 case: no step)."""
+    solver = create_solver("transpose", right_arm, gain=0.5)
+    e = np.array([1.0, 0.0, 0.0])
+    np.testing.assert_array_equal(solver.step(np.eye(3), e), [0.5, 0.0, 0.0])
+    np.testing.assert_array_equal(solver.step(2.0 * np.eye(3), e), [0.25, 0.0, 0.0])
+    np.testing.assert_array_equal(solver.step(np.eye(3), np.zeros(3)), np.zeros(3))
+
+
 def test_pinv_step_is_the_pseudo_inverse(right_arm: Chain) -> None:
     """One pinv iteration moves q by J^+ e (here small enough to stay within the limits)."""
     solver = create_solver("pinv", right_arm)
