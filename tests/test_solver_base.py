@@ -11,7 +11,7 @@ from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import Chain
 from hydrolek_ik.results import Status
 from hydrolek_ik.solvers import create_solver
-from hydrolek_ik.solvers.base import Problem, SolveOptions, Solver
+from hydrolek_ik.solvers.base import Problem, SolveOptions, Solver, _random_start
 from hydrolek_ik.targets import Target, sample_targets
 
 
@@ -111,3 +111,16 @@ def test_default_batch_reports_progress_per_target(right_arm: Chain) -> None:
     seen: list[int] = []
     solver.solve_batch(np.tile([5.0, 0.0, 0.0], (4, 1)), progress=seen.append)
     assert seen == [1, 2, 3, 4]
+
+
+def test_restarts_in_a_joint_box_are_uniform_in_the_box(right_arm: Chain) -> None:
+    """A problem with its own joint box (tracking's bounded waypoints) restarts inside it."""
+    lower = right_arm.lower + 0.25 * (right_arm.upper - right_arm.lower)
+    upper = right_arm.upper - 0.5 * (right_arm.upper - right_arm.lower)
+    target = Target(np.array([5.0, 0.0, 0.0]))
+    problem = Problem(right_arm, target, SolveOptions(), 1, np.inf, lower=lower, upper=upper)
+    assert problem.bounded
+    starts = np.array([_random_start(problem, np.random.default_rng(s)) for s in range(50)])
+    expected = [lower + (upper - lower) * np.random.default_rng(s).random(6) for s in range(50)]
+    np.testing.assert_allclose(starts, expected, rtol=0, atol=1e-15)
+    assert np.all(starts >= lower) and np.all(starts <= upper)
