@@ -25,7 +25,7 @@ import pytest
 
 from hydrolek_ik.model import Chain
 from hydrolek_ik.results import Result, Status
-from hydrolek_ik.solvers import SolveOptions, create_solver, jacobian
+from hydrolek_ik.solvers import SolveOptions, create_solver, jacobian, jacobian_kernels, kinematics
 from hydrolek_ik.solvers.compiled import CompiledSolver
 from hydrolek_ik.solvers.jacobian import JacobianStepSolver
 from hydrolek_ik.targets import Target, TargetSet, sample_targets
@@ -300,6 +300,94 @@ def test_straight_planar_arm_stalls_like_the_reference(name: str, planar: Chain)
     if name == "transpose":
         assert compiled.status is Status.STALLED
         np.testing.assert_array_equal(compiled.q, q0)
+
+
+def test_straight_planar_arm_stall_count_crosses_chunks(planar: Chain) -> None:
+    """A stall count longer than a chunk (256 iterations): carried from chunk to chunk.
+
+    Transpose's step is exactly zero on the straight arm (eq. (12) is 0/0), so every
+    iteration counts as still and the attempt stalls at iteration ``stall_steps``; its trace
+    has one point per iteration (none repeated at the chunk boundary), as the reference's.
+    """
+    q0 = np.zeros(planar.n)
+    target = Target(planar.fk(q0)[:3, 3] * 0.5)
+    solver = create_solver("transpose", planar, stall_steps=300)
+    opts = SolveOptions(record_trace=True, max_iterations=1000, timeout=30.0)
+    compiled = solver.solve(target, q0=q0, options=opts)
+    ref = solver.solve_reference(target, q0=q0, options=opts, kinematics="kernel")
+    assert (compiled.status, compiled.iterations) == (Status.STALLED, 300)
+    assert not _differs(compiled, ref), (compiled, ref)
+    assert compiled.trace is not None and ref.trace is not None
+    assert compiled.trace.shape == ref.trace.shape == (300, 2)  # the errors before each step
+    np.testing.assert_array_equal(compiled.trace, ref.trace)
+    batch = solver.solve_batch(TargetSet(target.position[None, :]), q0=q0, options=opts)
+    assert (batch[0].status, batch[0].iterations) == (Status.STALLED, 300)
+
+
+@pytest.mark.parametrize(
+    ("m", "n", "rank"),
+    [(3, 7, 3), (6, 7, 6), (6, 6, 6), (6, 3, 3), (3, 2, 2), (6, 4, 2), (6, 7, 4), (3, 3, 0)],
+)
+def test_pinv_step_equals_numpy_lstsq(m: int, n: int, rank: int) -> None:
+    """The kernel's minimum-norm least squares against numpy's, wide and tall, rank-deficient.
+
+    Tall Jacobians (more rows than joints: pose targets of arms with fewer than 6 joints)
+    take the SVD of ``J`` itself, wide ones that of ``J^T``; a rank below ``min(m, n)``
+    leaves singular values at rounding level, which the ``rcond`` cut-off discards.
+    """
+    rng = np.random.default_rng(m * 100 + n * 10 + rank)
+    rcond = 1e-6
+    size = max(6, n)
+    for _ in range(5):
+        jac = np.zeros((6, n))
+        jac[:m] = rng.standard_normal((m, rank)) @ rng.standard_normal((rank, n))
+        e = rng.standard_normal(6)
+        dq = np.full(n, np.nan)
+        b = np.empty((size, size))
+        v = np.empty((size, size))
+        jacobian_kernels.pinv_step(jac, e, m, rcond, dq, b, v)
+        expected = np.linalg.lstsq(jac[:m], e[:m], rcond=rcond)[0]
+        np.testing.assert_allclose(
+            dq, expected, rtol=0, atol=1e-9 * max(1.0, np.abs(expected).max())
+        )
+
+
+def test_dls_step_equals_numpy_solve() -> None:
+    """``J^T (J J^T + lambda^2 I)^-1 e`` against numpy, with row swaps of partial pivoting.
+
+    Random Jacobians (3 and 6 rows), and one whose first column's largest entry is an
+    off-diagonal -1: the pivot is then negative (the matrix is positive definite all the
+    same: 0.75 * 2.25 > 1).
+    """
+    rng = np.random.default_rng(12)
+    cases = [(rng.standard_normal((m, 7)), 0.01) for m in (3, 6, 6)]
+    cases.append((np.array([[0.5, 0.5], [-1.0, -1.0]]), 0.25))
+    for jac_m, damping_sq in cases:
+        m, n = jac_m.shape
+        jac = np.zeros((6, n))
+        jac[:m] = jac_m
+        e = rng.standard_normal(6)
+        dq = np.full(n, np.nan)
+        size = max(6, n)
+        ok = jacobian_kernels.dls_step(
+            jac, e, m, damping_sq, dq, np.empty((size, size)), np.empty(6)
+        )
+        expected = jac_m.T @ np.linalg.solve(jac_m @ jac_m.T + damping_sq * np.eye(m), e[:m])
+        assert ok
+        np.testing.assert_allclose(dq, expected, rtol=1e-12, atol=1e-12)
+
+
+def test_unknown_step_rule_is_a_numerical_error(right_arm: Chain) -> None:
+    """A tuning tuple naming no step rule ends the attempt at once (the step reports failure)."""
+    solver = create_solver("dls", right_arm)
+    tuning = (99, *solver._tuning[1:])
+    q = right_arm.mid_configuration.copy()
+    code, iterations, _, _ = jacobian_kernels.jacobian_attempt(
+        q, np.array([10.0, 0.0, 0.0]), np.eye(3), False, solver._geometry, 1e-3, 1e-3, 5, True,
+        0, tuning, np.empty((0, 2)),
+    )  # fmt: skip
+    assert (code, iterations) == (kinematics.NUMERICAL_ERROR, 0)
+    np.testing.assert_array_equal(q, right_arm.mid_configuration)
 
 
 def test_subclass_with_only_a_python_step(right_arm: Chain) -> None:

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
+from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import Chain
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers.base import Problem, SolveOptions, Solver
-from hydrolek_ik.targets import Target
+from hydrolek_ik.solvers import create_solver
+from hydrolek_ik.solvers.base import Problem, SolveOptions, Solver, _random_start
+from hydrolek_ik.targets import Target, sample_targets
 
 
 class _Scripted(Solver):
@@ -75,3 +79,48 @@ def test_start_outside_limits_is_clipped(right_arm: Chain) -> None:
     solver.script = [(right_arm.mid_configuration, Status.STALLED)]
     solver.solve(np.array([5.0, 0.0, 0.0]), q0=np.zeros(6))
     np.testing.assert_allclose(solver.starts[0], right_arm.zero_configuration)
+
+
+def test_per_target_starts_of_the_wrong_shape_are_rejected(right_arm: Chain) -> None:
+    """``q0`` for a batch is one start ``(n,)`` or one per target ``(count, n)``, nothing else."""
+    targets = sample_targets(right_arm, 3, seed=1)
+    solver = create_solver("dls", right_arm)
+    n = right_arm.n
+    for shape in [(2, n), (4, n), (3, n - 1), (3, n + 1), (1, 3, n)]:
+        with pytest.raises(InvalidOption, match="q0 must have shape"):
+            solver.solve_batch(targets, q0=np.zeros(shape))
+
+
+def test_budget_spent_between_attempts_is_a_timeout(right_arm: Chain) -> None:
+    """Restarts stop at the deadline; an unreached best answer then reports TIMEOUT."""
+
+    class _Slow(_Scripted):
+        def _solve_once(self, problem: Problem, q: np.ndarray) -> tuple[Status, int]:
+            time.sleep(0.02)
+            return super()._solve_once(problem, q)
+
+    solver = _Slow(right_arm)
+    solver.script = [(right_arm.mid_configuration, Status.STALLED)] * 3
+    result = solver.solve(np.array([5.0, 0.0, 0.0]), options=SolveOptions(attempts=3, timeout=0.01))
+    assert (result.status, result.attempts) == (Status.TIMEOUT, 1)
+
+
+def test_default_batch_reports_progress_per_target(right_arm: Chain) -> None:
+    solver = _Scripted(right_arm)
+    solver.script = [(right_arm.mid_configuration, Status.STALLED)] * 4
+    seen: list[int] = []
+    solver.solve_batch(np.tile([5.0, 0.0, 0.0], (4, 1)), progress=seen.append)
+    assert seen == [1, 2, 3, 4]
+
+
+def test_restarts_in_a_joint_box_are_uniform_in_the_box(right_arm: Chain) -> None:
+    """A problem with its own joint box (tracking's bounded waypoints) restarts inside it."""
+    lower = right_arm.lower + 0.25 * (right_arm.upper - right_arm.lower)
+    upper = right_arm.upper - 0.5 * (right_arm.upper - right_arm.lower)
+    target = Target(np.array([5.0, 0.0, 0.0]))
+    problem = Problem(right_arm, target, SolveOptions(), 1, np.inf, lower=lower, upper=upper)
+    assert problem.bounded
+    starts = np.array([_random_start(problem, np.random.default_rng(s)) for s in range(50)])
+    expected = [lower + (upper - lower) * np.random.default_rng(s).random(6) for s in range(50)]
+    np.testing.assert_allclose(starts, expected, rtol=0, atol=1e-15)
+    assert np.all(starts >= lower) and np.all(starts <= upper)
