@@ -324,6 +324,23 @@ def test_straight_planar_arm_stall_count_crosses_chunks(planar: Chain) -> None:
     assert (batch[0].status, batch[0].iterations) == (Status.STALLED, 300)
 
 
+@pytest.mark.parametrize(("params", "still"), [({}, 3), ({"stall_steps": 5}, 5)])
+def test_pinv_stalls_after_its_documented_still_steps(
+    planar: Chain, params: dict[str, int], still: int
+) -> None:
+    """On the straight planar arm asked to shorten, every Jacobian column is normal to the
+    error, so ``J^+ e = 0``: pinv stands still and stalls after ``stall_steps`` (3 by
+    default, as PinvParams documents), single solve and batch alike."""
+    q0 = np.zeros(planar.n)
+    target = Target(planar.fk(q0)[:3, 3] * 0.5)
+    solver = create_solver("pinv", planar, **params)
+    result = solver.solve(target, q0=q0)
+    assert (result.status, result.iterations) == (Status.STALLED, still)
+    np.testing.assert_array_equal(result.q, q0)
+    batch = solver.solve_batch(TargetSet(target.position[None, :]), q0=q0)
+    assert (batch[0].status, batch[0].iterations) == (Status.STALLED, still)
+
+
 @pytest.mark.parametrize(
     ("m", "n", "rank"),
     [(3, 7, 3), (6, 7, 6), (6, 6, 6), (6, 3, 3), (3, 2, 2), (6, 4, 2), (6, 7, 4), (3, 3, 0)],

@@ -31,7 +31,8 @@ class PinvParams:
         max_step: Largest joint change per iteration [rad or m]; the step is scaled down
             uniformly when exceeded.
         orientation_weight: Weight of the orientation rows relative to position [m/rad].
-        stall_steps: Consecutive iterations without joint movement that count as a stall.
+        stall_steps: Consecutive iterations without joint movement that count as a stall
+            (default 3).
     """
 
     rcond: float = 1e-6
