@@ -224,7 +224,9 @@ def test_batch_rounds_share_a_start_evaluation_bit_for_bit(
 def test_start_caches_compare_bit_for_bit() -> None:
     q = np.array([0.5, 0.0, -1.0])
     assert compiled_kernels.same_bits(q, q.copy())
-    assert not compiled_kernels.same_bits(q, np.array([0.5, -0.0, -1.0]))  # sign of a zero
+    signed = np.array([0.5, -0.0, -1.0])
+    assert not compiled_kernels.same_bits(q, signed)  # the sign of a zero, either way round
+    assert not compiled_kernels.same_bits(signed, q)
     assert not compiled_kernels.same_bits(q, np.array([0.5, 0.0, -1.0 + 1e-16]))
     nan = np.array([0.5, np.nan, -1.0])
     assert not compiled_kernels.same_bits(nan, nan.copy())  # NaN: evaluated afresh

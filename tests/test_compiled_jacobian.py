@@ -324,6 +324,25 @@ def test_straight_planar_arm_stall_count_crosses_chunks(planar: Chain) -> None:
     assert (batch[0].status, batch[0].iterations) == (Status.STALLED, 300)
 
 
+def test_pinv_caps_its_first_step_at_the_documented_max_step(right_arm: Chain) -> None:
+    """From mid-range towards a far target the full step ``J^+ e`` (numpy's lstsq on
+    Pinocchio's Jacobian) is longer than 0.5 rad: one iteration takes it scaled to a
+    largest joint change of exactly ``max_step`` (0.5 by default, as PinvParams documents)."""
+    q0 = right_arm.mid_configuration.copy()
+    q_far = q0.copy()
+    q_far[:3] += 1.2
+    target = Target(right_arm.fk(q_far)[:3, 3])
+    error = target.position - right_arm.fk(q0)[:3, 3]
+    full = np.linalg.lstsq(right_arm.jacobian(q0)[:3], error, rcond=1e-6)[0]
+    assert np.abs(full).max() > 0.6
+    result = create_solver("pinv", right_arm).solve(
+        target, q0=q0, options=SolveOptions(max_iterations=1)
+    )
+    step = result.q - q0
+    assert np.abs(step).max() == pytest.approx(0.5, abs=1e-12)
+    np.testing.assert_allclose(step, full * (0.5 / np.abs(full).max()), atol=1e-9)
+
+
 @pytest.mark.parametrize(("params", "still"), [({}, 3), ({"stall_steps": 5}, 5)])
 def test_pinv_stalls_after_its_documented_still_steps(
     planar: Chain, params: dict[str, int], still: int

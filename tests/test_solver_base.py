@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import time
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-from hydrolek_ik.exceptions import InvalidOption
+from hydrolek_ik.exceptions import InvalidOption, UsageError
 from hydrolek_ik.model import Chain
 from hydrolek_ik.results import Status
 from hydrolek_ik.solvers import create_solver
@@ -124,3 +125,31 @@ def test_restarts_in_a_joint_box_are_uniform_in_the_box(right_arm: Chain) -> Non
     expected = [lower + (upper - lower) * np.random.default_rng(s).random(6) for s in range(50)]
     np.testing.assert_allclose(starts, expected, rtol=0, atol=1e-15)
     assert np.all(starts >= lower) and np.all(starts <= upper)
+
+
+@pytest.mark.parametrize(
+    "collision",
+    [
+        SimpleNamespace(joint_names=["right_joint_1"]),  # names, but no check()
+        SimpleNamespace(check=lambda q: None, joint_names=None),  # check(), but no names
+        SimpleNamespace(check=None, joint_names=["right_joint_1"]),  # check not callable
+    ],
+)
+def test_collision_must_be_a_checker(right_arm: Chain, collision: object) -> None:
+    with pytest.raises(
+        UsageError, match=r"collision must be a hydrolek_ik\.collision\.CollisionChecker"
+    ):
+        create_solver("dls", right_arm, collision=collision)
+
+
+@pytest.mark.parametrize(
+    ("name", "params", "limit"), [("dls", {"stall_steps": 10**6}, 500), ("transpose", {}, 2000)]
+)
+def test_far_target_runs_to_the_documented_iteration_limit(
+    right_arm: Chain, name: str, params: dict[str, int], limit: int
+) -> None:
+    # 10 m away: never reached. Without a stall (dls: none within 10**6 still steps;
+    # transpose keeps creeping) the attempt ends at the solver's own iteration limit,
+    # as benchmarks/README.md lists them (pinv, dls 500; transpose 2000).
+    result = create_solver(name, right_arm, **params).solve(Target(np.array([10.0, 0.0, 0.0])))
+    assert (result.status, result.iterations) == (Status.ITERATION_LIMIT, limit)

@@ -28,8 +28,8 @@ class PinvParams:
         rcond: Relative cut-off of small singular values of the (weighted) Jacobian,
             dimensionless: singular values ``<= rcond * s_max`` are discarded.
         gain: Step scale applied to ``J^+ e`` (1 = full Gauss-Newton step), in (0, 1].
-        max_step: Largest joint change per iteration [rad or m]; the step is scaled down
-            uniformly when exceeded.
+        max_step: Largest joint change per iteration [rad or m] (default 0.5); the step
+            is scaled down uniformly when exceeded.
         orientation_weight: Weight of the orientation rows relative to position [m/rad].
         stall_steps: Consecutive iterations without joint movement that count as a stall
             (default 3).
