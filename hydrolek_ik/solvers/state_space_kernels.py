@@ -356,10 +356,10 @@ def state_space_chunk(  # type: ignore[no-untyped-def]
     the caller; compiled without reference counting (:data:`~hydrolek_ik.solvers.
     kinematics.jit_counting_free`: no allocation here).
     """
-    table, joints, edges, counts, strides, a, c, a_zero, a_diagonal, c_diagonal, before = method[
-        :11
-    ]
-    stall_limit, patience = method[11], method[12]
+    (
+        table, joints, edges, counts, strides, a, c, a_zero, a_diagonal, c_diagonal, before,
+        stall_limit, patience,
+    ) = method  # fmt: skip
     q, x, counters, work, rec, cache, no_trace = scratch
     n = q.shape[0]
     for k in range(first, last):
