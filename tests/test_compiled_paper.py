@@ -46,7 +46,9 @@ POSITION_CASES = [
     ("state-space", "paper", "right_arm"),
     ("state-space", "jacobian", "right_arm"),
     ("state-space", "tuned", "right_arm"),
+    ("state-space", "tuned-plain", "right_arm"),
     ("state-space", "dense", "right_arm"),
+    ("state-space", "dense-secant", "right_arm"),
     ("state-space", "paper-planar", "planar"),
     ("state-space", "jacobian", "planar"),
     ("state-space", "jacobian", "panda"),
@@ -62,6 +64,7 @@ POSE_CASES = [
     ("ik-pid", "paper", "right_arm"),
     ("state-space", "jacobian-pose", "right_arm"),
     ("state-space", "dense-pose", "right_arm"),
+    ("state-space", "dense-pose-secant", "right_arm"),
 ]
 
 
@@ -82,13 +85,23 @@ def dense_params(chain: Chain, pose: bool) -> dict[str, Any]:
     }
 
 
+#: Test-only variants: ``-secant`` adds the secant gain and a 1 % progress rule to a case,
+#: ``tuned-plain`` is the ``tuned`` table without them (the fixed scheduled gain).
+SECANT = {"secant": True, "min_improvement": 0.01, "patience": 30}
+PLAIN = {"secant": False, "min_improvement": 0.0, "patience": 200}
+
+
 def make_solver(method: str, preset: str, chain: Chain) -> CompiledSolver:
+    extra = SECANT if preset.endswith("-secant") else {}
+    preset = preset.removesuffix("-secant")
     if preset.startswith("dense"):
         params = dense_params(chain, pose=preset == "dense-pose")
         base = "jacobian-pose" if preset == "dense-pose" else "jacobian"
-        solver = create_solver(method, chain, preset=base, **params)
+        solver = create_solver(method, chain, preset=base, **params, **extra)
+    elif preset == "tuned-plain":
+        solver = create_solver(method, chain, preset="tuned", **PLAIN)
     else:
-        solver = create_solver(method, chain, preset=preset)
+        solver = create_solver(method, chain, preset=preset, **extra)
     assert isinstance(solver, CompiledSolver)
     return solver
 

@@ -50,6 +50,20 @@ on searched, non-uniform bins with limit-aware joint weights per cell (the shipp
 HydroLek ``tuned`` preset; see :mod:`hydrolek_ik.tuning`). Without ``schedule`` (the
 default) the solver is exactly the constant-``B`` Algorithm II.
 
+**Secant correction (optional, beyond the paper).** With ``secant`` the gain in use is
+corrected after every step by Broyden's rank-one update (:func:`secant_update`): it then
+maps the error's last observed fall ``y = e(k-1) - e(k)`` to the joint step ``s`` that
+caused it, and is unchanged across ``y``. Since ``y ~ J s``, this moves the gain toward an
+inverse of the Jacobian along the directions the loop actually travels, learned from the
+steps themselves (still no Jacobian); a fixed gain only converges linearly, at the rate its
+mismatch with ``J`` allows. The correction starts from ``B`` (or the cell's ``B``) and is
+dropped whenever the configuration enters another schedule cell. ``min_improvement``
+makes the stall rules demand a fall of at least that fraction of the best error, so that
+an attempt crawling toward an unreachable target ends after ``patience`` iterations
+instead of running to the iteration limit. The HydroLek ``tuned`` preset uses both
+(measured on 20,000 seeded targets at 1 mm: 4.99 mean iterations instead of 7.0, one
+more target solved; ``benchmarks/ss_lm_budget.py``).
+
 **Compiled.** The attempt runs in compiled code
 (:mod:`hydrolek_ik.solvers.state_space_kernels`, on the shared FK kernel) in chunks of
 iterations with the wall-clock budget checked in between, and :meth:`StateSpaceSolver.
@@ -118,6 +132,43 @@ __all__ = [
 _CHUNK = 2048
 _NO_ROTATION = np.eye(3)
 _NO_TRACE = np.empty((0, 2))
+
+
+#: Smallest ``|y|^2`` (squared SI error change) for which a secant update is made.
+SECANT_FLOOR = state_space_kernels.SECANT_FLOOR
+
+
+def secant_update(h: FloatArray, step: FloatArray, moved: FloatArray) -> bool:
+    """Broyden's rank-one update of the gain ``h`` ``(n, m)`` in place, the reference's form.
+
+    ``h += (step - h moved) moved^T / (moved^T moved)``, so that afterwards ``h moved =
+    step``: the gain maps the observed fall of the error (``moved = e(k-1) - e(k)``) to
+    the joint step that caused it (``step``), and is unchanged in every direction
+    orthogonal to ``moved``. Skipped (returns False) when ``|moved|^2 <= SECANT_FLOOR``.
+    Sums run left to right in scalars, as the compiled kernel's do (bit-identical).
+    """
+    m = moved.shape[0]
+    yy = 0.0
+    for i in range(m):
+        yy += float(moved[i]) * float(moved[i])
+    if not yy > SECANT_FLOOR:
+        return False
+    for j in range(h.shape[0]):
+        hy = 0.0
+        for i in range(m):
+            hy += float(h[j, i]) * float(moved[i])
+        r = float(step[j]) - hy
+        for i in range(m):
+            h[j, i] = float(h[j, i]) + r * float(moved[i]) / yy
+    return True
+
+
+def _fresh_counters() -> FloatArray:
+    """The kernel's ``counters`` at the start of an attempt: no best yet, no secant cell."""
+    counters = np.zeros(state_space_kernels.COUNTERS_SIZE)
+    counters[state_space_kernels.BEST] = math.inf
+    counters[state_space_kernels.CELL] = -1.0
+    return counters
 
 
 def _is_diagonal(m: FloatArray) -> bool:
@@ -268,6 +319,8 @@ class StateSpaceSolver(CompiledSolver):
             p.state_update == "before-output",
             p.stall_iterations,
             p.patience,
+            p.secant,
+            1.0 - p.min_improvement,
         )
         self._load_kernels()
 
@@ -280,7 +333,7 @@ class StateSpaceSolver(CompiledSolver):
         state_space_kernels.state_space_iterations(
             self.chain.mid_configuration.copy(), np.zeros(3), _NO_ROTATION, dim == 6,
             self._geometry, table, *self._schedule, *self._controller, 1e-3, 1e-3, np.zeros(n),
-            np.full(state_space_kernels.COUNTERS_SIZE, np.inf), 0, 1, 1, _NO_TRACE,
+            _fresh_counters(), state_space_kernels.state_space_memory(n, dim), 0, 1, 1, _NO_TRACE,
         )  # fmt: skip
         self._warm_up_batch()
 
@@ -381,8 +434,8 @@ class StateSpaceSolver(CompiledSolver):
         )
         geometry = box_geometry(self._geometry, problem)  # the problem's joint box as limits
         x = np.zeros(self.chain.n)
-        counters = np.zeros(state_space_kernels.COUNTERS_SIZE)
-        counters[state_space_kernels.BEST] = math.inf
+        counters = _fresh_counters()
+        memory = state_space_kernels.state_space_memory(self.chain.n, problem.dim)
         trace = problem.trace
         max_iter = problem.max_iterations
         done = 0
@@ -392,7 +445,7 @@ class StateSpaceSolver(CompiledSolver):
             code, k, written = state_space_kernels.state_space_iterations(
                 q, target_pos, target_rot, pose, geometry, table, *self._schedule,
                 *self._controller, problem.position_tolerance, problem.orientation_tolerance,
-                x, counters, done, last, max_iter, rows,
+                x, counters, memory, done, last, max_iter, rows,
             )  # fmt: skip
             if trace is not None:
                 trace.extend((float(a), float(b)) for a, b in rows[:written])
@@ -429,6 +482,11 @@ class StateSpaceSolver(CompiledSolver):
         dq = np.empty(n)
         prev = np.empty(n)
         be = np.empty(n)
+        secant = self.params.secant
+        keep = 1.0 - self.params.min_improvement
+        h = np.empty((n, problem.dim))  # the secant-corrected gain
+        e_prev = np.empty(problem.dim)
+        last_cell = -1
 
         def done(status: Status, iterations: int) -> Attempt:
             return Attempt(status, iterations, {"state": [float(v) for v in x]})
@@ -443,12 +501,20 @@ class StateSpaceSolver(CompiledSolver):
             if problem.timed_out():
                 return done(Status.TIMEOUT, k)
             score = pos_err + ori_err if pose else pos_err
-            improved = score < best
-            if improved:
+            improved = score < best * keep
+            if score < best:
                 best = score
-            if table is not None:
-                b = table[self.schedule_cell(q)]
-            np.dot(b, e, out=be)
+            cell = self.schedule_cell(q) if table is not None else 0
+            gain = b if table is None else table[cell]
+            if secant:
+                if cell != last_cell:  # the first iteration, or a new schedule cell
+                    h[:] = gain
+                    last_cell = cell
+                else:
+                    secant_update(h, q - prev, e_prev - e)
+                e_prev[:] = e
+                gain = h
+            np.dot(gain, e, out=be)
             if not before:
                 np.dot(c, x, out=dq)
             if a_zero:  # x(k+1) = A x(k) + B e(k), into the spare buffer

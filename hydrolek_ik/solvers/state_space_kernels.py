@@ -59,9 +59,13 @@ from hydrolek_ik.solvers.kinematics import (
 #: bisection.
 _LINEAR_EDGES = 8
 
-#: ``counters`` layout.
-BEST, IDLE, SINCE_BEST = 0, 1, 2
-COUNTERS_SIZE = 3
+#: ``counters`` layout: ``CELL`` is the schedule cell of the secant-corrected gain (-1:
+#: none yet, reset at the next iteration).
+BEST, IDLE, SINCE_BEST, CELL = 0, 1, 2, 3
+COUNTERS_SIZE = 4
+
+#: Smallest ``|y|^2`` (squared SI error change) for which a secant update is made.
+SECANT_FLOOR = 1e-30
 
 
 @jit_inline
@@ -113,24 +117,32 @@ def _step_general(e, a, c, flags, x, be, x_next, dq):  # type: ignore[no-untyped
 @jit_kernel
 def state_space_work(n, dim):  # type: ignore[no-untyped-def]
     """Scratch of :func:`state_space_steps`: ``(fk scratch, pos, r, rel, vec, e, be, x_next,
-    dq, prev)`` for ``n`` joints and a ``dim``-row error (allocate once, reuse)."""
+    dq)`` for ``n`` joints and a ``dim``-row error (allocate once, reuse)."""
     return (
         fk_scratch(n), np.empty(3), np.empty((3, 3)), np.empty((3, 3)), np.empty(3),
-        np.empty(dim), np.empty(n), np.empty(n), np.empty(n), np.empty(n),
+        np.empty(dim), np.empty(n), np.empty(n), np.empty(n),
     )  # fmt: skip
+
+
+@jit_kernel
+def state_space_memory(n, dim):  # type: ignore[no-untyped-def]
+    """What an attempt carries between iterations besides ``x`` and ``counters``: ``(h,
+    e_prev, prev)``, the secant-corrected gain ``(n, dim)``, the previous error and the
+    joints before the last step (allocate once per attempt or per chunk of targets)."""
+    return np.empty((n, dim)), np.empty(dim), np.empty(n)
 
 
 @jit_kernel
 def state_space_iterations(  # type: ignore[no-untyped-def]
     q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
-    a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, tol_p, tol_r, x, counters,
-    first, last, max_iter, trace,
+    a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, secant, keep, tol_p, tol_r,
+    x, counters, memory, first, last, max_iter, trace,
 ):  # fmt: skip
     """:func:`state_space_steps` on fresh scratch (one solve's chunk of iterations)."""
     return state_space_steps(
         q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
-        a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, tol_p, tol_r, x,
-        counters, first, last, max_iter, trace, False,
+        a_zero, a_diagonal, c_diagonal, before, (stall_limit, patience, secant, keep), tol_p,
+        tol_r, x, counters, memory, first, last, max_iter, trace, False,
         state_space_work(q.shape[0], table.shape[2]),
     )  # fmt: skip
 
@@ -138,10 +150,10 @@ def state_space_iterations(  # type: ignore[no-untyped-def]
 @jit_inline
 def state_space_steps(  # type: ignore[no-untyped-def]
     q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
-    a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, tol_p, tol_r, x, counters,
-    first, last, max_iter, trace, start_known, work,
+    a_zero, a_diagonal, c_diagonal, before, rules, tol_p, tol_r, x, counters, memory, first,
+    last, max_iter, trace, start_known, work,
 ):  # fmt: skip
-    """Iterations ``first .. last - 1`` (``q``, ``x`` and ``counters`` updated in place).
+    """Iterations ``first .. last - 1`` (``q``, ``x``, ``counters`` and ``memory`` updated in place).
 
     Returns ``(code, iterations, rows)``: CONVERGED at the iteration whose error is within
     tolerance, STALLED after the iteration that exhausted ``stall_limit`` or ``patience``,
@@ -151,7 +163,14 @@ def state_space_steps(  # type: ignore[no-untyped-def]
     ``last - first + 1`` rows) receives ``(position, orientation or nan)`` of every error
     evaluation; ``rows`` is how many were written. With ``start_known``, ``work``'s tip
     pose (``work[1]``, ``work[2]``) already holds that of ``q`` and the first iteration
-    does not compute it (:func:`load_start_pose`).
+    does not compute it (:func:`load_start_pose`). ``rules`` is ``(stall_limit, patience,
+    secant, keep)``, one argument so that a call stays under the 30 positional arguments
+    above which CPython passes them as ``*args``, which Numba's inliner refuses. With
+    ``secant`` the gain is
+    ``memory``'s ``h`` (:func:`state_space_memory`), reset to the cell's ``B`` when
+    ``counters[CELL]`` differs from the current cell and otherwise corrected by the
+    reference's ``secant_update``; an iteration improves when its score is below ``keep``
+    (``1 - min_improvement``) times the best so far.
 
     One long function on purpose: the schedule look-up, the products and the stall test
     are written out in the loop because an inlined helper that takes arrays costs
@@ -163,8 +182,11 @@ def state_space_steps(  # type: ignore[no-untyped-def]
     flags = (a_zero, a_diagonal, c_diagonal, before)
     fused = (a_zero or a_diagonal) and c_diagonal
     dim = table.shape[2]
-    scratch, pos, r, rel, vec, e, be, x_next, dq, prev = work  # from state_space_work
+    scratch, pos, r, rel, vec, e, be, x_next, dq = work  # from state_space_work
+    h, e_prev, prev = memory  # from state_space_memory
+    stall_limit, patience, secant, keep = rules
     best, idle, since = counters[BEST], counters[IDLE], counters[SINCE_BEST]
+    last_cell = counters[CELL]
     record = trace.shape[0] > 0
     rows = 0
     code = ITERATION_LIMIT
@@ -182,8 +204,8 @@ def state_space_steps(  # type: ignore[no-untyped-def]
             code, k_end = CONVERGED, k
             break
         score = pos_err + ori_err if pose else pos_err
-        improved = score < best
-        if improved:
+        improved = score < best * keep
+        if score < best:
             best = score
         # The schedule cell and the controller step written out here, not called: a helper
         # taking arrays costs reference-count updates on every iteration (measured ~1/3 of
@@ -207,12 +229,38 @@ def state_space_steps(  # type: ignore[no-untyped-def]
                     else:
                         lo = mid + 1
             cell += strides[s] * lo
+        if secant:  # the reference's secant_update, or a reset to the cell's B
+            if cell != last_cell:
+                for j in range(n):
+                    for i in range(dim):
+                        h[j, i] = table[cell, j, i]
+                last_cell = cell
+            else:
+                yy = 0.0
+                for i in range(dim):
+                    yy += (e_prev[i] - e[i]) * (e_prev[i] - e[i])
+                if yy > SECANT_FLOOR:
+                    for j in range(n):
+                        hy = 0.0
+                        for i in range(dim):
+                            hy += h[j, i] * (e_prev[i] - e[i])
+                        res = (q[j] - prev[j]) - hy
+                        for i in range(dim):
+                            h[j, i] = h[j, i] + res * (e_prev[i] - e[i]) / yy
+            for i in range(dim):
+                e_prev[i] = e[i]
         if dim == 3 and n > 1:  # be = B_cell e, rounded as gemv's three-term tail
             e0, e1, e2 = e[0], e[1], e[2]
-            for j in range(n):
-                be[j] = 0.0 + fma(
-                    table[cell, j, 2], e2, fma(table[cell, j, 0], e0, table[cell, j, 1] * e1)
-                )
+            if secant:
+                for j in range(n):
+                    be[j] = 0.0 + fma(h[j, 2], e2, fma(h[j, 0], e0, h[j, 1] * e1))
+            else:
+                for j in range(n):
+                    be[j] = 0.0 + fma(
+                        table[cell, j, 2], e2, fma(table[cell, j, 0], e0, table[cell, j, 1] * e1)
+                    )
+        elif secant:
+            gemv(h, e, be)
         else:
             gemv(table[cell], e, be)
         finite = True
@@ -265,6 +313,7 @@ def state_space_steps(  # type: ignore[no-untyped-def]
         else:
             idle = 0.0
     counters[BEST], counters[IDLE], counters[SINCE_BEST] = best, idle, since
+    counters[CELL] = last_cell
     if code == ITERATION_LIMIT and last >= max_iter:  # the reference's final check
         pos_err, ori_err = task_error(
             q, target_pos, target_rot, pose, rot, trans, axes, revolute, tip_rot, tip_trans,
@@ -312,7 +361,8 @@ def load_start_pose(q, geometry, cache, work):  # type: ignore[no-untyped-def]
 def state_space_batch_round(  # type: ignore[no-untyped-def]
     active, attempt, starts, target_pos, target_rot, pose, geometry, tol_p, tol_r, max_iter,
     table, joints, edges, counts, strides, a, c, a_zero, a_diagonal, c_diagonal, before,
-    stall_limit, patience, out_q, out_best, out_codes, out_iter, out_attempts, out_done, out_ticks,
+    stall_limit, patience, secant, keep, out_q, out_best, out_codes, out_iter, out_attempts,
+    out_done, out_ticks,
 ):  # fmt: skip
     """Attempt ``attempt`` for the targets ``active`` in parallel threads (``prange``).
 
@@ -328,12 +378,13 @@ def state_space_batch_round(  # type: ignore[no-untyped-def]
     no_trace = np.empty((0, 2))
     method = (
         table, joints, edges, counts, strides, a, c, a_zero, a_diagonal, c_diagonal, before,
-        stall_limit, patience,
+        stall_limit, patience, secant, keep,
     )  # fmt: skip
     for ch in nb.prange(round_chunks(count)):
         scratch = (
             np.empty(n), np.empty(n), np.empty(COUNTERS_SIZE),
             state_space_work(n, table.shape[2]), record_work(n), start_pose_cache(n), no_trace,
+            state_space_memory(n, table.shape[2]),
         )  # fmt: skip
         state_space_chunk(
             ch * ROUND_CHUNK, chunk_end(ch, count), active, attempt, starts, target_pos,
@@ -351,16 +402,18 @@ def state_space_chunk(  # type: ignore[no-untyped-def]
     """Targets ``active[first:last]`` of :func:`state_space_batch_round` on one thread.
 
     ``method`` is the round's ``(table, joints, edges, counts, strides, a, c, a_zero,
-    a_diagonal, c_diagonal, before, stall_limit, patience)``, ``scratch`` ``(q, x,
-    counters, state_space_work, record_work, start_pose_cache, empty trace)`` allocated by
+    a_diagonal, c_diagonal, before, stall_limit, patience, secant, keep)``, ``scratch``
+    ``(q, x, counters, state_space_work, record_work, start_pose_cache, empty trace,
+    state_space_memory)`` allocated by
     the caller; compiled without reference counting (:data:`~hydrolek_ik.solvers.
     kinematics.jit_counting_free`: no allocation here).
     """
     (
         table, joints, edges, counts, strides, a, c, a_zero, a_diagonal, c_diagonal, before,
-        stall_limit, patience,
+        stall_limit, patience, secant, keep,
     ) = method  # fmt: skip
-    q, x, counters, work, rec, cache, no_trace = scratch
+    q, x, counters, work, rec, cache, no_trace, memory = scratch
+    rules = (stall_limit, patience, secant, keep)
     n = q.shape[0]
     for k in range(first, last):
         t0 = np.int64(ticks())
@@ -370,12 +423,13 @@ def state_space_chunk(  # type: ignore[no-untyped-def]
         counters[BEST] = np.inf
         counters[IDLE] = 0.0
         counters[SINCE_BEST] = 0.0
+        counters[CELL] = -1.0
         load_start(i, starts, q)
         load_start_pose(q, geometry, cache, work)
         code, iterations, _ = state_space_steps(
             q, target_pos[i], target_rot[i], pose, geometry, table, joints, edges, counts,
-            strides, a, c, a_zero, a_diagonal, c_diagonal, before, stall_limit, patience,
-            tol_p, tol_r, x, counters, 0, max_iter, max_iter, no_trace, True, work,
+            strides, a, c, a_zero, a_diagonal, c_diagonal, before, rules, tol_p, tol_r, x,
+            counters, memory, 0, max_iter, max_iter, no_trace, True, work,
         )  # fmt: skip
         record_attempt(
             i, attempt, code, iterations, t0, q, starts, target_pos[i], target_rot[i],

@@ -15,7 +15,7 @@ import numpy as np
 
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
-from hydrolek_ik.solvers.base import check_integer, check_positive
+from hydrolek_ik.solvers.base import check_integer, check_nonnegative, check_positive
 
 #: The paper's y-up error frame: paper axes = (x, z, -y) of the HydroLek DH base frame.
 PAPER_ERROR_FRAME: list[list[float]] = [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]
@@ -76,6 +76,18 @@ class StateSpaceParams:
             joint varies fastest) and ``B_cell`` (same shape, units and frame as ``B``)
             is used in place of ``B`` while the configuration is in that cell. None =
             constant ``B`` (the paper's algorithm).
+        secant: Beyond the paper: correct the gain in use after every step by the rank-one
+            secant (Broyden) update that makes it map the error's observed change to the
+            joint step taken, ``H += (s - H y) y^T / (y^T y)`` (``s`` the joint step, ``y =
+            e(k-1) - e(k)``, both in SI units), starting from ``B`` (or the schedule cell's
+            ``B``) and reset to it whenever the configuration enters another cell. Still
+            no Jacobian: the correction is learned from the steps themselves. False = the
+            fixed gain of the paper's algorithm.
+        min_improvement: Fraction by which the error must fall below the best so far for an
+            iteration to count as an improvement in the stall and patience rules, in
+            ``[0, 1)``: ``0`` counts any fall (the paper's algorithm), ``0.01`` ends an
+            attempt that crawls by less than 1 % per iteration after ``patience``
+            iterations.
     """
 
     A: Any = None
@@ -90,6 +102,8 @@ class StateSpaceParams:
     stall_iterations: int = 25
     patience: int = 200
     schedule: Any = None
+    secant: bool = False
+    min_improvement: float = 0.0
 
 
 def _matrix(name: str, value: Any, shape: tuple[int | None, int | None], hint: str) -> FloatArray:
@@ -213,6 +227,17 @@ def validate_state_space_params(params: StateSpaceParams, n: int) -> StateSpaceP
         "state-space", "stall_iterations", params.stall_iterations
     )
     params.patience = check_integer("state-space", "patience", params.patience)
+    if not isinstance(params.secant, (bool, np.bool_)):
+        raise InvalidOption(f"state-space: secant must be true or false; got {params.secant!r}")
+    params.secant = bool(params.secant)
+    params.min_improvement = check_nonnegative(
+        "state-space", "min_improvement", params.min_improvement
+    )
+    if params.min_improvement >= 1.0:
+        raise InvalidOption(
+            f"state-space: min_improvement must be in [0, 1) (a fraction of the best error); "
+            f"got {params.min_improvement!r}"
+        )
     if params.schedule is not None:
         params.schedule = _check_schedule(params.schedule, n, params.B.shape)
     return params

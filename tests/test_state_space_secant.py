@@ -1,0 +1,151 @@
+"""The state-space solver's secant-corrected gain and progress rule (``secant``,
+``min_improvement``), checked against hand-derived answers on a linear chain.
+
+On three prismatic joints along x, y and z the tip is the joint vector, so the error
+after a step is known in closed form: with ``B = 0.5 I`` the plain loop halves the error
+each iteration, and one secant update makes the gain exact along the error's direction,
+after which the next step lands on the target.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from hydrolek_ik import SolveOptions, create_solver
+from hydrolek_ik.exceptions import InvalidOption
+from hydrolek_ik.model import Chain, RobotModel
+from hydrolek_ik.results import Status
+from hydrolek_ik.solvers.state_space import SECANT_FLOOR, secant_update
+
+CARTESIAN_URDF = """<robot name="cartesian">
+  <link name="base"/><link name="lx"/><link name="ly"/><link name="tip"/>
+  <joint name="px" type="prismatic"><parent link="base"/><child link="lx"/>
+    <axis xyz="1 0 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="py" type="prismatic"><parent link="lx"/><child link="ly"/>
+    <axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="pz" type="prismatic"><parent link="ly"/><child link="tip"/>
+    <axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+</robot>"""
+
+#: |target| = 0.707 m from the mid-range start (the origin).
+TARGET = np.array([0.3, 0.4, 0.5])
+OPTIONS = SolveOptions(timeout=30.0, max_iterations=50)
+
+
+@pytest.fixture(scope="module")
+def cartesian() -> Chain:
+    return RobotModel(CARTESIAN_URDF).chain("base", "tip")
+
+
+def _solver(chain: Chain, gain: float, **params: object):  # type: ignore[no-untyped-def]
+    """``x+ = gain * e``, ``dq = x+`` in SI units (the ``jacobian`` preset's form)."""
+    return create_solver(
+        "state-space", chain, preset="jacobian", B=(gain * np.eye(3)).tolist(), **params
+    )
+
+
+@pytest.mark.parametrize("reference", [False, True])
+def test_plain_loop_halves_the_error_and_secant_lands_on_the_second_step(
+    cartesian: Chain, reference: bool
+) -> None:
+    """Plain: ``|e_k| = 0.707 / 2^k`` first falls below 1 mm at k = 10. Secant: the first
+    update turns ``0.5 I`` into ``0.5 I + 0.5 u u^T`` (``u`` the error's direction), whose
+    step from ``e_1 = e_0 / 2`` is ``e_1`` itself: converged at iteration 2."""
+    for secant, expected in ((False, 10), (True, 2)):
+        solver = _solver(cartesian, 0.5, secant=secant)
+        solve = solver.solve_reference if reference else solver.solve
+        kwargs = {"kinematics": "kernel"} if reference else {}
+        result = solve(TARGET, options=OPTIONS, **kwargs)
+        assert result.status is Status.CONVERGED
+        assert result.iterations == expected, (secant, result.iterations)
+    assert math.log2(np.linalg.norm(TARGET) / 1e-3) == pytest.approx(9.47, abs=0.01)
+
+
+@pytest.mark.parametrize("reference", [False, True])
+@pytest.mark.parametrize(
+    ("min_improvement", "status", "iterations"),
+    [
+        (0.0, Status.ITERATION_LIMIT, 50),
+        (0.004, Status.ITERATION_LIMIT, 50),
+        (0.01, Status.STALLED, 6),
+    ],
+)
+def test_min_improvement_ends_a_crawl_after_patience(
+    cartesian: Chain, reference: bool, min_improvement: float, status: Status, iterations: int
+) -> None:
+    """``B = 0.005 I``: the error falls by 0.5 % per iteration. Below a required 0.4 % it
+    counts as progress and the attempt runs to its 50 iterations; with 1 % required,
+    iterations 1-5 do not improve and ``patience = 5`` ends it after iteration 5 (6 done)."""
+    solver = _solver(cartesian, 0.005, min_improvement=min_improvement, patience=5)
+    solve = solver.solve_reference if reference else solver.solve
+    kwargs = {"kinematics": "kernel"} if reference else {}
+    result = solve(TARGET, options=OPTIONS, **kwargs)
+    assert (result.status, result.iterations) == (status, iterations)
+
+
+def test_secant_batch_equals_single_solves(cartesian: Chain) -> None:
+    """Batch rounds carry the secant gain per target in their own scratch."""
+    rng = np.random.default_rng(3)
+    targets = rng.uniform(-1.5, 1.5, size=(40, 3))
+    solver = _solver(cartesian, 0.3, secant=True, min_improvement=0.01, patience=10)
+    batch = solver.solve_batch(targets, options=OPTIONS)
+    assert batch.successes == 40
+    for i in range(40):
+        single = solver.solve(targets[i], options=OPTIONS)
+        assert (single.status, single.iterations) == (batch[i].status, batch[i].iterations)
+        np.testing.assert_array_equal(single.q, batch[i].q)
+
+
+finite = st.floats(-10.0, 10.0, allow_nan=False, width=64)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    h=arrays(np.float64, (6, 3), elements=finite),
+    step=arrays(np.float64, 6, elements=finite),
+    moved=arrays(np.float64, 3, elements=st.floats(-1.0, 1.0, allow_nan=False)),
+)
+def test_secant_update_satisfies_the_secant_equation(
+    h: np.ndarray, step: np.ndarray, moved: np.ndarray
+) -> None:
+    """Afterwards ``h moved = step``, ``h`` is unchanged on vectors orthogonal to
+    ``moved``, and it equals Broyden's closed form; no update for ``|moved|^2 <= floor``."""
+    before = h.copy()
+    yy = float(moved @ moved)
+    updated = secant_update(h, step, moved)
+    if not yy > SECANT_FLOOR:
+        assert not updated
+        np.testing.assert_array_equal(h, before)
+        return
+    assert updated
+    scale = 1.0 + np.abs(before).max() + np.abs(step).max() / math.sqrt(yy)
+    closed = before + np.outer(step - before @ moved, moved) / yy
+    np.testing.assert_allclose(h, closed, rtol=0, atol=1e-12 * scale)
+    if yy > 1e-12:
+        np.testing.assert_allclose(h @ moved, step, rtol=0, atol=1e-9 * scale)
+        other = np.cross(moved, [1.0, 2.0, 3.0])
+        np.testing.assert_allclose(h @ other, before @ other, rtol=0, atol=1e-9 * scale)
+
+
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"secant": "yes"}, "secant must be true or false"),
+        ({"secant": 1}, "secant must be true or false"),
+        ({"min_improvement": 1.0}, "min_improvement must be in [0, 1)"),
+        ({"min_improvement": -0.1}, "min_improvement must be finite and >= 0"),
+        ({"min_improvement": math.nan}, "min_improvement must be finite and >= 0"),
+        ({"min_improvement": "0.01"}, "min_improvement must be a number"),
+    ],
+)
+def test_bad_secant_parameters_are_refused(
+    cartesian: Chain, params: dict[str, object], message: str
+) -> None:
+    with pytest.raises(InvalidOption, match=message.replace("[", r"\[").replace(")", r"\)")):
+        _solver(cartesian, 0.5, **params)
