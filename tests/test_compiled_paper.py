@@ -192,10 +192,12 @@ def test_pose_targets_same_success_1000(
     ],
 )
 def test_batch_equals_single_solves(right_arm: Chain, method: str, preset: str, pose: bool) -> None:
-    # Restarts (short attempts force them) exercise the rounds and the seeded starts.
+    # Restarts (short attempts force them) exercise the rounds and the seeded starts;
+    # `tuned` (secant-corrected) solves all 60 within 40 iterations, so its attempts are shorter.
     targets = sample_targets(right_arm, 60, seed=4, orientation=pose)
     solver = make_solver(method, preset, right_arm)
-    opts = SolveOptions(attempts=4, seed=3, max_iterations=40, timeout=120.0)
+    cap = 5 if preset == "tuned" else 40
+    opts = SolveOptions(attempts=4, seed=3, max_iterations=cap, timeout=120.0)
     starts = right_arm.random_configurations(60, np.random.default_rng(8))
     batch = solver.solve_batch(targets, q0=starts, options=opts)
     differ = []
