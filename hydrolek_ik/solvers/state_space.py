@@ -141,25 +141,26 @@ SECANT_FLOOR = state_space_kernels.SECANT_FLOOR
 def secant_update(h: FloatArray, step: FloatArray, moved: FloatArray) -> bool:
     """Broyden's rank-one update of the gain ``h`` ``(n, m)`` in place, the reference's form.
 
-    ``h += (step - h moved) moved^T / (moved^T moved)``, so that afterwards ``h moved =
+    ``h += (step - h moved) (moved / moved^T moved)^T``, so that afterwards ``h moved =
     step``: the gain maps the observed fall of the error (``moved = e(k-1) - e(k)``) to
     the joint step that caused it (``step``), and is unchanged in every direction
     orthogonal to ``moved``. Skipped (returns False) when ``|moved|^2 <= SECANT_FLOOR``.
     Sums run left to right in scalars, as the compiled kernel's do (bit-identical).
     """
-    m = moved.shape[0]
+    y = [float(v) for v in moved]
     yy = 0.0
-    for i in range(m):
-        yy += float(moved[i]) * float(moved[i])
+    for v in y:
+        yy += v * v
     if not yy > SECANT_FLOOR:
         return False
+    w = [v / yy for v in y]
     for j in range(h.shape[0]):
         hy = 0.0
-        for i in range(m):
-            hy += float(h[j, i]) * float(moved[i])
+        for i, v in enumerate(y):
+            hy += float(h[j, i]) * v
         r = float(step[j]) - hy
-        for i in range(m):
-            h[j, i] = float(h[j, i]) + r * float(moved[i]) / yy
+        for i, wi in enumerate(w):
+            h[j, i] = float(h[j, i]) + r * wi
     return True
 
 

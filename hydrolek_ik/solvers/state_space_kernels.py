@@ -235,18 +235,31 @@ def state_space_steps(  # type: ignore[no-untyped-def]
                     for i in range(dim):
                         h[j, i] = table[cell, j, i]
                 last_cell = cell
+            elif dim == 3:  # written out on scalars: the same sums as the loops below
+                y0, y1, y2 = e_prev[0] - e[0], e_prev[1] - e[1], e_prev[2] - e[2]
+                yy = ((0.0 + y0 * y0) + y1 * y1) + y2 * y2
+                if yy > SECANT_FLOOR:
+                    w0, w1, w2 = y0 / yy, y1 / yy, y2 / yy
+                    for j in range(n):
+                        res = (q[j] - prev[j]) - (
+                            ((0.0 + h[j, 0] * y0) + h[j, 1] * y1) + h[j, 2] * y2
+                        )
+                        h[j, 0] = h[j, 0] + res * w0
+                        h[j, 1] = h[j, 1] + res * w1
+                        h[j, 2] = h[j, 2] + res * w2
             else:
                 yy = 0.0
                 for i in range(dim):
-                    yy += (e_prev[i] - e[i]) * (e_prev[i] - e[i])
+                    e_prev[i] = e_prev[i] - e[i]  # y, in place until e_prev is renewed below
+                    yy += e_prev[i] * e_prev[i]
                 if yy > SECANT_FLOOR:
                     for j in range(n):
                         hy = 0.0
                         for i in range(dim):
-                            hy += h[j, i] * (e_prev[i] - e[i])
+                            hy += h[j, i] * e_prev[i]
                         res = (q[j] - prev[j]) - hy
                         for i in range(dim):
-                            h[j, i] = h[j, i] + res * (e_prev[i] - e[i]) / yy
+                            h[j, i] = h[j, i] + res * (e_prev[i] / yy)
             for i in range(dim):
                 e_prev[i] = e[i]
         if dim == 3 and n > 1:  # be = B_cell e, rounded as gemv's three-term tail
