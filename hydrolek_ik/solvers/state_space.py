@@ -164,14 +164,6 @@ def secant_update(h: FloatArray, step: FloatArray, moved: FloatArray) -> bool:
     return True
 
 
-def _fresh_counters() -> FloatArray:
-    """The kernel's ``counters`` at the start of an attempt: no best yet, no secant cell."""
-    counters = np.zeros(state_space_kernels.COUNTERS_SIZE)
-    counters[state_space_kernels.BEST] = math.inf
-    counters[state_space_kernels.CELL] = -1.0
-    return counters
-
-
 def _is_diagonal(m: FloatArray) -> bool:
     """True for a square matrix whose off-diagonal entries are all zero."""
     return bool(m.shape[0] == m.shape[1] and not np.any(m - np.diag(np.diag(m))))
@@ -333,8 +325,8 @@ class StateSpaceSolver(CompiledSolver):
         n = self.chain.n
         state_space_kernels.state_space_iterations(
             self.chain.mid_configuration.copy(), np.zeros(3), _NO_ROTATION, dim == 6,
-            self._geometry, table, *self._schedule, *self._controller, 1e-3, 1e-3, np.zeros(n),
-            _fresh_counters(), state_space_kernels.state_space_memory(n, dim), 0, 1, 1, _NO_TRACE,
+            self._geometry, table, *self._schedule, *self._controller, 1e-3, 1e-3, np.empty(n),
+            np.empty(state_space_kernels.attempt_state_size(n, dim)), 0, 1, 1, _NO_TRACE,
         )  # fmt: skip
         self._warm_up_batch()
 
@@ -434,9 +426,8 @@ class StateSpaceSolver(CompiledSolver):
             kernel_array(problem.rotation) if problem.rotation is not None else _NO_ROTATION
         )
         geometry = box_geometry(self._geometry, problem)  # the problem's joint box as limits
-        x = np.zeros(self.chain.n)
-        counters = _fresh_counters()
-        memory = state_space_kernels.state_space_memory(self.chain.n, problem.dim)
+        x = np.empty(self.chain.n)  # with the state, reset by the kernel's first chunk
+        state = np.empty(state_space_kernels.attempt_state_size(self.chain.n, problem.dim))
         trace = problem.trace
         max_iter = problem.max_iterations
         done = 0
@@ -446,7 +437,7 @@ class StateSpaceSolver(CompiledSolver):
             code, k, written = state_space_kernels.state_space_iterations(
                 q, target_pos, target_rot, pose, geometry, table, *self._schedule,
                 *self._controller, problem.position_tolerance, problem.orientation_tolerance,
-                x, counters, memory, done, last, max_iter, rows,
+                x, state, done, last, max_iter, rows,
             )  # fmt: skip
             if trace is not None:
                 trace.extend((float(a), float(b)) for a, b in rows[:written])

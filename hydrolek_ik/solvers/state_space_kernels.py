@@ -132,18 +132,42 @@ def state_space_memory(n, dim):  # type: ignore[no-untyped-def]
     return np.empty((n, dim)), np.empty(dim), np.empty(n)
 
 
+def attempt_state_size(n: int, dim: int) -> int:
+    """Length of :func:`state_space_iterations`' ``state`` for ``n`` joints, ``dim`` error rows."""
+    return COUNTERS_SIZE + n * dim + dim + n
+
+
 @jit_kernel
 def state_space_iterations(  # type: ignore[no-untyped-def]
     q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
     a_zero, a_diagonal, c_diagonal, before, stall_limit, patience, secant, keep, tol_p, tol_r,
-    x, counters, memory, first, last, max_iter, trace,
+    x, state, first, last, max_iter, trace,
 ):  # fmt: skip
-    """:func:`state_space_steps` on fresh scratch (one solve's chunk of iterations)."""
+    """:func:`state_space_steps` on fresh scratch (one solve's chunk of iterations).
+
+    ``state`` (:func:`attempt_state_size`) holds what the attempt carries between chunks
+    besides ``x``: the counters, then :func:`state_space_memory`'s three arrays, flat (one
+    array from Python: cheaper to pass than four). With ``first == 0`` the attempt
+    starts: ``x`` and the counters are reset here (``x = 0``, no best, no secant cell).
+    """
+    n = q.shape[0]
+    dim = table.shape[2]
+    counters = state[:COUNTERS_SIZE]
+    h = state[COUNTERS_SIZE : COUNTERS_SIZE + n * dim].reshape((n, dim))
+    e_prev = state[COUNTERS_SIZE + n * dim : COUNTERS_SIZE + n * dim + dim]
+    prev = state[COUNTERS_SIZE + n * dim + dim : COUNTERS_SIZE + n * dim + dim + n]
+    if first == 0:
+        for j in range(n):
+            x[j] = 0.0
+        counters[BEST] = np.inf
+        counters[IDLE] = 0.0
+        counters[SINCE_BEST] = 0.0
+        counters[CELL] = -1.0
     return state_space_steps(
         q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
         a_zero, a_diagonal, c_diagonal, before, (stall_limit, patience, secant, keep), tol_p,
-        tol_r, x, counters, memory, first, last, max_iter, trace, False,
-        state_space_work(q.shape[0], table.shape[2]),
+        tol_r, x, counters, (h, e_prev, prev), first, last, max_iter, trace, False,
+        state_space_work(n, dim),
     )  # fmt: skip
 
 
