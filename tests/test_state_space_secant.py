@@ -21,7 +21,7 @@ from hydrolek_ik import SolveOptions, create_solver
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import Chain, RobotModel
 from hydrolek_ik.results import Status
-from hydrolek_ik.solvers.state_space import SECANT_FLOOR, secant_update
+from hydrolek_ik.solvers.secant import SECANT_FLOOR, secant_update
 
 CARTESIAN_URDF = """<robot name="cartesian">
   <link name="base"/><link name="lx"/><link name="ly"/><link name="tip"/>
@@ -149,3 +149,23 @@ def test_bad_secant_parameters_are_refused(
 ) -> None:
     with pytest.raises(InvalidOption, match=message.replace("[", r"\[").replace(")", r"\)")):
         _solver(cartesian, 0.5, **params)
+
+
+@pytest.mark.parametrize(("secant", "steady"), [(False, 5e-4), (True, 0.0)])
+def test_per_tick_secant_learns_the_arm_not_the_moving_target(
+    cartesian: Chain, secant: bool, steady: float
+) -> None:
+    """One iteration per tick on a target moving 0.5 mm per tick along a line. Plain ``B =
+    0.5 I``: the error after a tick obeys ``e = (e + v) / 2``, so it settles at ``|v|`` =
+    0.5 mm. With the secant the first correction (tick 2, from the tip's own move) makes
+    the gain 1 along the line, and from then on each tick lands on its waypoint; learning
+    from the error's change instead (which includes the target's move) would not."""
+    from hydrolek_ik.tracking.paths import line_path
+
+    path = line_path((0.1, 0.2, 0.3), (0.15, 0.2, 0.3), 1.0, 100.0)  # 0.5 mm per tick
+    solver = _solver(cartesian, 0.5, secant=secant)
+    tr = solver.track(path, iterations_per_tick=1, retime=False)
+    assert tr.mode == "per-tick"
+    np.testing.assert_allclose(tr.position_error[50:], steady, rtol=0, atol=1e-12)
+    if secant:
+        assert tr.position_error[1] == pytest.approx(2.5e-4, abs=1e-12)  # before learning

@@ -94,6 +94,7 @@ from hydrolek_ik.solvers.paper_support import (
     is_planar_3dof,
     joint_unit_scales,
 )
+from hydrolek_ik.solvers.secant import SECANT_FLOOR, secant_update
 from hydrolek_ik.solvers.state_space_params import (
     PAPER_ANGLE_UNIT,
     PAPER_B,
@@ -120,11 +121,13 @@ __all__ = [
     "PAPER_ERROR_FRAME",
     "PAPER_LENGTH_UNIT",
     "PAPER_PLANAR_B",
+    "SECANT_FLOOR",
     "StateSpaceParams",
     "StateSpaceSolver",
     "jacobian_preset",
     "model_gain_params",
     "reference_configuration",
+    "secant_update",
 ]
 
 
@@ -132,36 +135,6 @@ __all__ = [
 _CHUNK = 2048
 _NO_ROTATION = np.eye(3)
 _NO_TRACE = np.empty((0, 2))
-
-
-#: Smallest ``|y|^2`` (squared SI error change) for which a secant update is made.
-SECANT_FLOOR = state_space_kernels.SECANT_FLOOR
-
-
-def secant_update(h: FloatArray, step: FloatArray, moved: FloatArray) -> bool:
-    """Broyden's rank-one update of the gain ``h`` ``(n, m)`` in place, the reference's form.
-
-    ``h += (step - h moved) (moved / moved^T moved)^T``, so that afterwards ``h moved =
-    step``: the gain maps the observed fall of the error (``moved = e(k-1) - e(k)``) to
-    the joint step that caused it (``step``), and is unchanged in every direction
-    orthogonal to ``moved``. Skipped (returns False) when ``|moved|^2 <= SECANT_FLOOR``.
-    Sums run left to right in scalars, as the compiled kernel's do (bit-identical).
-    """
-    y = [float(v) for v in moved]
-    yy = 0.0
-    for v in y:
-        yy += v * v
-    if not yy > SECANT_FLOOR:
-        return False
-    w = [v / yy for v in y]
-    for j in range(h.shape[0]):
-        hy = 0.0
-        for i, v in enumerate(y):
-            hy += float(h[j, i]) * v
-        r = float(step[j]) - hy
-        for i, wi in enumerate(w):
-            h[j, i] = float(h[j, i]) + r * wi
-    return True
 
 
 def _is_diagonal(m: FloatArray) -> bool:

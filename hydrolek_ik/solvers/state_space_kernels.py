@@ -64,7 +64,8 @@ _LINEAR_EDGES = 8
 BEST, IDLE, SINCE_BEST, CELL = 0, 1, 2, 3
 COUNTERS_SIZE = 4
 
-#: Smallest ``|y|^2`` (squared SI error change) for which a secant update is made.
+#: Smallest ``|y|^2`` (squared SI error change) for which a secant update is made (the
+#: reference's is this one: :mod:`hydrolek_ik.solvers.secant`).
 SECANT_FLOOR = 1e-30
 
 

@@ -224,8 +224,15 @@ def _map(
 def analyse_order(
     chain: Chain, preset: str, rows: int, order: str, config: AnalyzeConfig, qs: FloatArray
 ) -> OrderAnalysis:
-    """One preset in one order: certificate on ``qs``, the map, the sweeps."""
-    solver = create_solver("state-space", chain, preset, state_update=order)
+    """One preset in one order: certificate on ``qs``, the map, the sweeps.
+
+    The certificate is of the fixed-gain loop, so the sweeps run that loop: a preset's
+    secant correction and progress rule (the HydroLek ``tuned`` preset has both) are
+    switched off here.
+    """
+    solver = create_solver(
+        "state-space", chain, preset, state_update=order, secant=False, min_improvement=0.0
+    )
     if not isinstance(solver, StateSpaceSolver):  # a plugin re-registered the name
         raise InvalidOption(f"state-space is {type(solver).__name__}, not StateSpaceSolver")
     own = create_solver("state-space", chain, preset).params.state_update == order

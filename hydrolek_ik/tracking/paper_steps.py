@@ -21,6 +21,7 @@ import pinocchio as pin
 
 from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.solvers.paper_support import joint_unit_scales
+from hydrolek_ik.solvers.secant import secant_update
 
 #: Solvers with these steps (registered names).
 PAPER_SOLVERS = ("ik-pid", "state-space")
@@ -116,7 +117,15 @@ class IKPIDStep:
 
 
 class StateSpaceStep:
-    """``state-space``'s ``x+ = A x + B e``, ``dtheta = C x`` (Algorithm II), ``x`` kept."""
+    """``state-space``'s ``x+ = A x + B e``, ``dtheta = C x`` (Algorithm II), ``x`` kept.
+
+    With the solver's ``secant`` the gain is corrected as in its attempts
+    (:func:`~hydrolek_ik.solvers.secant.secant_update`, reset on entering another
+    schedule cell), and the correction is carried from tick to tick. The error's fall is
+    taken against the current target (the error the previous tip placement has now, minus
+    ``e``), which is the tip's own move: a moving target's motion is not mistaken for the
+    arm's response. Call :meth:`error` for ``q`` before each :meth:`step`.
+    """
 
     def __init__(self, solver: Any, dim: int) -> None:
         p, chain = solver.params, solver.chain
@@ -131,20 +140,39 @@ class StateSpaceStep:
         self.e = np.zeros(dim)
         #: The controller state (solver units).
         self.x = np.zeros(chain.n)
+        self.secant = bool(p.secant)
+        #: The secant-corrected gain and its schedule cell (-1: none yet).
+        self.h = np.zeros((chain.n, dim))
+        self.cell = -1
+        self._q_prev = np.zeros(chain.n)
+        self._tip_prev: tuple[FloatArray, FloatArray] | None = None
+        self._tip_now: tuple[FloatArray, FloatArray] | None = None
+        self._target: tuple[FloatArray, FloatArray | None] | None = None
 
     def error(self, q: FloatArray, position: FloatArray, rotation: FloatArray | None) -> FloatArray:
         """The task error of ``q`` (m, then the rotation vector in rad), reused buffer."""
         t, r = self.tip.placement(q)
-        self.e[:3] = position - t
+        self._tip_now, self._target = (t.copy(), r.copy()), (position, rotation)
+        return self._error_of(self._tip_now, self.e)
+
+    def _error_of(self, tip: tuple[FloatArray, FloatArray], out: FloatArray) -> FloatArray:
+        """The error of the tip placement ``tip`` against the last target, into ``out``."""
+        if self._target is None:
+            raise RuntimeError("StateSpaceStep: call error(q, ...) before step")
+        position, rotation = self._target
+        out[:3] = position - tip[0]
         if rotation is not None:
-            self.e[3:] = pin.log3(rotation @ r.T)
-        return self.e
+            out[3:] = pin.log3(rotation @ tip[1].T)
+        return out
 
     def step(
         self, q: FloatArray, e: FloatArray, lower: FloatArray, upper: FloatArray
     ) -> FloatArray:
         """One iteration on the error ``e`` of ``q``: ``q`` moves (saturated), returns ``dq``."""
-        b = self.b if self.table is None else self.table[self.solver.schedule_cell(q)]
+        cell = 0 if self.table is None else self.solver.schedule_cell(q)
+        b = self.b if self.table is None else self.table[cell]
+        if self.secant:
+            b = self._corrected(q, e, cell, b)
         be = b @ e
         if self.before:
             self.x = be if self.a_zero else self.a @ self.x + be
@@ -155,6 +183,18 @@ class StateSpaceStep:
         q += dq
         np.clip(q, lower, upper, out=q)
         return np.asarray(dq)
+
+    def _corrected(self, q: FloatArray, e: FloatArray, cell: int, b: FloatArray) -> FloatArray:
+        """The secant-corrected gain for this step (see the class docstring)."""
+        if cell != self.cell or self._tip_prev is None:
+            self.h[:] = b
+            self.cell = cell
+        else:
+            before = self._error_of(self._tip_prev, np.empty_like(e))
+            secant_update(self.h, q - self._q_prev, before - e)
+        self._q_prev[:] = q
+        self._tip_prev = self._tip_now
+        return self.h
 
 
 def _within(pos: float, ori: float, rotation: FloatArray | None, tol: tuple[float, float]) -> bool:
