@@ -161,7 +161,7 @@ def figure5(
     if optimised is not None:
         preset = optimised.partition(":")[2]
         what = (
-            "preset tuned (ours, different method: gain-scheduled B refined by CMA-ES)"
+            "preset tuned (ours, different method: gain-scheduled B refined by CMA-ES, secant-corrected)"
             if preset == "tuned"
             else (f"preset {preset}: model-derived stand-in, PSO-tuned preset pending")
         )

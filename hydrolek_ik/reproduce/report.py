@@ -45,7 +45,7 @@ COUNT_ROWS = (
     (
         "state-space, optimised. Paper: particle-swarm tuning of constant A, B, C. Ours, "
         "**different method**: preset `tuned`, a Jacobian-derived gain-scheduled B table "
-        "refined by CMA-ES [ours]",
+        "refined by CMA-ES, with a secant correction of the gain [ours]",
         "state-space:tuned",
         "[paper: sec. 6.2; PSO of constant matrices, not our method]",
     ),
@@ -453,8 +453,10 @@ def _optimised_text(optimised: str | None) -> str:
             "The paper's PSO-optimised matrices are not published; ours are the shipped "
             "preset `tuned`, made by `hydrolek-ik tune` (a gain-scheduled B table refined "
             "with nevergrad; its parameter file records the command, optimiser, seeds and "
-            "held-out scores on targets disjoint from training). The 1000 targets here "
-            "(seed 0) were never used for tuning."
+            "held-out scores on targets disjoint from training), with a secant (Broyden) "
+            "correction of the gain and a 1 % progress rule added afterwards, chosen on "
+            "seed-1 targets (the file says so). The 1000 targets here (seed 0) were never "
+            "used for tuning."
         )
     return f"The PSO-optimised matrices are not published and our tuning (preset `tuned`) is pending; `{optimised}` (model-derived B) stands in for the optimised system in the common set and Figs. 5-6, labelled as such."
 
