@@ -133,6 +133,17 @@ def state_space_memory(n, dim):  # type: ignore[no-untyped-def]
     return np.empty((n, dim)), np.empty(dim), np.empty(n)
 
 
+@jit_inline
+def start_attempt(x, counters):  # type: ignore[no-untyped-def]
+    """An attempt's start: ``x = 0``, no best score yet, no idle iterations, no secant cell."""
+    for j in range(x.shape[0]):
+        x[j] = 0.0
+    counters[BEST] = np.inf
+    counters[IDLE] = 0.0
+    counters[SINCE_BEST] = 0.0
+    counters[CELL] = -1.0
+
+
 def attempt_state_size(n: int, dim: int) -> int:
     """Length of :func:`state_space_iterations`' ``state`` for ``n`` joints, ``dim`` error rows."""
     return COUNTERS_SIZE + n * dim + dim + n
@@ -158,12 +169,7 @@ def state_space_iterations(  # type: ignore[no-untyped-def]
     e_prev = state[COUNTERS_SIZE + n * dim : COUNTERS_SIZE + n * dim + dim]
     prev = state[COUNTERS_SIZE + n * dim + dim : COUNTERS_SIZE + n * dim + dim + n]
     if first == 0:
-        for j in range(n):
-            x[j] = 0.0
-        counters[BEST] = np.inf
-        counters[IDLE] = 0.0
-        counters[SINCE_BEST] = 0.0
-        counters[CELL] = -1.0
+        start_attempt(x, counters)
     return state_space_steps(
         q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
         a_zero, a_diagonal, c_diagonal, before, (stall_limit, patience, secant, keep), tol_p,
@@ -452,16 +458,10 @@ def state_space_chunk(  # type: ignore[no-untyped-def]
     ) = method  # fmt: skip
     q, x, counters, work, rec, cache, no_trace, memory = scratch
     rules = (stall_limit, patience, secant, keep)
-    n = q.shape[0]
     for k in range(first, last):
         t0 = np.int64(ticks())
         i = active[k]
-        for j in range(n):
-            x[j] = 0.0
-        counters[BEST] = np.inf
-        counters[IDLE] = 0.0
-        counters[SINCE_BEST] = 0.0
-        counters[CELL] = -1.0
+        start_attempt(x, counters)
         load_start(i, starts, q)
         load_start_pose(q, geometry, cache, work)
         code, iterations, _ = state_space_steps(
