@@ -2,8 +2,8 @@
 
 Operation for operation the Python reference of :class:`hydrolek_ik.solvers.state_space.
 StateSpaceSolver` (its docstring describes the algorithm and its options): both orders of
-the state update, ``A = 0`` or not, the gain-schedule cell look-up, saturation, and the
-stall and patience rules, on the tip pose of the shared FK kernel
+the state update, ``A = 0`` or not, the gain-schedule cell look-up, the secant correction
+of the gain, saturation, and the stall, patience and progress rules, on the tip pose of the shared FK kernel
 (:func:`~hydrolek_ik.solvers.kinematics.fk_pose`). The matrix-vector products round as
 the reference's ``np.dot`` does (:func:`~hydrolek_ik.solvers.blas_order.gemv`), so that
 on the kernel's FK a position target gives bit-identical joints, counts and state; pose
@@ -18,9 +18,10 @@ the schedule as ``joints`` ``(J,)``, ``edges`` ``(J, E)`` (row ``s`` padded past
 ``(n, n)`` with ``c`` already in SI output units, and flags for ``A = 0`` and for ``A``
 and ``C`` diagonal (the presets' case: the products then need no full matrix product,
 :func:`~hydrolek_ik.solvers.blas_order.diagonal_gemv`). The attempt's running values are the
-controller state ``x`` ``(n,)`` and ``counters = [best score, idle iterations,
-iterations since the best improved]``, so that the caller can run it in chunks and check
-its wall-clock budget in between. Geometry is the tuple of
+controller state ``x`` ``(n,)``, ``counters = [best score, idle iterations,
+iterations since the best improved, secant cell]`` and the secant memory
+(:func:`state_space_memory`), so that the caller can run it in chunks and check its
+wall-clock budget in between. Geometry is the tuple of
 :func:`~hydrolek_ik.solvers.compiled_kernels.geometry_arrays`. Units: m, rad.
 """
 
@@ -197,11 +198,10 @@ def state_space_steps(  # type: ignore[no-untyped-def]
     does not compute it (:func:`load_start_pose`). ``rules`` is ``(stall_limit, patience,
     secant, keep)``, one argument so that a call stays under the 30 positional arguments
     above which CPython passes them as ``*args``, which Numba's inliner refuses. With
-    ``secant`` the gain is
-    ``memory``'s ``h`` (:func:`state_space_memory`), reset to the cell's ``B`` when
-    ``counters[CELL]`` differs from the current cell and otherwise corrected by the
-    reference's ``secant_update``; an iteration improves when its score is below ``keep``
-    (``1 - min_improvement``) times the best so far.
+    ``secant`` the gain is ``memory``'s ``h`` (:func:`state_space_memory`), reset to the
+    cell's ``B`` when ``counters[CELL]`` differs from the current cell and otherwise
+    corrected as :func:`hydrolek_ik.solvers.secant.secant_update` does; an iteration
+    improves when its score is below ``keep`` (``1 - min_improvement``) times the best.
 
     One long function on purpose: the schedule look-up, the products and the stall test
     are written out in the loop because an inlined helper that takes arrays costs
