@@ -33,6 +33,25 @@ CARTESIAN_URDF = """<robot name="cartesian">
     <axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
 </robot>"""
 
+#: The same with a wrist of three revolute joints about x, y, z at the tip (joint order =
+#: the rotation vector's): a target turned about z alone keeps the other two at zero, and
+#: its orientation error ``log(R* R^T)`` is then ``(0, 0, angle - q_rz)``, as linear in the
+#: joints as the position error.
+WRIST_URDF = CARTESIAN_URDF.replace(
+    """<joint name="pz" type="prismatic"><parent link="ly"/><child link="tip"/>""",
+    """<joint name="pz" type="prismatic"><parent link="ly"/><child link="lz"/>""",
+).replace(
+    "</robot>",
+    """  <link name="lz"/><link name="wx"/><link name="wy"/>
+  <joint name="rx" type="revolute"><parent link="lz"/><child link="wx"/>
+    <axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="ry" type="revolute"><parent link="wx"/><child link="wy"/>
+    <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="rz" type="revolute"><parent link="wy"/><child link="tip"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+</robot>""",
+)
+
 #: |target| = 0.707 m from the mid-range start (the origin).
 TARGET = np.array([0.3, 0.4, 0.5])
 OPTIONS = SolveOptions(timeout=30.0, max_iterations=50)
@@ -87,6 +106,29 @@ def test_min_improvement_ends_a_crawl_after_patience(
     kwargs = {"kinematics": "kernel"} if reference else {}
     result = solve(TARGET, options=OPTIONS, **kwargs)
     assert (result.status, result.iterations) == (status, iterations)
+
+
+@pytest.mark.parametrize("reference", [False, True])
+def test_pose_targets_take_the_six_row_secant_the_same_way(reference: bool) -> None:
+    """The 6-row error (position, then rotation vector) runs the kernel's general secant
+    loop. Target: 0.707 m away, turned 0.5 rad about z. Plain ``B = 0.5 I``: both errors
+    halve each iteration, the position's first below 1 mm at k = 10 (the rotation's,
+    below 1e-3 rad, at k = 9). Secant: converged at iteration 2, as for positions."""
+    from hydrolek_ik.targets import Target
+
+    chain = RobotModel(WRIST_URDF).chain("base", "tip")
+    c, s = math.cos(0.5), math.sin(0.5)
+    target = Target(TARGET, np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]))
+    for secant, expected in ((False, 10), (True, 2)):
+        solver = create_solver(
+            "state-space", chain, preset="jacobian-pose", B=(0.5 * np.eye(6)).tolist(),
+            secant=secant,
+        )  # fmt: skip
+        solve = solver.solve_reference if reference else solver.solve
+        kwargs = {"kinematics": "kernel"} if reference else {}
+        result = solve(target, options=OPTIONS, **kwargs)
+        assert result.status is Status.CONVERGED
+        assert result.iterations == expected, (secant, result.iterations)
 
 
 def test_secant_batch_equals_single_solves(cartesian: Chain) -> None:
