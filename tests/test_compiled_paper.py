@@ -49,6 +49,7 @@ POSITION_CASES = [
     ("state-space", "tuned-plain", "right_arm"),
     ("state-space", "dense", "right_arm"),
     ("state-space", "dense-secant", "right_arm"),
+    ("state-space", "fine-schedule", "right_arm"),
     ("state-space", "paper-planar", "planar"),
     ("state-space", "jacobian", "planar"),
     ("state-space", "jacobian", "panda"),
@@ -85,6 +86,20 @@ def dense_params(chain: Chain, pose: bool) -> dict[str, Any]:
     }
 
 
+def fine_schedule_params(chain: Chain) -> dict[str, Any]:
+    """A schedule with 12 edges on each of two joints (169 cells): the kernel then finds a
+    joint's bin by bisection (more than 8 edges), which the shipped tables (3) never use;
+    each cell's gain is the ``jacobian`` preset's scaled by a factor of its own."""
+    solver = create_solver("state-space", chain, preset="jacobian")
+    b = np.asarray(solver.params.B)
+    joints = [1, 2]
+    edges = [np.linspace(chain.lower[j], chain.upper[j], 14)[1:-1].tolist() for j in joints]
+    scale = 0.45 + 0.5 * np.random.default_rng(2).random(13 * 13)
+    return {
+        "schedule": {"joints": joints, "edges": edges, "B": (scale[:, None, None] * b).tolist()}
+    }
+
+
 #: Test-only variants: ``-secant`` adds the secant gain and a 1 % progress rule to a case,
 #: ``tuned-plain`` is the ``tuned`` table without them (the fixed scheduled gain).
 SECANT = {"secant": True, "min_improvement": 0.01, "patience": 30}
@@ -98,6 +113,8 @@ def make_solver(method: str, preset: str, chain: Chain) -> CompiledSolver:
         params = dense_params(chain, pose=preset == "dense-pose")
         base = "jacobian-pose" if preset == "dense-pose" else "jacobian"
         solver = create_solver(method, chain, preset=base, **params, **extra)
+    elif preset == "fine-schedule":
+        solver = create_solver(method, chain, preset="jacobian", **fine_schedule_params(chain))
     elif preset == "tuned-plain":
         solver = create_solver(method, chain, preset="tuned", **PLAIN)
     else:
