@@ -381,13 +381,15 @@ class Chain:
         angular velocity [rad/s], both expressed in the base frame's axes at the tip origin
         (Pinocchio's ``LOCAL_WORLD_ALIGNED`` with the base as world).
         """
-        return pin.computeFrameJacobian(
+        jac = pin.computeFrameJacobian(
             self.model,
             self.data,
             self._valid_q(q),
             self.tip_id,
             pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
         )
+        # A one-joint model's 6 x 1 Jacobian comes back from Pinocchio as a vector.
+        return np.reshape(jac, (6, self.n))
 
     # ------------------------------------------------------------------ batched kinematics
     def _joint_geometry(self) -> JointGeometry:

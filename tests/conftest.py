@@ -36,6 +36,21 @@ def left_arm(hydrolek: RobotModel) -> Chain:
 
 
 @pytest.fixture(scope="session")
+def single() -> Chain:
+    """One revolute joint, tilted, with an offset tool: the one-row case of the kernels'
+    matrix products (numpy's ``dot`` of a 1 x m matrix is not its m-term ``gemv`` tail)."""
+    urdf = """<robot name="single">
+  <link name="base"/><link name="arm"/><link name="tip"/>
+  <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
+    <origin xyz="0.1 0 0.2" rpy="0.3 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-2.5" upper="2.5" effort="1" velocity="1"/></joint>
+  <joint name="tool" type="fixed"><parent link="arm"/><child link="tip"/>
+    <origin xyz="0.45 0.1 0.05"/></joint>
+</robot>"""
+    return RobotModel(urdf).chain("base", "tip")
+
+
+@pytest.fixture(scope="session")
 def planar() -> Chain:
     """The 3-DOF planar arm of Table III, base_link -> tool0."""
     from hydrolek_ik.description import bundled_urdf

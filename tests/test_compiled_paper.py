@@ -53,6 +53,7 @@ POSITION_CASES = [
     ("state-space", "paper-planar", "planar"),
     ("state-space", "jacobian", "planar"),
     ("state-space", "jacobian", "panda"),
+    ("state-space", "jacobian", "single"),
 ]
 #: The Table II cases: compared on Pinocchio's FK in the default suite too (all with -m slow).
 TABLE_CASES = [

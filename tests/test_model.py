@@ -224,3 +224,12 @@ def test_chain_from_the_root_link_includes_the_first_joint(planar: Chain, panda:
     root link starts with it."""
     assert planar.joint_names == ["joint_1", "joint_2", "joint_3"]
     assert panda.joint_names == [f"panda_joint{i}" for i in range(1, 8)]
+
+
+def test_one_joint_jacobian_keeps_its_column(single: Chain) -> None:
+    """Pinocchio hands a one-joint model's 6 x 1 Jacobian back as a vector; the chain keeps
+    it ``(6, n)``, equal to the batched Jacobian (cross products of the joint frames)."""
+    q = np.array([0.7])
+    jac = single.jacobian(q)
+    assert jac.shape == (6, 1)
+    np.testing.assert_allclose(jac, single.jacobian_batch(q[None])[0], rtol=0, atol=1e-12)
