@@ -5,7 +5,7 @@ Workload: the HydroLek right arm (``right_base -> right_tool0``), position targe
 from mid-range of the limits, one attempt, ``SolveOptions`` defaults otherwise (10 s
 budget, each solver's own iteration limit). Methods: ``pinv``, ``transpose``, ``dls``,
 ``ik-pid:paper``, ``state-space:paper``, ``state-space:tuned`` (ours: a gain-scheduled B
-table, not the paper's PSO result), ``lm``, ``mink``.
+table with a secant correction, not the paper's PSO result), ``lm``, ``mink``.
 
 Sections, all in this one process and on the same targets:
 

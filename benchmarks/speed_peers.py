@@ -65,7 +65,7 @@ def hydrolek_plans(robot: Robot) -> list[Plan]:
     ]  # fmt: skip
     if robot.key == "A":
         rows.append((
-            "state-space", "tuned", "state-space:tuned (ours: gain-scheduled B), restarts (attempts=100)",
+            "state-space", "tuned", "state-space:tuned (ours: gain-scheduled B, secant-corrected), restarts (attempts=100)",
             restarts, "clamped to limits each step",
         ))  # fmt: skip
     rows.append(
