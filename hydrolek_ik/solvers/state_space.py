@@ -263,6 +263,11 @@ class StateSpaceSolver(CompiledSolver):
             if not isinstance(entry, InvalidOption):
                 b_eff, table = entry
                 self._tables[dim] = np.ascontiguousarray(b_eff[None] if table is None else table)
+        # Length of an attempt's carried state per error dimension (a kernel call each).
+        self._state_sizes = {
+            dim: int(state_space_kernels.attempt_state_size(self.chain.n, dim))
+            for dim in self._tables
+        }
         sched = p.schedule
         joints = [] if sched is None else self._sched_joints
         edges = [] if sched is None else self._sched_edges
@@ -299,7 +304,7 @@ class StateSpaceSolver(CompiledSolver):
         state_space_kernels.state_space_iterations(
             self.chain.mid_configuration.copy(), np.zeros(3), _NO_ROTATION, dim == 6,
             self._geometry, table, *self._schedule, *self._controller, 1e-3, 1e-3, np.empty(n),
-            np.empty(state_space_kernels.attempt_state_size(n, dim)), 0, 1, 1, _NO_TRACE,
+            np.empty(self._state_sizes[dim]), 0, 1, 1, _NO_TRACE,
         )  # fmt: skip
         self._warm_up_batch()
 
@@ -400,7 +405,7 @@ class StateSpaceSolver(CompiledSolver):
         )
         geometry = box_geometry(self._geometry, problem)  # the problem's joint box as limits
         x = np.empty(self.chain.n)  # with the state, reset by the kernel's first chunk
-        state = np.empty(state_space_kernels.attempt_state_size(self.chain.n, problem.dim))
+        state = np.empty(self._state_sizes[problem.dim])
         trace = problem.trace
         max_iter = problem.max_iterations
         done = 0

@@ -20,7 +20,7 @@ and ``C`` diagonal (the presets' case: the products then need no full matrix pro
 :func:`~hydrolek_ik.solvers.blas_order.diagonal_gemv`). The attempt's running values are the
 controller state ``x`` ``(n,)``, ``counters = [best score, idle iterations,
 iterations since the best improved, secant cell]`` and the secant memory
-(:func:`state_space_memory`), so that the caller can run it in chunks and check its
+(:func:`split_state`), so that the caller can run it in chunks and check its
 wall-clock budget in between. Geometry is the tuple of
 :func:`~hydrolek_ik.solvers.compiled_kernels.geometry_arrays`. Units: m, rad.
 """
@@ -127,11 +127,22 @@ def state_space_work(n, dim):  # type: ignore[no-untyped-def]
 
 
 @jit_kernel
-def state_space_memory(n, dim):  # type: ignore[no-untyped-def]
-    """What an attempt carries between iterations besides ``x`` and ``counters``: ``(h,
-    e_prev, prev)``, the secant-corrected gain ``(n, dim)``, the previous error and the
-    joints before the last step (allocate once per attempt or per chunk of targets)."""
-    return np.empty((n, dim)), np.empty(dim), np.empty(n)
+def attempt_state_size(n, dim):  # type: ignore[no-untyped-def]
+    """Length of an attempt's flat ``state`` (:func:`split_state`) for ``n`` joints and a
+    ``dim``-row error."""
+    return COUNTERS_SIZE + n * dim + dim + n
+
+
+@jit_inline
+def split_state(state, n, dim):  # type: ignore[no-untyped-def]
+    """Views of what an attempt carries between iterations besides ``x``: ``(counters,
+    (h, e_prev, prev))``, the counters, the gain in use ``(n, dim)`` (the cell's ``B``,
+    secant-corrected with ``secant``), the previous error and the joints before the last
+    step. One flat array, so that Python passes one array per solve."""
+    h_end = COUNTERS_SIZE + n * dim
+    counters = state[:COUNTERS_SIZE]
+    h = state[COUNTERS_SIZE:h_end].reshape((n, dim))
+    return counters, (h, state[h_end : h_end + dim], state[h_end + dim : h_end + dim + n])
 
 
 @jit_inline
@@ -145,11 +156,6 @@ def start_attempt(x, counters):  # type: ignore[no-untyped-def]
     counters[CELL] = -1.0
 
 
-def attempt_state_size(n: int, dim: int) -> int:
-    """Length of :func:`state_space_iterations`' ``state`` for ``n`` joints, ``dim`` error rows."""
-    return COUNTERS_SIZE + n * dim + dim + n
-
-
 @jit_kernel
 def state_space_iterations(  # type: ignore[no-untyped-def]
     q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
@@ -158,23 +164,19 @@ def state_space_iterations(  # type: ignore[no-untyped-def]
 ):  # fmt: skip
     """:func:`state_space_steps` on fresh scratch (one solve's chunk of iterations).
 
-    ``state`` (:func:`attempt_state_size`) holds what the attempt carries between chunks
-    besides ``x``: the counters, then :func:`state_space_memory`'s three arrays, flat (one
-    array from Python: cheaper to pass than four). With ``first == 0`` the attempt
-    starts: ``x`` and the counters are reset here (``x = 0``, no best, no secant cell).
+    ``state`` (:func:`attempt_state_size`, :func:`split_state`) holds what the attempt
+    carries between chunks besides ``x``. With ``first == 0`` the attempt starts: ``x``
+    and the counters are reset here (``x = 0``, no best, no cell).
     """
     n = q.shape[0]
     dim = table.shape[2]
-    counters = state[:COUNTERS_SIZE]
-    h = state[COUNTERS_SIZE : COUNTERS_SIZE + n * dim].reshape((n, dim))
-    e_prev = state[COUNTERS_SIZE + n * dim : COUNTERS_SIZE + n * dim + dim]
-    prev = state[COUNTERS_SIZE + n * dim + dim : COUNTERS_SIZE + n * dim + dim + n]
+    counters, memory = split_state(state, n, dim)
     if first == 0:
         start_attempt(x, counters)
     return state_space_steps(
         q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
         a_zero, a_diagonal, c_diagonal, before, (stall_limit, patience, secant, keep), tol_p,
-        tol_r, x, counters, (h, e_prev, prev), first, last, max_iter, trace, False,
+        tol_r, x, counters, memory, first, last, max_iter, trace, False,
         state_space_work(n, dim),
     )  # fmt: skip
 
@@ -197,9 +199,9 @@ def state_space_steps(  # type: ignore[no-untyped-def]
     pose (``work[1]``, ``work[2]``) already holds that of ``q`` and the first iteration
     does not compute it (:func:`load_start_pose`). ``rules`` is ``(stall_limit, patience,
     secant, keep)``, one argument so that a call stays under the 30 positional arguments
-    above which CPython passes them as ``*args``, which Numba's inliner refuses. With
-    ``secant`` the gain is ``memory``'s ``h`` (:func:`state_space_memory`), reset to the
-    cell's ``B`` when ``counters[CELL]`` differs from the current cell and otherwise
+    above which CPython passes them as ``*args``, which Numba's inliner refuses. The gain
+    in use is ``memory``'s ``h`` (:func:`split_state`): the cell's ``B``, copied in when
+    ``counters[CELL]`` differs from the current cell, and with ``secant`` otherwise
     corrected as :func:`hydrolek_ik.solvers.secant.secant_update` does; an iteration
     improves when its score is below ``keep`` (``1 - min_improvement``) times the best.
 
@@ -214,7 +216,7 @@ def state_space_steps(  # type: ignore[no-untyped-def]
     fused = (a_zero or a_diagonal) and c_diagonal
     dim = table.shape[2]
     scratch, pos, r, rel, vec, e, be, x_next, dq = work  # from state_space_work
-    h, e_prev, prev = memory  # from state_space_memory
+    h, e_prev, prev = memory  # from split_state
     stall_limit, patience, secant, keep = rules
     best, idle, since = counters[BEST], counters[IDLE], counters[SINCE_BEST]
     last_cell = counters[CELL]
@@ -260,13 +262,13 @@ def state_space_steps(  # type: ignore[no-untyped-def]
                     else:
                         lo = mid + 1
             cell += strides[s] * lo
-        if secant:  # the reference's secant_update, or a reset to the cell's B
-            if cell != last_cell:
-                for j in range(n):
-                    for i in range(dim):
-                        h[j, i] = table[cell, j, i]
-                last_cell = cell
-            elif dim == 3:  # written out on scalars: the same sums as the loops below
+        if cell != last_cell:  # the gain in use: the cell's B (secant: the reset)
+            for j in range(n):
+                for i in range(dim):
+                    h[j, i] = table[cell, j, i]
+            last_cell = cell
+        elif secant:  # the reference's secant_update
+            if dim == 3:  # written out on scalars: the same sums as the loops below
                 y0, y1, y2 = e_prev[0] - e[0], e_prev[1] - e[1], e_prev[2] - e[2]
                 yy = ((0.0 + y0 * y0) + y1 * y1) + y2 * y2
                 if yy > SECANT_FLOOR:
@@ -278,7 +280,7 @@ def state_space_steps(  # type: ignore[no-untyped-def]
                         h[j, 0] = h[j, 0] + res * w0
                         h[j, 1] = h[j, 1] + res * w1
                         h[j, 2] = h[j, 2] + res * w2
-            else:
+            else:  # the same sums in loops
                 yy = 0.0
                 for i in range(dim):
                     e_prev[i] = e_prev[i] - e[i]  # y, in place until e_prev is renewed below
@@ -291,22 +293,15 @@ def state_space_steps(  # type: ignore[no-untyped-def]
                         res = (q[j] - prev[j]) - hy
                         for i in range(dim):
                             h[j, i] = h[j, i] + res * (e_prev[i] / yy)
+        if secant:
             for i in range(dim):
                 e_prev[i] = e[i]
-        if dim == 3 and n > 1:  # be = B_cell e, rounded as gemv's three-term tail
+        if dim == 3 and n > 1:  # be = h e, rounded as gemv's three-term tail
             e0, e1, e2 = e[0], e[1], e[2]
-            if secant:
-                for j in range(n):
-                    be[j] = 0.0 + fma(h[j, 2], e2, fma(h[j, 0], e0, h[j, 1] * e1))
-            else:
-                for j in range(n):
-                    be[j] = 0.0 + fma(
-                        table[cell, j, 2], e2, fma(table[cell, j, 0], e0, table[cell, j, 1] * e1)
-                    )
-        elif secant:
-            gemv(h, e, be)
+            for j in range(n):
+                be[j] = 0.0 + fma(h[j, 2], e2, fma(h[j, 0], e0, h[j, 1] * e1))
         else:
-            gemv(table[cell], e, be)
+            gemv(h, e, be)
         finite = True
         for j in range(n):
             finite &= x[j] - x[j] == 0.0
@@ -425,10 +420,12 @@ def state_space_batch_round(  # type: ignore[no-untyped-def]
         stall_limit, patience, secant, keep,
     )  # fmt: skip
     for ch in nb.prange(round_chunks(count)):
+        counters, memory = split_state(
+            np.empty(attempt_state_size(n, table.shape[2])), n, table.shape[2]
+        )
         scratch = (
-            np.empty(n), np.empty(n), np.empty(COUNTERS_SIZE),
-            state_space_work(n, table.shape[2]), record_work(n), start_pose_cache(n), no_trace,
-            state_space_memory(n, table.shape[2]),
+            np.empty(n), np.empty(n), counters, state_space_work(n, table.shape[2]),
+            record_work(n), start_pose_cache(n), no_trace, memory,
         )  # fmt: skip
         state_space_chunk(
             ch * ROUND_CHUNK, chunk_end(ch, count), active, attempt, starts, target_pos,
@@ -448,7 +445,7 @@ def state_space_chunk(  # type: ignore[no-untyped-def]
     ``method`` is the round's ``(table, joints, edges, counts, strides, a, c, a_zero,
     a_diagonal, c_diagonal, before, stall_limit, patience, secant, keep)``, ``scratch``
     ``(q, x, counters, state_space_work, record_work, start_pose_cache, empty trace,
-    state_space_memory)`` allocated by
+    memory)`` allocated by
     the caller; compiled without reference counting (:data:`~hydrolek_ik.solvers.
     kinematics.jit_counting_free`: no allocation here).
     """
