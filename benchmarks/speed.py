@@ -25,7 +25,7 @@ Sections, all in this one process and on the same targets:
    Then the hand-tuned (``paper``) state-space / pinv time ratio beside the paper's 65 %.
 4. **state-space:tuned against lm** in batches at 1 mm: ``--batch-repeats`` interleaved
    repeats on the --n targets and on the --big targets; target: state-space:tuned faster
-   (ratio of the medians).
+   (ratio of the medians), with the number of repeats it won.
 5. **The machine's limit**: ``lm`` and ``state-space:tuned`` ``solve_batch`` of
    ``sample_targets(chain, --big, seed=0)`` at 1 mm, every answer re-checked with
    Pinocchio, ``--batch-repeats`` interleaved repeats: verified solves/s (median), the
@@ -33,8 +33,9 @@ Sections, all in this one process and on the same targets:
    loop on the final answers) and a bare ``pinocchio.forwardKinematics`` loop (the floor),
    each with its CPU time per solve; the kernel rounds on one thread (their compute
    without threads waiting); the re-check's share; and ``cores / CPU per solve`` (what the
-   measured CPU cost, and the compute alone, allow on an idle machine). Target: >= 600,000
-   verified solves/s (wall clock).
+   measured CPU cost, and the compute alone, allow on an idle machine). Target: the
+   faster of the two (the issue's "fastest method") >= 600,000 verified solves/s (wall
+   clock); both rows are printed.
 6. **Peers** (``benchmarks/speed_peers.py``): HydroLek position, Panda pose and UR5 pose,
    0.1 mm / 1e-4 rad stopping for every library, success at 1 mm / 1e-3 rad re-checked
    with Pinocchio. Targets: ``lm`` (restarts) median at most half of ``ik_LM``'s
@@ -438,11 +439,18 @@ def throughput(
             f"{row['floor'] / big * 1e6:.2f} ({row['floor_cpu'] / big * 1e6:.2f}) | "
             f"{projection:,.0f} / {limit:,.0f} |"
         )
-        if label == "lm" and verified < TARGET_RATE:
-            unmet.append(
-                f"lm verified batch {verified:,.0f}/s < {TARGET_RATE:,.0f}/s (load {load()}; the CPU "
-                f"it used allows {projection:,.0f}/s on {cores} idle cores, its compute alone {limit:,.0f}/s)"
-            )
+    fastest = max(labels, key=lambda k: result[f"limit_{k}"]["verified_per_s"])
+    top = result[f"limit_{fastest}"]
+    result["fastest"] = fastest
+    say(
+        f"\nFastest verified batch: {fastest}, {top['verified_per_s']:,.0f}/s (target {TARGET_RATE:,.0f}/s)."
+    )
+    if top["verified_per_s"] < TARGET_RATE:
+        unmet.append(
+            f"fastest verified batch ({fastest}) {top['verified_per_s']:,.0f}/s < {TARGET_RATE:,.0f}/s "
+            f"(load {load()}; the CPU it used allows {top['projection_per_s']:,.0f}/s on {cores} idle "
+            f"cores, its compute alone {top['compute_limit_per_s']:,.0f}/s)"
+        )
     say(
         "\nCPU us/solve counts every thread of the process (kernel threads waiting for each other "
         "or for a descheduled peer spin in OpenMP); 'kernel compute, 1 thread' is the same rounds "

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from hydrolek_ik.model import Chain
 from hydrolek_ik.solvers import SolveOptions, create_solver
 from hydrolek_ik.solvers import kinematics as kernels
+from hydrolek_ik.solvers.tip_kinematics import KernelKinematics
 from hydrolek_ik.targets import sample_targets
 
 
@@ -138,6 +139,44 @@ def test_fk_jacobian_equals_pinocchio_on_oblique_axes(oblique: Chain) -> None:
         np.testing.assert_allclose(jac, chain.jacobian(q), atol=1e-12)
         pos_only, rot_only = geom.fk_pose(q)
         assert np.array_equal(pos_only, pos) and np.array_equal(rot_only, rot)
+
+
+@pytest.mark.parametrize(
+    "name", ["right_arm", "left_arm", "planar", "panda", "ur5", "gripper", "oblique", "single"]
+)
+def test_fk_position_equals_pinocchio(name: str, request: pytest.FixtureRequest) -> None:
+    """The backward position-only pass: Pinocchio's tip position to 1e-12, the forward
+    pass's to rounding (a prismatic last joint on the gripper, oblique axes, one joint)."""
+    if name == "gripper":
+        chain = request.getfixturevalue("hydrolek").chain("right_base", "right_finger_1")
+    else:
+        chain = request.getfixturevalue(name)
+    geom = kernels.ChainGeometry(chain)
+    kin = KernelKinematics(chain)
+    for q in chain.random_configurations(200, np.random.default_rng(7)):
+        pos = geom.fk_position(q)
+        np.testing.assert_allclose(pos, chain.fk(q)[:3, 3], atol=1e-12)
+        np.testing.assert_allclose(pos, geom.fk_pose(q)[0], atol=1e-14)
+        assert np.array_equal(kin.position(q), pos)  # the reference's kernel FK, bit for bit
+
+
+def test_fk_position_leaves_a_point_on_the_axis_in_place(right_arm: Chain) -> None:
+    """The HydroLek's tool lies on the wrist roll's axis: turning the roll cannot move the
+    tool, bit for bit, as in the forward pass (so IK-PID's +/- trials of it tie exactly);
+    a NaN or infinite roll angle still gives a NaN position, as the forward pass does."""
+    geom = kernels.ChainGeometry(right_arm)
+    q = right_arm.mid_configuration.copy()
+    here = geom.fk_position(q)
+    for roll in (-2.0, 0.0, 1e-7, 3.0):
+        q[5] = roll
+        assert np.array_equal(geom.fk_position(q), here)
+    for bad in (np.nan, np.inf, -np.inf):
+        q[5] = bad
+        assert np.isnan(geom.fk_position(q)).all()
+        assert np.isnan(geom.fk_pose(q)[0]).all()
+    q = right_arm.mid_configuration.copy()
+    q[4] += 0.3  # the wrist pitch does move it
+    assert not np.array_equal(geom.fk_position(q), here)
 
 
 def _near_pi_axes() -> list[list[float]]:

@@ -257,7 +257,8 @@ class IKPIDSolver(CompiledSolver):
         inv_len = 1.0 / p.length_unit
         scale, order = self._scale, self._order
         lower, upper = self._box(problem)
-        placement = problem.kinematics.placement
+        kin = problem.kinematics
+        placement, position = kin.placement, kin.position
         tx, ty, tz = (float(v) for v in problem.position)
         rot_t = problem.rotation
         ori_w = p.orientation_scale / p.angle_unit  # length units per radian
@@ -267,11 +268,14 @@ class IKPIDSolver(CompiledSolver):
 
         def measure() -> tuple[float, float, float]:
             """(|e| in solver units, position error [m], orientation error [rad]) of q."""
+            if not pose:  # the position alone, as the compiled attempt evaluates it
+                t = position(q)
+                dx, dy, dz = tx - t[0], ty - t[1], tz - t[2]
+                pos = math.sqrt(dx * dx + dy * dy + dz * dz)
+                return pos * inv_len, pos, 0.0
             t, rot = placement(q)
             dx, dy, dz = tx - t[0], ty - t[1], tz - t[2]
             pos = math.sqrt(dx * dx + dy * dy + dz * dz)
-            if not pose:
-                return pos * inv_len, pos, 0.0
             ori = float(np.linalg.norm(pin.log3(rot_target @ rot.T)))
             a, b = pos * inv_len, ori * ori_w
             return math.sqrt(a * a + b * b), pos, ori
@@ -281,7 +285,9 @@ class IKPIDSolver(CompiledSolver):
         def done(status: Status, passes: int) -> Attempt:
             return Attempt(status, passes, {"joint_moves": moves, "passes": passes})
 
-        _, pos, ori = problem.error(q)  # start: trace point 0 and convergence check
+        _, pos, ori = problem.error(
+            q, position_only=True
+        )  # start: trace point 0 and convergence check
         if pos <= pos_tol and (not pose or ori <= ori_tol):
             return done(Status.CONVERGED, 0)
         err = pos * inv_len if not pose else math.hypot(pos * inv_len, ori * ori_w)
@@ -292,7 +298,7 @@ class IKPIDSolver(CompiledSolver):
                 if problem.timed_out():
                     return done(Status.TIMEOUT, it)
                 if problem.trace is not None:
-                    problem.error(q)  # one trace point per pass
+                    problem.error(q, position_only=True)  # one trace point per pass
             moved = False
             for i in order:
                 moves += 1
@@ -324,7 +330,7 @@ class IKPIDSolver(CompiledSolver):
                     err, pos, ori = best_err, best_pos, best_ori
                     if pos <= pos_tol and (not pose or ori <= ori_tol):
                         if problem.trace is not None:
-                            problem.error(q)  # final trace point
+                            problem.error(q, position_only=True)  # final trace point
                         return done(Status.CONVERGED, it + 1)
             if not moved:
                 return done(Status.STALLED, it + 1)

@@ -5,7 +5,8 @@ the tip Jacobian of a *serial* chain from the joint geometry that Pinocchio extr
 (:class:`hydrolek_ik.model.Chain`), so that a whole IK attempt runs in machine code with
 no Python per iteration; the solvers' compiled attempts (e.g.
 :mod:`hydrolek_ik.solvers.lm_kernels`) all call :func:`fk_jacobian` (or its FK-only entry
-:func:`fk_pose`, the same forward pass) and :func:`log3`. Tests check them against
+:func:`fk_pose`, the same forward pass; methods that need only the tip position
+:func:`fk_position`, a backward pass) and :func:`log3`. Tests check them against
 Pinocchio to 1e-12, and every answer of a solver built on them is re-checked with
 Pinocchio by the solver base class.
 
@@ -100,6 +101,15 @@ class ChainGeometry:
             pos, rot, jac,
         )  # fmt: skip
         return pos, rot, jac
+
+    def fk_position(self, q: FloatArray) -> FloatArray:
+        """Tip position ``(3,)`` at ``q`` (the position-only kernel, :func:`fk_position`)."""
+        pos = np.empty(3)
+        fk_position_call(
+            np.ascontiguousarray(q, dtype=np.float64),
+            self.rot, self.trans, self.axes, self.revolute, self.tip_trans, pos,
+        )  # fmt: skip
+        return pos
 
     def fk_pose(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Tip position ``(3,)`` and rotation ``(3, 3)`` at ``q`` (the FK-only kernel)."""
@@ -243,6 +253,73 @@ def fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos,
     cheaper than a call of :func:`fk_jacobian` (145 against 330 ns on the HydroLek).
     """
     _forward(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot, False)
+
+
+@jit_inline
+def fk_position(q, rot, trans, axes, revolute, tip_trans, out_pos):  # type: ignore[no-untyped-def]
+    """Tip position only (writes ``out_pos``), by a backward pass from the tip.
+
+    The tip point is carried down the chain in the frame of each joint in turn: ``p =
+    trans_i + rot_i R(q_i) p`` (revolute, Rodrigues' formula on the vector) or ``p =
+    trans_i + rot_i (p + axis_i q_i)`` (prismatic), from ``tip_trans`` at the last joint
+    to the base. A matrix-vector product per joint instead of the forward pass's two
+    matrix-matrix products: what a method that needs only the tip position (``state-space``
+    and ``ik-pid`` on position targets) evaluates. Measured on the HydroLek, inlined:
+    110 against 185 ns of :func:`fk_pose` (of which the twelve sines and cosines are
+    about 70). Agrees with :func:`fk_pose` to rounding (a different order of the same
+    sums, so not bit for bit), and with Pinocchio to 1e-12 (tests).
+    """
+    p0, p1, p2 = tip_trans[0], tip_trans[1], tip_trans[2]
+    for i in range(q.shape[0] - 1, -1, -1):
+        x, y, z = axes[i, 0], axes[i, 1], axes[i, 2]
+        if revolute[i] > 0.5:
+            k0 = y * p2 - z * p1  # axis x p
+            k1 = z * p0 - x * p2
+            k2 = x * p1 - y * p0
+            qi = q[i]
+            # Else p is on the axis and stays (a NaN or infinite angle still makes it NaN).
+            if k0 != 0.0 or k1 != 0.0 or k2 != 0.0 or qi - qi != 0.0:
+                # R p = a + c (p - a) + s (axis x p), a = axis (axis . p) the part along
+                # the axis (so a joint that cannot move the point leaves it bit for bit
+                # where it was: a tool on the wrist roll's axis costs no sine, and the
+                # roll's +/- trials of ik-pid tie exactly, as in the forward pass).
+                c = math.cos(qi)
+                s = math.sin(qi)
+                d = _dot3(x, y, z, p0, p1, p2)
+                a0, a1, a2 = x * d, y * d, z * d
+                p0, p1, p2 = (
+                    (a0 + c * (p0 - a0)) + s * k0,
+                    (a1 + c * (p1 - a1)) + s * k1,
+                    (a2 + c * (p2 - a2)) + s * k2,
+                )
+        else:
+            d = q[i]
+            p0, p1, p2 = p0 + x * d, p1 + y * d, p2 + z * d
+        b = rot[i]
+        p0, p1, p2 = (
+            _acc3(trans[i, 0], b[0, 0], b[0, 1], b[0, 2], p0, p1, p2),
+            _acc3(trans[i, 1], b[1, 0], b[1, 1], b[1, 2], p0, p1, p2),
+            _acc3(trans[i, 2], b[2, 0], b[2, 1], b[2, 2], p0, p1, p2),
+        )
+    out_pos[0] = p0
+    out_pos[1] = p1
+    out_pos[2] = p2
+
+
+@jit_inline
+def fk_tip(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot, pose):  # type: ignore[no-untyped-def]
+    """What a target needs of the tip: the pose (``pose``: :func:`fk_pose`) or the position
+    alone (:func:`fk_position`; ``out_rot`` is then left as it was)."""
+    if pose:
+        fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot)
+    else:
+        fk_position(q, rot, trans, axes, revolute, tip_trans, out_pos)
+
+
+@jit_kernel
+def fk_position_call(q, rot, trans, axes, revolute, tip_trans, out_pos):  # type: ignore[no-untyped-def]
+    """:func:`fk_position` as a call (from Python: the reference attempts' kernel FK)."""
+    fk_position(q, rot, trans, axes, revolute, tip_trans, out_pos)
 
 
 @jit_kernel

@@ -122,8 +122,14 @@ class Problem:
             kinematics = self._kinematics = PinocchioKinematics(self.chain)
         return kinematics
 
-    def error(self, q: FloatArray) -> tuple[FloatArray, float, float]:
+    def error(self, q: FloatArray, position_only: bool = False) -> tuple[FloatArray, float, float]:
         """Task-space error of configuration ``q`` and its norms.
+
+        With ``position_only`` a position target's tip is evaluated by
+        ``kinematics.position`` rather than ``placement``: what the Jacobian-free methods
+        (``state-space``, ``ik-pid``) ask for, so that on the kernel's FK the reference
+        evaluates the same position-only pass as their compiled attempts (Pinocchio's
+        numbers are the same either way). Pose targets always use ``placement``.
 
         Returns:
             ``(e, position_error, orientation_error)`` where ``e`` (shape ``(dim,)``,
@@ -131,14 +137,18 @@ class Problem:
             position [m], followed for pose targets by the rotation vector ``log(R_t R^T)``
             [rad], both in base-frame axes; ``orientation_error`` is 0.0 for position-only.
         """
-        translation, rotation = self.kinematics.placement(q)
+        rotation = None
+        if position_only and self.rotation is None:
+            translation = self.kinematics.position(q)
+        else:
+            translation, rotation = self.kinematics.placement(q)
         e = self._err
         if e is None:
             e = self._err = np.zeros(self.dim)
         e[:3] = self.position - translation
         pos_err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
         ori_err = 0.0
-        if self.rotation is not None:
+        if self.rotation is not None and rotation is not None:
             e[3:] = pin.log3(self.rotation @ rotation.T)
             ori_err = math.sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5])
         if self.trace is not None:

@@ -465,7 +465,7 @@ class StateSpaceSolver(CompiledSolver):
         idle = 0
         pose = problem.dim == 6
         for k in range(problem.max_iterations):
-            e, pos_err, ori_err = problem.error(q)
+            e, pos_err, ori_err = problem.error(q, position_only=True)
             if problem.converged(pos_err, ori_err):
                 return done(Status.CONVERGED, k)
             if problem.timed_out():
@@ -513,7 +513,7 @@ class StateSpaceSolver(CompiledSolver):
             else:
                 idle = 0
         final = done(Status.ITERATION_LIMIT, problem.max_iterations)
-        e, pos_err, ori_err = problem.error(q)
+        e, pos_err, ori_err = problem.error(q, position_only=True)
         if problem.converged(pos_err, ori_err):
             return dataclasses.replace(final, status=Status.CONVERGED)
         return final

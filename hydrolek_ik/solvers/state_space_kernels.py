@@ -4,7 +4,8 @@ Operation for operation the Python reference of :class:`hydrolek_ik.solvers.stat
 StateSpaceSolver` (its docstring describes the algorithm and its options): both orders of
 the state update, ``A = 0`` or not, the gain-schedule cell look-up, the secant correction
 of the gain, saturation, and the stall, patience and progress rules, on the tip pose of the shared FK kernel
-(:func:`~hydrolek_ik.solvers.kinematics.fk_pose`). The matrix-vector products round as
+(:func:`~hydrolek_ik.solvers.kinematics.fk_tip`: the position-only backward pass on
+position targets). The matrix-vector products round as
 the reference's ``np.dot`` does (:func:`~hydrolek_ik.solvers.blas_order.gemv`), so that
 on the kernel's FK a position target gives bit-identical joints, counts and state; pose
 targets differ in the last bits of the orientation error (Pinocchio's ``log3`` and
@@ -46,8 +47,8 @@ from hydrolek_ik.solvers.kinematics import (
     CONVERGED,
     ITERATION_LIMIT,
     STALLED,
-    fk_pose,
     fk_scratch,
+    fk_tip,
     jit_counting_free,
     jit_inline,
     jit_kernel,
@@ -82,7 +83,7 @@ def task_error(  # type: ignore[no-untyped-def]
     costs reference-count updates on every iteration.
     """
     if evaluate:
-        fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos, r)
+        fk_tip(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos, r, pose)
     e[0] = target_pos[0] - pos[0]
     e[1] = target_pos[1] - pos[1]
     e[2] = target_pos[2] - pos[2]
@@ -375,7 +376,7 @@ def start_pose_cache(n):  # type: ignore[no-untyped-def]
 
 
 @jit_inline
-def load_start_pose(q, geometry, cache, work):  # type: ignore[no-untyped-def]
+def load_start_pose(q, geometry, pose, cache, work):  # type: ignore[no-untyped-def]
     """Tip pose at ``q`` into ``work``'s ``(pos, r)`` (:func:`state_space_work`).
 
     Taken from ``cache`` (:func:`start_pose_cache`) when ``q`` equals the configuration
@@ -386,7 +387,7 @@ def load_start_pose(q, geometry, cache, work):  # type: ignore[no-untyped-def]
     cq, cpos, cr = cache
     n = q.shape[0]
     if not same_bits(q, cq):
-        fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, work[0], cpos, cr)
+        fk_tip(q, rot, trans, axes, revolute, tip_rot, tip_trans, work[0], cpos, cr, pose)
         for j in range(n):
             cq[j] = q[j]
     pos, r = work[1], work[2]
@@ -460,7 +461,7 @@ def state_space_chunk(  # type: ignore[no-untyped-def]
         i = active[k]
         start_attempt(x, counters)
         load_start(i, starts, q)
-        load_start_pose(q, geometry, cache, work)
+        load_start_pose(q, geometry, pose, cache, work)
         code, iterations, _ = state_space_steps(
             q, target_pos[i], target_rot[i], pose, geometry, table, joints, edges, counts,
             strides, a, c, a_zero, a_diagonal, c_diagonal, before, rules, tol_p, tol_r, x,

@@ -1,7 +1,8 @@
 """The tip kinematics a Python attempt evaluates: Pinocchio (default) or the compiled kernel.
 
 A reference (Python) attempt asks its :class:`~hydrolek_ik.solvers.base.Problem` for the
-tip pose and Jacobian through one of these. Pinocchio is the project's reference
+tip pose and Jacobian through one of these (``position`` alone for the Jacobian-free
+methods on position targets, the pass their compiled attempts evaluate). Pinocchio is the project's reference
 kinematics and what every answer is re-checked with; :class:`KernelKinematics` evaluates
 the same quantities with the shared compiled kernel
 (:mod:`hydrolek_ik.solvers.kinematics`), so that a Python reference and a compiled
@@ -36,6 +37,12 @@ class PinocchioKinematics:
         pin.updateFramePlacement(self._model, self._data, self._tip)
         return self._translation, self._rotation
 
+    def position(self, q: FloatArray) -> FloatArray:
+        """Tip position ``(3,)`` [m] (that of :meth:`placement`; a live view likewise)."""
+        pin.forwardKinematics(self._model, self._data, q)
+        pin.updateFramePlacement(self._model, self._data, self._tip)
+        return self._translation
+
     def jacobian(self, q: FloatArray) -> FloatArray:
         """Tip Jacobian ``(6, n)`` in base-frame axes at the tip (``LOCAL_WORLD_ALIGNED``)."""
         return pin.computeFrameJacobian(
@@ -54,6 +61,7 @@ class KernelKinematics:
         self._rot = np.empty((3, 3))
         self._jac = np.empty((6, chain.n))
         self._evaluate(chain.mid_configuration)  # compiled (or loaded) before any timed use
+        self.position(chain.mid_configuration)
 
     def _evaluate(self, q: FloatArray) -> None:
         g = self._geom
@@ -67,6 +75,18 @@ class KernelKinematics:
         """Tip position ``(3,)`` and rotation ``(3, 3)`` (buffers reused between calls)."""
         self._evaluate(q)
         return self._pos, self._rot
+
+    def position(self, q: FloatArray) -> FloatArray:
+        """Tip position ``(3,)`` from the kernel's position-only backward pass
+        (:func:`~hydrolek_ik.solvers.kinematics.fk_position`, what the Jacobian-free
+        compiled methods evaluate; equal to :meth:`placement`'s to rounding, not bit for
+        bit). The buffer is reused between calls."""
+        g = self._geom
+        kinematics.fk_position_call(
+            np.ascontiguousarray(q, dtype=np.float64),
+            g.rot, g.trans, g.axes, g.revolute, g.tip_trans, self._pos,
+        )  # fmt: skip
+        return self._pos
 
     def jacobian(self, q: FloatArray) -> FloatArray:
         """Tip Jacobian ``(6, n)`` (a new array)."""
