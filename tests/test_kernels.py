@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -158,6 +160,38 @@ def test_fk_position_equals_pinocchio(name: str, request: pytest.FixtureRequest)
         np.testing.assert_allclose(pos, chain.fk(q)[:3, 3], atol=1e-12)
         np.testing.assert_allclose(pos, geom.fk_pose(q)[0], atol=1e-14)
         assert np.array_equal(kin.position(q), pos)  # the reference's kernel FK, bit for bit
+
+
+def _backward_position(geom: kernels.ChainGeometry, q: np.ndarray) -> list[float]:
+    """The backward pass in plain Python floats, with the general Rodrigues formula on
+    every revolute joint (no axis written out, no point-on-axis shortcut)."""
+    p = [float(v) for v in geom.tip_trans]
+    for i in range(geom.n - 1, -1, -1):
+        x, y, z = (float(v) for v in geom.axes[i])
+        if geom.revolute[i] > 0.5:
+            c, s = math.cos(q[i]), math.sin(q[i])
+            d = (x * p[0] + y * p[1]) + z * p[2]
+            a = [x * d, y * d, z * d]
+            k = [y * p[2] - z * p[1], z * p[0] - x * p[2], x * p[1] - y * p[0]]
+            p = [(a[j] + c * (p[j] - a[j])) + s * k[j] for j in range(3)]
+        else:
+            p = [p[0] + x * q[i], p[1] + y * q[i], p[2] + z * q[i]]
+        b, t = geom.rot[i], geom.trans[i]
+        p = [((t[r] + b[r, 0] * p[0]) + b[r, 1] * p[1]) + b[r, 2] * p[2] for r in range(3)]
+    return p
+
+
+@pytest.mark.parametrize("name", ["right_arm", "panda", "ur5", "oblique", "planar"])
+def test_fk_position_shortcuts_keep_the_general_formula_bits(
+    name: str, request: pytest.FixtureRequest
+) -> None:
+    """The written-out z axis and the point-on-axis shortcut give the general formula's
+    numbers bit for bit (the same sums without their zero terms), so that no chain's
+    answers depend on how its URDF happens to write an axis."""
+    chain: Chain = request.getfixturevalue(name)
+    geom = kernels.ChainGeometry(chain)
+    for q in chain.random_configurations(100, np.random.default_rng(8)):
+        assert geom.fk_position(q).tolist() == _backward_position(geom, q)
 
 
 def test_fk_position_leaves_a_point_on_the_axis_in_place(right_arm: Chain) -> None:

@@ -4,7 +4,8 @@ Operation for operation the Python reference of :class:`hydrolek_ik.solvers.ik_p
 IKPIDSolver` (its docstring describes the algorithm): the same joint order, PID terms,
 three-way trial with saturation and tie rules, stopping rules and floating-point
 expressions, on the tip of the shared FK kernel (:func:`~hydrolek_ik.solvers.
-kinematics.fk_tip`: the position-only backward pass on position targets). On that FK a position target gives bit-identical joints and
+kinematics.fk_pose`, or on position targets the position-only backward pass
+:func:`~hydrolek_ik.solvers.kinematics.fk_position`). On that FK a position target gives bit-identical joints and
 counts; pose targets differ in the last bits of the orientation error (the reference
 takes it from Pinocchio's ``log3`` and numpy's matrix product, the kernel from
 :func:`~hydrolek_ik.solvers.kinematics.log3`).
@@ -40,8 +41,9 @@ from hydrolek_ik.solvers.kinematics import (
     CONVERGED,
     ITERATION_LIMIT,
     STALLED,
+    fk_pose,
+    fk_position,
     fk_scratch,
-    fk_tip,
     jit_inline,
     jit_kernel,
     jit_parallel_kernel,
@@ -69,7 +71,10 @@ def pid_error(q, target_pos, target_rot, pose, geometry, work, inv_len, ori_w): 
     """
     rot, trans, axes, revolute, tip_rot, tip_trans, _, _ = geometry
     scratch, pos_buf, rot_buf, rel, vec = work
-    fk_tip(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos_buf, rot_buf, pose)
+    if pose:  # written out, not through a helper: one inlining level (see fk_position)
+        fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos_buf, rot_buf)
+    else:
+        fk_position(q, rot, trans, axes, revolute, tip_trans, pos_buf)
     dx = target_pos[0] - pos_buf[0]
     dy = target_pos[1] - pos_buf[1]
     dz = target_pos[2] - pos_buf[2]
@@ -150,10 +155,13 @@ def ik_pid_passes(  # type: ignore[no-untyped-def]
                     q[i] = trial
                     # pid_error written out: a helper taking the arrays would cost
                     # reference-count updates on every trial (about a fifth of it).
-                    fk_tip(
-                        q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos_buf,
-                        rot_buf, pose,
-                    )  # fmt: skip
+                    if pose:
+                        fk_pose(
+                            q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch,
+                            pos_buf, rot_buf,
+                        )  # fmt: skip
+                    else:
+                        fk_position(q, rot, trans, axes, revolute, tip_trans, pos_buf)
                     dx = target_pos[0] - pos_buf[0]
                     dy = target_pos[1] - pos_buf[1]
                     dz = target_pos[2] - pos_buf[2]

@@ -264,34 +264,49 @@ def fk_position(q, rot, trans, axes, revolute, tip_trans, out_pos):  # type: ign
     trans_i + rot_i (p + axis_i q_i)`` (prismatic), from ``tip_trans`` at the last joint
     to the base. A matrix-vector product per joint instead of the forward pass's two
     matrix-matrix products: what a method that needs only the tip position (``state-space``
-    and ``ik-pid`` on position targets) evaluates. Measured on the HydroLek, inlined:
-    110 against 185 ns of :func:`fk_pose` (of which the twelve sines and cosines are
-    about 70). Agrees with :func:`fk_pose` to rounding (a different order of the same
-    sums, so not bit for bit), and with Pinocchio to 1e-12 (tests).
+    and ``ik-pid`` on position targets) evaluates. A point on a joint's axis is left where
+    it is, without the joint's sine and cosine (the HydroLek's tool on the wrist roll);
+    a ``z`` axis (URDF's default, every joint of the HydroLek, Panda and UR5) takes the
+    two-component rotation, the general formula's result bit for bit. An iteration
+    evaluates it on the joints the previous one produced, so its latency is what counts:
+    measured on the HydroLek inside the ``state-space`` kernel, an iteration costs about
+    130 ns with it against 215 ns with :func:`fk_pose`. Callers choose between the two
+    with an ``if`` of their own rather than through a helper: a second inlining level
+    costs the reference counts of every array argument again in kernels compiled with
+    them (measured: ``ik-pid``'s single solve 20 % slower). Agrees with :func:`fk_pose` to
+    rounding (a different order of the same sums, so not bit for bit), and with
+    Pinocchio to 1e-12 (tests).
     """
     p0, p1, p2 = tip_trans[0], tip_trans[1], tip_trans[2]
     for i in range(q.shape[0] - 1, -1, -1):
         x, y, z = axes[i, 0], axes[i, 1], axes[i, 2]
         if revolute[i] > 0.5:
-            k0 = y * p2 - z * p1  # axis x p
-            k1 = z * p0 - x * p2
-            k2 = x * p1 - y * p0
             qi = q[i]
-            # Else p is on the axis and stays (a NaN or infinite angle still makes it NaN).
-            if k0 != 0.0 or k1 != 0.0 or k2 != 0.0 or qi - qi != 0.0:
-                # R p = a + c (p - a) + s (axis x p), a = axis (axis . p) the part along
-                # the axis (so a joint that cannot move the point leaves it bit for bit
-                # where it was: a tool on the wrist roll's axis costs no sine, and the
-                # roll's +/- trials of ik-pid tie exactly, as in the forward pass).
-                c = math.cos(qi)
-                s = math.sin(qi)
-                d = _dot3(x, y, z, p0, p1, p2)
-                a0, a1, a2 = x * d, y * d, z * d
-                p0, p1, p2 = (
-                    (a0 + c * (p0 - a0)) + s * k0,
-                    (a1 + c * (p1 - a1)) + s * k1,
-                    (a2 + c * (p2 - a2)) + s * k2,
-                )
+            bad = qi - qi != 0.0  # NaN or infinite: the point becomes NaN, as in fk_pose
+            if x == 0.0 and y == 0.0 and z == 1.0:  # URDF's default axis, written out
+                # The general formula's sums with its zero terms dropped: the same bits.
+                if p0 != 0.0 or p1 != 0.0 or bad:
+                    c = math.cos(qi)
+                    s = math.sin(qi)
+                    p0, p1 = c * p0 - s * p1, c * p1 + s * p0
+            else:
+                k0 = y * p2 - z * p1  # axis x p
+                k1 = z * p0 - x * p2
+                k2 = x * p1 - y * p0
+                if k0 != 0.0 or k1 != 0.0 or k2 != 0.0 or bad:  # else p is on the axis
+                    # R p = a + c (p - a) + s (axis x p), a = axis (axis . p) the part
+                    # along the axis (so a joint that cannot move the point leaves it bit
+                    # for bit where it was: a tool on the wrist roll's axis costs no sine,
+                    # and the roll's +/- trials of ik-pid tie exactly, as in fk_pose).
+                    c = math.cos(qi)
+                    s = math.sin(qi)
+                    d = _dot3(x, y, z, p0, p1, p2)
+                    a0, a1, a2 = x * d, y * d, z * d
+                    p0, p1, p2 = (
+                        (a0 + c * (p0 - a0)) + s * k0,
+                        (a1 + c * (p1 - a1)) + s * k1,
+                        (a2 + c * (p2 - a2)) + s * k2,
+                    )
         else:
             d = q[i]
             p0, p1, p2 = p0 + x * d, p1 + y * d, p2 + z * d
@@ -304,16 +319,6 @@ def fk_position(q, rot, trans, axes, revolute, tip_trans, out_pos):  # type: ign
     out_pos[0] = p0
     out_pos[1] = p1
     out_pos[2] = p2
-
-
-@jit_inline
-def fk_tip(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot, pose):  # type: ignore[no-untyped-def]
-    """What a target needs of the tip: the pose (``pose``: :func:`fk_pose`) or the position
-    alone (:func:`fk_position`; ``out_rot`` is then left as it was)."""
-    if pose:
-        fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, out_pos, out_rot)
-    else:
-        fk_position(q, rot, trans, axes, revolute, tip_trans, out_pos)
 
 
 @jit_kernel

@@ -4,8 +4,8 @@ Operation for operation the Python reference of :class:`hydrolek_ik.solvers.stat
 StateSpaceSolver` (its docstring describes the algorithm and its options): both orders of
 the state update, ``A = 0`` or not, the gain-schedule cell look-up, the secant correction
 of the gain, saturation, and the stall, patience and progress rules, on the tip pose of the shared FK kernel
-(:func:`~hydrolek_ik.solvers.kinematics.fk_tip`: the position-only backward pass on
-position targets). The matrix-vector products round as
+(:func:`~hydrolek_ik.solvers.kinematics.fk_pose`, or on position targets the
+position-only backward pass :func:`~hydrolek_ik.solvers.kinematics.fk_position`). The matrix-vector products round as
 the reference's ``np.dot`` does (:func:`~hydrolek_ik.solvers.blas_order.gemv`), so that
 on the kernel's FK a position target gives bit-identical joints, counts and state; pose
 targets differ in the last bits of the orientation error (Pinocchio's ``log3`` and
@@ -47,8 +47,9 @@ from hydrolek_ik.solvers.kinematics import (
     CONVERGED,
     ITERATION_LIMIT,
     STALLED,
+    fk_pose,
+    fk_position,
     fk_scratch,
-    fk_tip,
     jit_counting_free,
     jit_inline,
     jit_kernel,
@@ -83,7 +84,10 @@ def task_error(  # type: ignore[no-untyped-def]
     costs reference-count updates on every iteration.
     """
     if evaluate:
-        fk_tip(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos, r, pose)
+        if pose:  # written out, not through a helper: one inlining level (see fk_position)
+            fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, scratch, pos, r)
+        else:
+            fk_position(q, rot, trans, axes, revolute, tip_trans, pos)
     e[0] = target_pos[0] - pos[0]
     e[1] = target_pos[1] - pos[1]
     e[2] = target_pos[2] - pos[2]
@@ -387,7 +391,10 @@ def load_start_pose(q, geometry, pose, cache, work):  # type: ignore[no-untyped-
     cq, cpos, cr = cache
     n = q.shape[0]
     if not same_bits(q, cq):
-        fk_tip(q, rot, trans, axes, revolute, tip_rot, tip_trans, work[0], cpos, cr, pose)
+        if pose:
+            fk_pose(q, rot, trans, axes, revolute, tip_rot, tip_trans, work[0], cpos, cr)
+        else:
+            fk_position(q, rot, trans, axes, revolute, tip_trans, cpos)
         for j in range(n):
             cq[j] = q[j]
     pos, r = work[1], work[2]
