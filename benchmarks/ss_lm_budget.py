@@ -1,7 +1,8 @@
-"""Why ``state-space:tuned`` is not yet faster than ``lm`` in batches: the iteration budget.
+"""``state-space:tuned`` against ``lm`` in batches, per target: the iteration budget.
 
 Issue #11 asks for our gain-scheduled ``state-space:tuned`` to beat ``lm`` in batched
-throughput. This script measures what that would take, on the HydroLek right arm
+throughput. This script measures what each costs per target and iteration, and at how
+many mean iterations ``state-space:tuned`` would cost what ``lm`` does, on the HydroLek right arm
 (``right_base -> right_tool0``), position targets ``sample_targets(chain, --n, seed=0)``,
 mid-range start, one attempt, 1 mm. Rows: ``state-space:tuned`` (the searched B table
 with the secant correction and the 1 % progress rule, patience 30), the same table alone
@@ -198,7 +199,8 @@ def main() -> None:
     even = (lm["cost"] - ss["fixed"]) / ss["per_it"]
     print(
         f"\nKernel cost ratio state-space:tuned / lm: {ss['cost'] / lm['cost']:.2f}. Break-even: "
-        f"state-space:tuned would need {even:.2f} mean iterations (it takes {ss['iterations']:.2f})."
+        f"state-space:tuned would cost what lm does at {even:.2f} mean iterations (it takes "
+        f"{ss['iterations']:.2f})."
     )
     leads(ss["solver"], chain, targets, rows, min(args.prototype_n, args.n))
 
