@@ -268,14 +268,14 @@ class IKPIDSolver(CompiledSolver):
 
         def measure() -> tuple[float, float, float]:
             """(|e| in solver units, position error [m], orientation error [rad]) of q."""
-            if not pose:  # the position alone, as the compiled attempt evaluates it
+            if pose:
+                t, rot = placement(q)
+            else:  # the position alone, as the compiled attempt evaluates it
                 t = position(q)
-                dx, dy, dz = tx - t[0], ty - t[1], tz - t[2]
-                pos = math.sqrt(dx * dx + dy * dy + dz * dz)
-                return pos * inv_len, pos, 0.0
-            t, rot = placement(q)
             dx, dy, dz = tx - t[0], ty - t[1], tz - t[2]
             pos = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if not pose:
+                return pos * inv_len, pos, 0.0
             ori = float(np.linalg.norm(pin.log3(rot_target @ rot.T)))
             a, b = pos * inv_len, ori * ori_w
             return math.sqrt(a * a + b * b), pos, ori
@@ -285,9 +285,8 @@ class IKPIDSolver(CompiledSolver):
         def done(status: Status, passes: int) -> Attempt:
             return Attempt(status, passes, {"joint_moves": moves, "passes": passes})
 
-        _, pos, ori = problem.error(
-            q, position_only=True
-        )  # start: trace point 0 and convergence check
+        # The start: trace point 0 and the convergence check.
+        _, pos, ori = problem.error(q, position_only=True)
         if pos <= pos_tol and (not pose or ori <= ori_tol):
             return done(Status.CONVERGED, 0)
         err = pos * inv_len if not pose else math.hypot(pos * inv_len, ori * ori_w)

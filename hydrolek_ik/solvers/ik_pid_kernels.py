@@ -5,8 +5,8 @@ IKPIDSolver` (its docstring describes the algorithm): the same joint order, PID 
 three-way trial with saturation and tie rules, stopping rules and floating-point
 expressions, on the tip of the shared FK kernel (:func:`~hydrolek_ik.solvers.
 kinematics.fk_pose`, or on position targets the position-only backward pass
-:func:`~hydrolek_ik.solvers.kinematics.fk_position`). On that FK a position target gives bit-identical joints and
-counts; pose targets differ in the last bits of the orientation error (the reference
+:func:`~hydrolek_ik.solvers.kinematics.fk_position`). On that FK a position target gives
+bit-identical joints and counts; pose targets differ in the last bits of the orientation error (the reference
 takes it from Pinocchio's ``log3`` and numpy's matrix product, the kernel from
 :func:`~hydrolek_ik.solvers.kinematics.log3`).
 

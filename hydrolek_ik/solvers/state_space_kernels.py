@@ -3,12 +3,12 @@
 Operation for operation the Python reference of :class:`hydrolek_ik.solvers.state_space.
 StateSpaceSolver` (its docstring describes the algorithm and its options): both orders of
 the state update, ``A = 0`` or not, the gain-schedule cell look-up, the secant correction
-of the gain, saturation, and the stall, patience and progress rules, on the tip pose of the shared FK kernel
-(:func:`~hydrolek_ik.solvers.kinematics.fk_pose`, or on position targets the
-position-only backward pass :func:`~hydrolek_ik.solvers.kinematics.fk_position`). The matrix-vector products round as
-the reference's ``np.dot`` does (:func:`~hydrolek_ik.solvers.blas_order.gemv`), so that
-on the kernel's FK a position target gives bit-identical joints, counts and state; pose
-targets differ in the last bits of the orientation error (Pinocchio's ``log3`` and
+of the gain, saturation, and the stall, patience and progress rules, on the tip of the
+shared FK kernel (:func:`~hydrolek_ik.solvers.kinematics.fk_pose`, or on position
+targets the position-only backward pass :func:`~hydrolek_ik.solvers.kinematics.
+fk_position`). The matrix-vector products round as the reference's ``np.dot`` does
+(:func:`~hydrolek_ik.solvers.blas_order.gemv`), so that on the kernel's FK a position
+target gives bit-identical joints, counts and state; pose targets differ in the last bits of the orientation error (Pinocchio's ``log3`` and
 numpy's matrix product in the reference, :func:`~hydrolek_ik.solvers.kinematics.log3`
 here).
 

@@ -2,8 +2,8 @@
 
 A reference (Python) attempt asks its :class:`~hydrolek_ik.solvers.base.Problem` for the
 tip pose and Jacobian through one of these (``position`` alone for the Jacobian-free
-methods on position targets, the pass their compiled attempts evaluate). Pinocchio is the project's reference
-kinematics and what every answer is re-checked with; :class:`KernelKinematics` evaluates
+methods on position targets, the pass their compiled attempts evaluate). Pinocchio is
+the project's reference kinematics and what every answer is re-checked with; :class:`KernelKinematics` evaluates
 the same quantities with the shared compiled kernel
 (:mod:`hydrolek_ik.solvers.kinematics`), so that a Python reference and a compiled
 attempt can be compared on bit-identical FK.
@@ -39,9 +39,7 @@ class PinocchioKinematics:
 
     def position(self, q: FloatArray) -> FloatArray:
         """Tip position ``(3,)`` [m] (that of :meth:`placement`; a live view likewise)."""
-        pin.forwardKinematics(self._model, self._data, q)
-        pin.updateFramePlacement(self._model, self._data, self._tip)
-        return self._translation
+        return self.placement(q)[0]
 
     def jacobian(self, q: FloatArray) -> FloatArray:
         """Tip Jacobian ``(6, n)`` in base-frame axes at the tip (``LOCAL_WORLD_ALIGNED``)."""
