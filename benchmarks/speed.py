@@ -30,8 +30,9 @@ Sections, all in this one process and on the same targets:
    ``sample_targets(chain, --big, seed=0)`` at 1 mm, every answer re-checked with
    Pinocchio, ``--batch-repeats`` interleaved repeats: verified solves/s (median), the
    kernel rounds alone (same driver without the re-check), the re-check alone (the lean
-   loop on the final answers) and a bare ``pinocchio.forwardKinematics`` loop (the floor),
-   each with its CPU time per solve; the kernel rounds on one thread (their compute
+   loop on the final answers, one thread), the re-check shared as ``solve_batch`` shares
+   it (the calling thread and the ready worker processes) and a bare
+   ``pinocchio.forwardKinematics`` loop (the floor), each with its CPU time per solve; the kernel rounds on one thread (their compute
    without threads waiting); the re-check's share; and ``cores / CPU per solve`` (what the
    measured CPU cost, and the compute alone, allow on an idle machine). Target: the
    faster of the two (the issue's "fastest method") >= 600,000 verified solves/s (wall
@@ -72,7 +73,7 @@ from hydrolek_ik import SolveOptions, create_solver, load_chain, sample_targets
 from hydrolek_ik.environment import environment_info
 from hydrolek_ik.model import Chain
 from hydrolek_ik.reproduce.paper import PAPER_TABLE2
-from hydrolek_ik.solvers import kinematics
+from hydrolek_ik.solvers import kinematics, recheck_pool
 from hydrolek_ik.solvers.compiled import CompiledSolver
 from hydrolek_ik.solvers.recheck import BatchRecheck, recheck_errors
 from hydrolek_ik.targets import TargetSet
@@ -297,12 +298,18 @@ def kernel_only(solver: CompiledSolver, targets: TargetSet, opts: SolveOptions) 
     """The batch driver's rounds without the re-check (wall seconds)."""
     t0 = time.perf_counter()
     r = solver._first_round(targets, solver._batch_starts(len(targets), None), opts)
-    check = BatchRecheck(solver.chain, r.positions, None, background=False)
     clock = kinematics.TickClock()
-    solver._run_rounds(
-        r, opts, None, solver._restart_source(len(targets), opts, None), check, clock
-    )
+    solver._run_rounds(r, opts, None, solver._restart_source(len(targets), opts, None), clock)
     return time.perf_counter() - t0
+
+
+def shared_recheck(chain: Chain, q: np.ndarray, targets: TargetSet) -> tuple[float, int]:
+    """The batch's re-check of answers ``q`` as ``solve_batch`` runs it: wall seconds and
+    the targets that worker processes re-checked."""
+    t0 = time.perf_counter()
+    check = BatchRecheck(chain, targets.positions, None, parallel=True)
+    check.finish(q)
+    return time.perf_counter() - t0, check.by_workers
 
 
 def fk_floor(chain: Chain, q: np.ndarray) -> float:
@@ -337,6 +344,8 @@ def throughput(
                 "kernel_1t_cpu",
                 "recheck",
                 "recheck_cpu",
+                "shared",
+                "by_workers",
                 "floor",
                 "floor_cpu",
             )
@@ -370,6 +379,9 @@ def throughput(
             recheck_errors(chain, final, large.positions, None)
             row["recheck"].append(time.perf_counter() - t0)
             row["recheck_cpu"].append(time.process_time() - c0)
+            wall, by_workers = shared_recheck(chain, final, large)
+            row["shared"].append(wall)
+            row["by_workers"].append(by_workers)
             c0 = time.process_time()
             row["floor"].append(fk_floor(chain, final))
             row["floor_cpu"].append(time.process_time() - c0)
@@ -408,10 +420,10 @@ def throughput(
     say(
         "| method | solved | verified solves/s: median (best) | CPU us/solve (all threads) | kernel rounds alone: "
         "solves/s (CPU us) | kernel compute, 1 thread: CPU us | re-check alone: solves/s (CPU us) | "
-        "re-check share of the compute | bare FK loop: us (CPU us) | cores / CPU per solve: "
+        "re-check share of the compute | re-check shared with the workers: solves/s (targets they took) | bare FK loop: us (CPU us) | cores / CPU per solve: "
         "measured / compute only |"
     )
-    say("|---|---|---|---|---|---|---|---|---|---|")
+    say("|---|---|---|---|---|---|---|---|---|---|---|")
     for label in labels:
         row = {k: float(np.median(v)) for k, v in rows[label].items()}
         verified = big / row["wall"]
@@ -436,6 +448,7 @@ def throughput(
             f"{big / row['kernel']:,.0f} ({row['kernel_cpu'] / big * 1e6:.2f}) | "
             f"{row['kernel_1t_cpu'] / big * 1e6:.2f} | "
             f"{big / row['recheck']:,.0f} ({row['recheck_cpu'] / big * 1e6:.2f}) | {100 * share:.0f} % | "
+            f"{big / row['shared']:,.0f} ({row['by_workers']:,.0f}) | "
             f"{row['floor'] / big * 1e6:.2f} ({row['floor_cpu'] / big * 1e6:.2f}) | "
             f"{projection:,.0f} / {limit:,.0f} |"
         )
@@ -452,10 +465,12 @@ def throughput(
             f"cores, its compute alone {top['compute_limit_per_s']:,.0f}/s)"
         )
     say(
-        "\nCPU us/solve counts every thread of the process (kernel threads waiting for each other "
-        "or for a descheduled peer spin in OpenMP); 'kernel compute, 1 thread' is the same rounds "
-        "on one thread (no waiting), so 'compute only' = cores / (that + the re-check) is what the "
-        "work itself allows with the re-check beside the kernels."
+        "\nCPU us/solve counts every thread of this process (kernel threads waiting for each other "
+        "or for a descheduled peer spin in OpenMP), not the re-check worker processes (their "
+        f"{recheck_pool.worker_count()} take an equal part of the re-check each, beside the calling "
+        "thread: 're-check shared'); 'kernel compute, 1 thread' is the same rounds on one thread "
+        "(no waiting), so 'compute only' = cores / (that + the re-check) is what the work itself "
+        "allows with every core busy."
     )
     return unmet, result
 

@@ -103,16 +103,15 @@ def _record_block_modes(solver: object, monkeypatch: pytest.MonkeyPatch) -> list
     return modes
 
 
-def test_large_batch_rechecked_beside_the_kernels(
+def test_large_batch_runs_parallel_blocks_after_a_serial_one(
     right_arm: Chain, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    # A first block on the calling thread, then parallel blocks; converged blocks are
-    # re-checked by the background thread while later blocks solve. Answers and errors
-    # equal the single solves'.
+    # A first block on the calling thread, then parallel blocks. Answers and errors equal
+    # the single solves' (the shared re-check itself: tests/test_recheck.py).
     solver = create_solver("lm", right_arm)
     monkeypatch.setattr(solver, "serial_seconds", 1e-6)  # every later block parallel
     modes = _record_block_modes(solver, monkeypatch)
-    count = solver.background_recheck + 17
+    count = solver.parallel_recheck + 17
     targets = sample_targets(right_arm, count, seed=9)
     batch = solver.solve_batch(targets)
     assert modes[0] and not all(modes)

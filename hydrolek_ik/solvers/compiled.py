@@ -9,7 +9,7 @@ parallel threads). :meth:`CompiledSolver.solve_batch` runs the rounds: the same 
 restarts as per-target solves (one seed for all targets, or one per target), the
 wall-clock budget between blocks, per-target times from the kernels' tick counter, and
 the Pinocchio re-check of every answer (:class:`hydrolek_ik.solvers.recheck.BatchRecheck`,
-beside the kernels on large batches).
+after the rounds, split over the calling thread and worker processes on large batches).
 
 Round kernels use :func:`hydrolek_ik.solvers.compiled_kernels.load_start` and
 :func:`~hydrolek_ik.solvers.compiled_kernels.record_attempt` around the method's attempt.
@@ -111,8 +111,8 @@ class CompiledSolver(Solver):
     #: shared 2-core machine of ``benchmarks/speed.py``, about 5 ms even at load 1.5), and
     #: a parallel block waits for every thread it woke.
     serial_seconds: ClassVar[float] = 5e-3
-    #: Batches at least this large are re-checked beside the kernels (background thread).
-    background_recheck: ClassVar[int] = 4096
+    #: Batches at least this large share their re-check with worker processes.
+    parallel_recheck: ClassVar[int] = 4096
     #: Aimed compute time of one parallel block per thread [s]: long enough that starting
     #: the threads costs little (on a loaded machine a woken thread may wait a scheduler
     #: tick, ~4 ms, before it runs, and the block waits for it), short enough to keep the
@@ -231,11 +231,12 @@ class CompiledSolver(Solver):
         (``options.timeout`` per target, summed) is checked between blocks, and targets
         whose round did not run in time end with their best answer so far and the status
         TIMEOUT. ``time_s`` of a target is its own compute time: kernel ticks over its
-        attempts, plus its share of the Pinocchio re-check (the time of the group it was
-        re-checked in over the group's size: one FK each). With T kernel threads these
-        times sum to about T times the batch's wall time, or T + 1 times when the
-        re-check ran beside the kernels (batches of :attr:`background_recheck` or more); if
-        the tick counter is unusable, each block's wall time is shared equally. Targets
+        attempts, plus its share of the Pinocchio re-check (the time of the part it was
+        re-checked in over the part's size: one FK each). Batches of
+        :attr:`parallel_recheck` targets or more are re-checked in parts, by the calling
+        thread and the ready worker processes at once
+        (:mod:`~hydrolek_ik.solvers.recheck_pool`); if the tick counter is unusable, each
+        block's wall time is shared equally. Targets
         may come with their own restart seeds (``seeds``, as :meth:`Solver.solve_batch`).
         No traces.
 
@@ -253,17 +254,11 @@ class CompiledSolver(Solver):
         restarts = self._restart_source(len(tset), opts, seeds)
         r = self._first_round(tset, self._batch_starts(len(tset), q0), opts)
         kinematics.TickClock.calibrate()  # once per process (setup does it already)
-        check = BatchRecheck(
-            self.chain,
-            r.positions,
-            tset.rotations,
-            background=len(tset) >= self.background_recheck,
-        )
         clock = kinematics.TickClock()
-        timed_out, shared = self._run_rounds(r, opts, progress, restarts, check, clock)
+        timed_out, shared = self._run_rounds(r, opts, progress, restarts, clock)
         clock.stop()
         times = clock.seconds(r.ticks.astype(np.float64)) if clock.usable else shared
-        return self._recheck_batch(r, check, timed_out, times, opts)
+        return self._recheck_batch(r, tset, timed_out, times, opts)
 
     def _restart_source(
         self, count: int, opts: SolveOptions, seeds: Sequence[int] | None
@@ -279,9 +274,10 @@ class CompiledSolver(Solver):
         count = len(tset)
         if tset.rotations is not None:
             rotations = _kernel_array(tset.rotations)
-        else:
-            rotations = np.broadcast_to(np.eye(3), (count, 3, 3)).copy()
-        starts = _kernel_array(starts)
+        else:  # never read (the kernels read rotations under ``if pose``); lazily zeroed pages
+            rotations = np.zeros((count, 3, 3))
+        # The starts of _batch_starts are fresh: copied only if a caller's are not.
+        starts = np.require(starts, np.float64, ("C_CONTIGUOUS", "WRITEABLE", "OWNDATA"))
         return BatchRound(
             block=np.empty(0, dtype=np.int64),
             attempt=0,
@@ -307,20 +303,17 @@ class CompiledSolver(Solver):
         opts: SolveOptions,
         progress: Callable[[int], None] | None,
         restarts: _Restarts,
-        check: BatchRecheck,
         clock: kinematics.TickClock,
     ) -> tuple[npt.NDArray[np.bool_], FloatArray]:
         """All attempt rounds; returns the timed-out flags and the block-shared wall times.
 
-        Targets that converge in a block are final: they go to ``check`` right away. Block
-        sizes and thread counts come from :class:`_BlockPlan`.
+        Block sizes and thread counts come from :class:`_BlockPlan`.
         """
         plan = _BlockPlan(self, clock)
         count = r.q.shape[0]
         timed_out = np.zeros(count, dtype=np.bool_)
         shared = np.zeros(count)
         deadline = time.perf_counter() + opts.timeout * max(1, count)
-        lower, upper = self.chain.lower, self.chain.upper
         for attempt in range(opts.attempts):
             active = np.flatnonzero(~r.done).astype(np.int64)
             if active.size == 0:
@@ -340,8 +333,6 @@ class CompiledSolver(Solver):
                 self._run_block(dataclasses.replace(r, block=block, attempt=attempt), serial)
                 elapsed = time.perf_counter() - t0
                 shared[block] += elapsed / block.size
-                final = block[r.done[block]]
-                check.submit(np.clip(r.q[final], lower, upper), final)
                 plan.record(block.size, int(r.ticks[block].sum()) - ticks_before, elapsed, serial)
             if timed_out.any():
                 break
@@ -366,7 +357,7 @@ class CompiledSolver(Solver):
     def _recheck_batch(
         self,
         r: BatchRound,
-        check: BatchRecheck,
+        tset: TargetSet,
         timed_out: npt.NDArray[np.bool_],
         times: FloatArray,
         opts: SolveOptions,
@@ -377,6 +368,8 @@ class CompiledSolver(Solver):
         """
         chain = self.chain
         q = np.clip(r.q, chain.lower, chain.upper)
+        parallel = len(tset) >= self.parallel_recheck
+        check = BatchRecheck(chain, r.positions, tset.rotations, parallel=parallel)
         check.finish(q)
         pos_err, ori_err = check.position_error, check.orientation_error
         success = pos_err <= opts.position_tolerance

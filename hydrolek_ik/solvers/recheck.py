@@ -2,43 +2,94 @@
 
 :func:`recheck_errors` is what :meth:`hydrolek_ik.solvers.compiled.CompiledSolver.
 solve_batch` verifies its answers with (through :class:`BatchRecheck`), independently of
-the compiled kernels: per
-configuration one ``pinocchio.forwardKinematics`` and one ``pinocchio.updateFramePlacement``
-of the tip, read through live views of the calling thread's ``Data`` into preallocated
-arrays; the position errors are then computed for all targets in one vectorised
-expression (the same sum, left to right, as :meth:`hydrolek_ik.solvers.base.Problem.error`
-of a single solve, so the values are bit-identical to it). Orientation errors take one
-``pinocchio.log3`` per target, as a single solve does.
+the compiled kernels: per configuration one ``pinocchio.framesForwardKinematics`` on the
+chain's *tip model* (:func:`~hydrolek_ik.solvers.recheck_worker.tip_model`: the chain's
+joints and its tip frame alone, whose tip is bit for bit that of ``forwardKinematics``
+plus ``updateFramePlacement`` on the chain's model), read through live views into
+preallocated arrays; the position errors are then computed for all targets in one
+vectorised expression (the same sum, left to right, as :meth:`hydrolek_ik.solvers.base.
+Problem.error` of a single solve, so the values are bit-identical to it). Orientation
+errors take one ``pinocchio.log3`` per target, as a single solve does.
 
-Pinocchio's Python calls hold the GIL, so threads cannot share this loop; it costs about
-0.7 us per position target on the machines we measured (``benchmarks/speed.py`` prints it
-beside a bare ``forwardKinematics`` loop). What :class:`BatchRecheck` does instead is run
-it beside the kernels: the compiled rounds release the GIL, so one background thread
-re-checks the targets of finished blocks while the kernel threads solve the next ones.
-On two cores that keeps both busy; a pool of re-checking processes would only pay where
-there are more cores than the kernels' threads can use while one thread re-checks.
+Pinocchio's Python calls hold the GIL, so threads cannot share this loop (about 0.45 us
+per position target here; ``benchmarks/speed.py`` prints it beside a bare
+``forwardKinematics`` loop). :class:`BatchRecheck` therefore runs it after the kernels,
+split over the calling thread and the worker processes of
+:mod:`hydrolek_ik.solvers.recheck_pool` (cores - 1 of them by default), each with its own
+GIL: on two cores the re-check of 100,000 targets takes about half the time of one
+thread. A background thread beside the kernels did worse: it shared the GIL with the
+thread that drives the kernel blocks, so each block waited for it.
 """
 
 from __future__ import annotations
 
+import itertools
+import logging
+import pickle
 import threading
 import time
-from concurrent.futures import Future, ThreadPoolExecutor
+import weakref
 
 import numpy as np
-import numpy.typing as npt
 import pinocchio as pin
 
 from hydrolek_ik.model import Chain, FloatArray
+from hydrolek_ik.solvers import recheck_pool
+from hydrolek_ik.solvers.recheck_worker import tip_loop, tip_model
+
+log = logging.getLogger(__name__)
+
+
+class TipModel:
+    """A chain's tip model, its pickled form for workers, and one ``Data`` per thread."""
+
+    _keys = itertools.count(1)
+
+    def __init__(self, chain: Chain) -> None:
+        self.model, self.tip = tip_model(chain.model, chain.tip_id)
+        self.key = next(self._keys)
+        self.payload = pickle.dumps(self.model)
+        self._local = threading.local()
+
+    @property
+    def data(self) -> pin.Data:
+        """The calling thread's ``Data`` of :attr:`model`."""
+        data = getattr(self._local, "data", None)
+        if data is None:
+            data = self._local.data = self.model.createData()
+        return data
+
+    def loop(
+        self, q: FloatArray, rotations: FloatArray | None
+    ) -> tuple[FloatArray, FloatArray | None]:
+        """``(tips (k, 3), log3 vectors (k, 3) or None)`` of ``q`` on the calling thread."""
+        tips = np.empty((q.shape[0], 3))
+        vectors = None if rotations is None else np.empty((q.shape[0], 3))
+        tip_loop(self.model, self.data, self.tip, q, tips, rotations, vectors)
+        return tips, vectors
+
+
+_TIP_MODELS: weakref.WeakKeyDictionary[Chain, TipModel] = weakref.WeakKeyDictionary()
+_TIP_LOCK = threading.Lock()
+
+
+def tip_model_of(chain: Chain) -> TipModel:
+    """The chain's :class:`TipModel`, built once per chain."""
+    with _TIP_LOCK:
+        found = _TIP_MODELS.get(chain)
+        if found is None:
+            found = _TIP_MODELS[chain] = TipModel(chain)
+        return found
 
 
 def recheck_errors(
     chain: Chain, q: FloatArray, positions: FloatArray, rotations: FloatArray | None
 ) -> tuple[FloatArray, FloatArray]:
-    """Position [m] and orientation [rad] errors of the tip at each ``q[i]`` by Pinocchio FK.
+    """Position [m] and orientation [rad] errors of the tip at each ``q[i]`` by Pinocchio FK,
+    on the calling thread.
 
     Args:
-        chain: The chain (its Pinocchio model and the calling thread's data).
+        chain: The chain.
         q: Configurations ``(N, n)``, C-contiguous float64.
         positions: Target positions ``(N, 3)`` in the base frame [m].
         rotations: Target rotations ``(N, 3, 3)``, or None for position-only targets.
@@ -47,100 +98,104 @@ def recheck_errors(
         ``(position_error (N,), orientation_error (N,))``; the orientation errors are
         NaN for position-only targets.
     """
-    model, data, tip = chain.model, chain.data, chain.tip_id
-    fk, update = pin.forwardKinematics, pin.updateFramePlacement
-    placement = data.oMf[tip]  # updated in place by updateFramePlacement
-    translation = placement.translation  # live views into data
-    count = q.shape[0]
-    tips = np.empty((count, 3))
-    ori_err = np.full(count, np.nan)
-    if rotations is None:
-        # Copied through memoryviews: slice assignment costs less than numpy's setitem.
-        out, source = tips.data.cast("B").cast("d"), translation.data
-        j = 0
-        for qi in q:
-            fk(model, data, qi)
-            update(model, data, tip)
-            out[j : j + 3] = source
-            j += 3
-    else:
-        rotation = placement.rotation
-        log3 = pin.log3
-        vectors = np.empty((count, 3))
-        for i, qi in enumerate(q):
-            fk(model, data, qi)
-            update(model, data, tip)
-            tips[i] = translation
-            vectors[i] = log3(rotations[i] @ rotation.T)
-        ori_err = _norms(vectors)
+    tips, vectors = tip_model_of(chain).loop(q, rotations)
+    ori_err = np.full(q.shape[0], np.nan) if vectors is None else _norms(vectors)
     return _norms(positions - tips), ori_err
 
 
 class BatchRecheck:
-    """Re-checks a batch's answers as their targets finish, in a background thread or at the end.
+    """Re-checks a batch's answers once its rounds are done, over the calling thread and
+    worker processes.
 
-    :meth:`submit` hands over targets whose answer is final (a converged target is never
-    attempted again); with ``background`` they are re-checked by the module's one
-    re-check thread while the caller goes on, else when :meth:`finish` runs. :meth:`finish`
-    re-checks the rest and waits for the thread. Each target's share of the re-check time
-    is that of its group (the cost per target is that of one FK, the same for all).
+    With ``parallel``, :meth:`finish` splits the targets in equal contiguous parts: one
+    per ready worker of the pool and one for the calling thread, which re-checks its part
+    while the workers do theirs. The part of a worker that fails is re-checked by the
+    caller (logged). Each target's share of the re-check time is that of its part (one FK
+    each, the same for all).
 
     Args:
         chain: The chain.
         positions: Target positions ``(N, 3)`` [m].
         rotations: Target rotations ``(N, 3, 3)`` or None (position-only).
-        background: Overlap the re-check with the caller's work.
+        parallel: Use the pool's workers (worth it for thousands of targets).
     """
 
     def __init__(
-        self, chain: Chain, positions: FloatArray, rotations: FloatArray | None, background: bool
+        self, chain: Chain, positions: FloatArray, rotations: FloatArray | None, parallel: bool
     ) -> None:
         count = positions.shape[0]
-        self.chain = chain
+        self.tip = tip_model_of(chain)
         self.positions = positions
         self.rotations = rotations
-        self.background = background
+        self.parallel = parallel
         self.position_error = np.empty(count)
         self.orientation_error = np.full(count, np.nan)
         self.seconds = np.zeros(count)
-        self._submitted = np.zeros(count, dtype=np.bool_)
-        self._futures: list[Future[None]] = []
-
-    def submit(self, q: FloatArray, indices: npt.NDArray[np.int64]) -> None:
-        """Targets ``indices`` are final with configurations ``q`` (clipped, ``(k, n)``)."""
-        if not self.background or indices.size == 0:
-            return
-        self._submitted[indices] = True
-        self._futures.append(_executor().submit(self._check, q, indices))
+        #: Targets re-checked by worker processes (the rest by the calling thread).
+        self.by_workers = 0
 
     def finish(self, q: FloatArray) -> None:
-        """Re-check every target not submitted (``q`` is all ``(N, n)``), wait for the rest."""
-        rest = np.flatnonzero(~self._submitted)
-        if rest.size:
-            self._check(q[rest] if rest.size < q.shape[0] else q, rest)
-        for future in self._futures:
-            future.result()  # re-raises an error of the background re-check
+        """Re-check every target at its configuration ``q[i]`` (``(N, n)``, clipped)."""
+        count = q.shape[0]
+        pool = recheck_pool.pool() if self.parallel and count > 1 else None
+        workers = pool.acquire(count - 1) if pool is not None else []
+        bounds = np.linspace(0, count, len(workers) + 2).astype(np.int64)
+        parts = list(itertools.pairwise(bounds.tolist()))
+        running = [
+            (w, part) for w, part in zip(workers, parts, strict=False) if self._hand(w, q, part)
+        ]
+        local = [part for part in parts[len(workers) :]]
+        local += [part for w, part in zip(workers, parts, strict=False) if w.failed]
+        for part in local:
+            self._check_here(q, part)
+        for worker, part in running:
+            self._collect(worker, q, part)
+        if pool is not None:
+            pool.release(workers)
 
-    def _check(self, q: FloatArray, indices: npt.NDArray[np.int64]) -> None:
+    def _hand(
+        self, worker: recheck_pool.RecheckWorker, q: FloatArray, part: tuple[int, int]
+    ) -> bool:
+        lo, hi = part
+        rotations = None if self.rotations is None else self.rotations[lo:hi]
+        try:
+            worker.start(self.tip.key, self.tip.payload, self.tip.tip, q[lo:hi], rotations)
+        except recheck_pool.WorkerFailed as exc:
+            log.warning("re-check worker dropped (%s); its share is re-checked here", exc)
+            return False
+        return True
+
+    def _collect(
+        self, worker: recheck_pool.RecheckWorker, q: FloatArray, part: tuple[int, int]
+    ) -> None:
+        try:
+            tips, vectors, seconds = worker.collect()
+        except recheck_pool.WorkerFailed as exc:
+            log.warning("re-check worker dropped (%s); its share is re-checked here", exc)
+            self._check_here(q, part)
+            return
+        self._store(part, tips, vectors, seconds)
+        self.by_workers += part[1] - part[0]
+
+    def _check_here(self, q: FloatArray, part: tuple[int, int]) -> None:
+        lo, hi = part
+        if hi <= lo:
+            return
         t0 = time.perf_counter()
-        rotations = None if self.rotations is None else self.rotations[indices]
-        pos, ori = recheck_errors(self.chain, q, self.positions[indices], rotations)
-        self.position_error[indices] = pos
-        self.orientation_error[indices] = ori
-        self.seconds[indices] = (time.perf_counter() - t0) / indices.size
+        rotations = None if self.rotations is None else self.rotations[lo:hi]
+        tips, vectors = self.tip.loop(np.ascontiguousarray(q[lo:hi]), rotations)
+        self._store(part, tips, vectors, time.perf_counter() - t0)
 
-
-_EXECUTOR: ThreadPoolExecutor | None = None
-_EXECUTOR_LOCK = threading.Lock()
-
-
-def _executor() -> ThreadPoolExecutor:
-    """The one background re-check thread of the process, started on first use."""
-    global _EXECUTOR
-    with _EXECUTOR_LOCK:
-        if _EXECUTOR is None:
-            _EXECUTOR = ThreadPoolExecutor(max_workers=1, thread_name_prefix="hydrolek-recheck")
-        return _EXECUTOR
+    def _store(
+        self, part: tuple[int, int], tips: FloatArray, vectors: FloatArray | None, seconds: float
+    ) -> None:
+        lo, hi = part
+        if hi <= lo:
+            return
+        self.position_error[lo:hi] = _norms(self.positions[lo:hi] - tips)
+        if vectors is not None:
+            self.orientation_error[lo:hi] = _norms(vectors)
+        self.seconds[lo:hi] = seconds / (hi - lo)
 
 
 def _norms(d: FloatArray) -> FloatArray:
@@ -149,4 +204,4 @@ def _norms(d: FloatArray) -> FloatArray:
     return np.asarray(np.sqrt(x * x + y * y + z * z), dtype=np.float64)
 
 
-__all__ = ["BatchRecheck", "recheck_errors"]
+__all__ = ["BatchRecheck", "TipModel", "recheck_errors", "tip_model_of"]

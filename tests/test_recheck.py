@@ -1,0 +1,201 @@
+"""The batch re-check: the tip model's FK, the worker processes and their failures."""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Iterator
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from hydrolek_ik.exceptions import InvalidOption
+from hydrolek_ik.model import Chain
+from hydrolek_ik.solvers import create_solver, recheck_pool
+from hydrolek_ik.solvers.compiled import CompiledSolver
+from hydrolek_ik.solvers.recheck import BatchRecheck, recheck_errors, tip_model_of
+from hydrolek_ik.targets import sample_targets
+
+CHAINS = ["right_arm", "left_arm", "planar", "panda", "ur5", "gripper", "oblique", "single"]
+
+
+def _chain(name: str, request: pytest.FixtureRequest) -> Chain:
+    if name == "gripper":
+        return request.getfixturevalue("hydrolek").chain("right_base", "right_finger_1")  # type: ignore[no-any-return]
+    return request.getfixturevalue(name)  # type: ignore[no-any-return]
+
+
+def _chain_model_tips(chain: Chain, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Tip positions and rotations by FK + updateFramePlacement on the chain's own model."""
+    model, data, tip = chain.model, chain.data, chain.tip_id
+    tips, rots = np.empty((len(q), 3)), np.empty((len(q), 3, 3))
+    for i, qi in enumerate(q):
+        pin.forwardKinematics(model, data, qi)
+        pin.updateFramePlacement(model, data, tip)
+        tips[i] = data.oMf[tip].translation
+        rots[i] = data.oMf[tip].rotation
+    return tips, rots
+
+
+def _ready_pool(size: int) -> recheck_pool.RecheckPool:
+    """A pool of ``size`` workers, all started and ready."""
+    p = recheck_pool.RecheckPool(size)
+    p.release(p.acquire(0))  # starts them
+    deadline = time.monotonic() + 120.0
+    while time.monotonic() < deadline:
+        workers = p.acquire(size)
+        p.release(workers)
+        if len(workers) == size:
+            return p
+        time.sleep(0.05)
+    p.close()
+    raise AssertionError("re-check workers did not start in 120 s")
+
+
+@pytest.fixture
+def one_worker(monkeypatch: pytest.MonkeyPatch) -> Iterator[recheck_pool.RecheckPool]:
+    """The process's pool replaced by one with a single ready worker."""
+    p = _ready_pool(1)
+    monkeypatch.setattr(recheck_pool, "pool", lambda: p)
+    yield p
+    p.close()
+
+
+@pytest.mark.parametrize("name", CHAINS)
+def test_tip_model_gives_the_chain_models_tip_bit_for_bit(
+    name: str, request: pytest.FixtureRequest
+) -> None:
+    chain = _chain(name, request)
+    tm = tip_model_of(chain)
+    assert tm.model.nq == chain.n and tm.model.nframes == 2  # universe and the tip
+    q = np.ascontiguousarray(chain.random_configurations(300, np.random.default_rng(3)))
+    tips, rots = _chain_model_tips(chain, q)
+    rotations = np.ascontiguousarray(rots[::-1])  # other tips' rotations as targets
+    got, vectors = tm.loop(q, rotations)
+    assert np.array_equal(got, tips)
+    assert vectors is not None
+    expect = np.array([pin.log3(r @ t.T) for r, t in zip(rotations, rots, strict=True)])
+    assert np.array_equal(vectors, expect)
+    np.testing.assert_allclose(got, [chain.fk(qi)[:3, 3] for qi in q], rtol=0, atol=1e-12)
+
+
+def test_recheck_errors_are_the_distances_to_the_targets(right_arm: Chain) -> None:
+    rng = np.random.default_rng(5)
+    q = np.ascontiguousarray(right_arm.random_configurations(50, rng))
+    targets = sample_targets(right_arm, 50, seed=4, orientation=True)
+    pos, ori = recheck_errors(right_arm, q, targets.positions, targets.rotations)
+    for i in range(50):
+        pose = right_arm.fk(q[i])
+        assert pos[i] == pytest.approx(
+            np.linalg.norm(targets.positions[i] - pose[:3, 3]), abs=1e-15
+        )
+        angle = np.linalg.norm(pin.log3(targets.rotations[i] @ pose[:3, :3].T))
+        assert ori[i] == pytest.approx(angle, abs=1e-12)
+    pos_only, nan = recheck_errors(right_arm, q, targets.positions, None)
+    assert np.array_equal(pos_only, pos) and np.isnan(nan).all()
+
+
+@pytest.mark.parametrize("pose", [False, True])
+def test_workers_share_the_recheck_with_the_same_bits(
+    pose: bool, right_arm: Chain, one_worker: recheck_pool.RecheckPool
+) -> None:
+    count = 5001  # odd: unequal parts
+    targets = sample_targets(right_arm, count, seed=8, orientation=pose)
+    q = np.ascontiguousarray(right_arm.random_configurations(count, np.random.default_rng(9)))
+    check = BatchRecheck(right_arm, targets.positions, targets.rotations, parallel=True)
+    check.finish(q)
+    assert check.by_workers == count // 2
+    pos, ori = recheck_errors(right_arm, q, targets.positions, targets.rotations)
+    assert np.array_equal(check.position_error, pos)
+    assert np.array_equal(check.orientation_error, ori, equal_nan=True)
+    assert np.all(check.seconds > 0)
+    # The worker keeps the model and the file: a larger second job grows the file.
+    again = BatchRecheck(right_arm, np.tile(targets.positions, (3, 1)), None, parallel=True)
+    again.finish(np.tile(q, (3, 1)))
+    assert again.by_workers == 3 * count // 2
+    assert np.array_equal(
+        again.position_error, np.tile(recheck_errors(right_arm, q, targets.positions, None)[0], 3)
+    )
+
+
+def test_a_dead_worker_is_replaced_by_the_caller(
+    right_arm: Chain, one_worker: recheck_pool.RecheckPool, caplog: pytest.LogCaptureFixture
+) -> None:
+    targets = sample_targets(right_arm, 2000, seed=2)
+    q = np.ascontiguousarray(right_arm.random_configurations(2000, np.random.default_rng(1)))
+    workers = one_worker.acquire(1)
+    workers[0]._proc.kill()
+    workers[0]._proc.wait()
+    one_worker.release(workers)
+    check = BatchRecheck(right_arm, targets.positions, None, parallel=True)
+    with caplog.at_level(logging.WARNING, logger="hydrolek_ik.solvers.recheck"):
+        check.finish(q)
+    assert check.by_workers == 0
+    assert "re-check worker dropped" in caplog.text
+    assert np.array_equal(
+        check.position_error, recheck_errors(right_arm, q, targets.positions, None)[0]
+    )
+    # The pool stopped the dead worker and starts a new one on the next demand.
+    assert one_worker.acquire(1) == []
+    assert one_worker._started == 1
+
+
+def test_a_failing_job_is_reported_and_rechecked_here(
+    right_arm: Chain, one_worker: recheck_pool.RecheckPool, caplog: pytest.LogCaptureFixture
+) -> None:
+    # A key the worker was never sent: the worker answers with an error and lives on.
+    workers = one_worker.acquire(1)
+    worker = workers[0]
+    q = np.ascontiguousarray(right_arm.random_configurations(10, np.random.default_rng(0)))
+    worker._known.add(-5)
+    worker.start(-5, b"", 0, q, None)
+    with pytest.raises(recheck_pool.WorkerFailed, match="KeyError"):
+        worker.collect()
+    one_worker.release(workers)
+    assert worker.failed  # a worker that failed once is not trusted again
+
+
+def test_worker_count_from_the_environment(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(recheck_pool.ENV, "0")
+    assert recheck_pool.worker_count() == 0
+    monkeypatch.setenv(recheck_pool.ENV, "3")
+    assert recheck_pool.worker_count() == 3
+    for bad in ("-1", "two", "1.5"):
+        monkeypatch.setenv(recheck_pool.ENV, bad)
+        with pytest.raises(InvalidOption, match=recheck_pool.ENV):
+            recheck_pool.worker_count()
+    monkeypatch.delenv(recheck_pool.ENV)
+    assert 0 <= recheck_pool.worker_count() <= 7
+
+
+def test_a_pool_of_none_rechecks_on_the_calling_thread(right_arm: Chain) -> None:
+    p = recheck_pool.RecheckPool(0)
+    assert p.acquire(4) == [] and p._started == 0
+
+
+def test_large_batch_shares_the_recheck_and_equals_single_solves(
+    right_arm: Chain, one_worker: recheck_pool.RecheckPool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    solver = create_solver("lm", right_arm)
+    assert isinstance(solver, CompiledSolver)
+    count = solver.parallel_recheck + 17
+    checks: list[BatchRecheck] = []
+
+    class Spy(BatchRecheck):
+        def finish(self, q: np.ndarray) -> None:
+            super().finish(q)
+            checks.append(self)
+
+    monkeypatch.setattr("hydrolek_ik.solvers.compiled.BatchRecheck", Spy)
+    targets = sample_targets(right_arm, count, seed=9)
+    batch = solver.solve_batch(targets)
+    assert checks[0].by_workers == count // 2
+    for i in [*range(0, count, 97), count - 1]:
+        single = solver.solve(targets[i])
+        assert bool(batch.success[i]) == single.success
+        assert batch.position_error[i] == single.position_error  # same Pinocchio sum
+        np.testing.assert_allclose(batch.q[i], single.q, rtol=0, atol=1e-12)
+    assert np.all(batch.time_s > 0)
+    small = solver.solve_batch(sample_targets(right_arm, 100, seed=1))
+    assert checks[1].by_workers == 0 and small.successes >= 98
