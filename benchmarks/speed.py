@@ -60,6 +60,7 @@ os.environ["OPENBLAS_NUM_THREADS"] = "1"
 
 import argparse
 import json
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -312,6 +313,30 @@ def shared_recheck(chain: Chain, q: np.ndarray, targets: TargetSet) -> tuple[flo
     return time.perf_counter() - t0, check.by_workers
 
 
+_SPIN = "import time\nt = time.perf_counter()\nx = 0\nfor i in range(3_000_000):\n    x += i * i\nprint(time.perf_counter() - t)"
+
+
+def parallel_check() -> str:
+    """What two cores give now: a fixed Python loop in one process, then in two at once.
+
+    On a shared (virtual) machine the second core is not always a whole core; this says
+    how much of one it was while the batches ran (1.00: two cores' worth)."""
+
+    def run(count: int) -> list[float]:
+        procs = [
+            subprocess.Popen([sys.executable, "-c", _SPIN], stdout=subprocess.PIPE, text=True)
+            for _ in range(count)
+        ]
+        return [float(p.communicate()[0]) for p in procs]
+
+    alone = run(1)[0]
+    both = run(2)
+    return (
+        f"two-core check: a loop alone {alone:.2f} s, two at once {both[0]:.2f} / {both[1]:.2f} s "
+        f"(parallel efficiency {alone / max(both):.2f})"
+    )
+
+
 def fk_floor(chain: Chain, q: np.ndarray) -> float:
     """A bare ``pinocchio.forwardKinematics`` loop over ``q`` (seconds)."""
     model, data, fk = chain.model, chain.data, pin.forwardKinematics
@@ -319,6 +344,40 @@ def fk_floor(chain: Chain, q: np.ndarray) -> float:
     for qi in q:
         fk(model, data, qi)
     return time.perf_counter() - t0
+
+
+def diagnose(
+    chain: Chain,
+    solver: CompiledSolver,
+    large: TargetSet,
+    opts: SolveOptions,
+    final: np.ndarray,
+    row: dict[str, list[float]],
+) -> None:
+    """Section 5's parts of one batch: the kernel rounds (all threads, one thread), the
+    re-check (one thread, shared with the workers) and the bare FK floor."""
+    c0 = time.process_time()
+    row["kernel"].append(kernel_only(solver, large, opts))
+    row["kernel_cpu"].append(time.process_time() - c0)
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)  # the compute alone: no thread waits, no spinning
+    try:
+        c0 = time.process_time()
+        kernel_only(solver, large, opts)
+        row["kernel_1t_cpu"].append(time.process_time() - c0)
+    finally:
+        numba.set_num_threads(threads)
+    c0 = time.process_time()
+    t0 = time.perf_counter()
+    recheck_errors(chain, final, large.positions, None)
+    row["recheck"].append(time.perf_counter() - t0)
+    row["recheck_cpu"].append(time.process_time() - c0)
+    wall, by_workers = shared_recheck(chain, final, large)
+    row["shared"].append(wall)
+    row["by_workers"].append(by_workers)
+    c0 = time.process_time()
+    row["floor"].append(fk_floor(chain, final))
+    row["floor_cpu"].append(time.process_time() - c0)
 
 
 def throughput(
@@ -329,6 +388,8 @@ def throughput(
     labels = ("state-space:tuned", "lm")
     solvers = {label: make(chain, label) for label in labels}
     large = sample_targets(chain, big, seed=0)
+    ready = recheck_pool.pool().warm_up()  # the first large batch must not re-check alone
+    say(f"# {ready} re-check worker process(es) ready; {parallel_check()}")
     for solver in solvers.values():
         solver.solve_batch(targets, options=opts)
         solver.solve_batch(TargetSet(large.positions[:5000]), options=opts)
@@ -354,38 +415,21 @@ def throughput(
     }
     successes = {}
     for rep in range(repeats):
-        for label in labels if rep % 2 == 0 else labels[::-1]:
-            solver = solvers[label]
-            small[label].append(len(targets) / time_batch(solver, targets, opts)["wall"])
-            b = time_batch(solver, large, opts)
+        order = labels if rep % 2 == 0 else labels[::-1]
+        # The head-to-head first, the two methods back to back (pairs see the same machine).
+        for label in order:
+            small[label].append(len(targets) / time_batch(solvers[label], targets, opts)["wall"])
+        finals = {}
+        for label in order:
+            b = time_batch(solvers[label], large, opts)
             successes[label] = int(b["success"].sum())
-            row = rows[label]
-            row["wall"].append(b["wall"])
-            row["cpu"].append(b["cpu"])
-            c0 = time.process_time()
-            row["kernel"].append(kernel_only(solver, large, opts))
-            row["kernel_cpu"].append(time.process_time() - c0)
-            threads = numba.get_num_threads()
-            numba.set_num_threads(1)  # the compute alone: no thread waits, no spinning
-            try:
-                c0 = time.process_time()
-                kernel_only(solver, large, opts)
-                row["kernel_1t_cpu"].append(time.process_time() - c0)
-            finally:
-                numba.set_num_threads(threads)
-            final = np.ascontiguousarray(b["q"])  # the answers the batch re-checked
-            c0 = time.process_time()
-            t0 = time.perf_counter()
-            recheck_errors(chain, final, large.positions, None)
-            row["recheck"].append(time.perf_counter() - t0)
-            row["recheck_cpu"].append(time.process_time() - c0)
-            wall, by_workers = shared_recheck(chain, final, large)
-            row["shared"].append(wall)
-            row["by_workers"].append(by_workers)
-            c0 = time.process_time()
-            row["floor"].append(fk_floor(chain, final))
-            row["floor_cpu"].append(time.process_time() - c0)
+            rows[label]["wall"].append(b["wall"])
+            rows[label]["cpu"].append(b["cpu"])
+            finals[label] = np.ascontiguousarray(b["q"])  # the answers the batch re-checked
+        for label in order:  # then where the time goes
+            diagnose(chain, solvers[label], large, opts, finals[label], rows[label])
         say(f"# throughput repeat {rep + 1}/{repeats} done (load {load()})")
+    say(f"# at the end: {parallel_check()}")
     cores = os.cpu_count() or 1
     say(
         f"\n## 4. state-space:tuned (ours) against lm, solve_batch at 1 mm, {repeats} interleaved repeats\n"
@@ -398,14 +442,18 @@ def throughput(
     ):
         count = len(targets) if name == "small" else big
         ss, lm = np.median(values["state-space:tuned"]), np.median(values["lm"])
-        wins = sum(a > b for a, b in zip(values["state-space:tuned"], values["lm"], strict=True))
+        pairs = [a / b for a, b in zip(values["state-space:tuned"], values["lm"], strict=True)]
+        wins = sum(r > 1.0 for r in pairs)
         say(
             f"- {count} targets: state-space:tuned {ss:,.0f}/s, lm {lm:,.0f}/s (medians; repeats: "
             f"{', '.join(f'{v:,.0f}' for v in values['state-space:tuned'])} | "
-            f"{', '.join(f'{v:,.0f}' for v in values['lm'])}); ratio {ss / lm:.2f}, state-space faster in {wins} of {repeats}"
+            f"{', '.join(f'{v:,.0f}' for v in values['lm'])}); ratio {ss / lm:.2f}, state-space faster in {wins} of {repeats}; "
+            f"per-repeat ratios (back-to-back pairs) {', '.join(f'{r:.2f}' for r in pairs)}, median {np.median(pairs):.2f}"
         )
         result[f"ss_over_lm_{name}"] = {
             "ratio": ss / lm,
+            "paired_ratios": pairs,
+            "paired_median": float(np.median(pairs)),
             "wins": wins,
             "ss": values["state-space:tuned"],
             "lm": values["lm"],

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import logging
-import time
 from collections.abc import Iterator
 
 import numpy as np
@@ -41,16 +40,10 @@ def _chain_model_tips(chain: Chain, q: np.ndarray) -> tuple[np.ndarray, np.ndarr
 def _ready_pool(size: int) -> recheck_pool.RecheckPool:
     """A pool of ``size`` workers, all started and ready."""
     p = recheck_pool.RecheckPool(size)
-    p.release(p.acquire(0))  # starts them
-    deadline = time.monotonic() + 120.0
-    while time.monotonic() < deadline:
-        workers = p.acquire(size)
-        p.release(workers)
-        if len(workers) == size:
-            return p
-        time.sleep(0.05)
-    p.close()
-    raise AssertionError("re-check workers did not start in 120 s")
+    if p.warm_up(timeout=120.0) != size:
+        p.close()
+        raise AssertionError("re-check workers did not start in 120 s")
+    return p
 
 
 @pytest.fixture
@@ -172,6 +165,7 @@ def test_worker_count_from_the_environment(monkeypatch: pytest.MonkeyPatch) -> N
 def test_a_pool_of_none_rechecks_on_the_calling_thread(right_arm: Chain) -> None:
     p = recheck_pool.RecheckPool(0)
     assert p.acquire(4) == [] and p._started == 0
+    assert p.warm_up(timeout=0.1) == 0
 
 
 def test_large_batch_shares_the_recheck_and_equals_single_solves(
@@ -199,3 +193,35 @@ def test_large_batch_shares_the_recheck_and_equals_single_solves(
     assert np.all(batch.time_s > 0)
     small = solver.solve_batch(sample_targets(right_arm, 100, seed=1))
     assert checks[1].by_workers == 0 and small.successes >= 98
+
+
+def test_a_worker_that_does_not_answer_in_time_is_killed(
+    right_arm: Chain, one_worker: recheck_pool.RecheckPool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(recheck_pool, "MIN_JOB_SECONDS", 1e-4)
+    monkeypatch.setattr(recheck_pool, "SECONDS_PER_CONFIGURATION", 0.0)
+    targets = sample_targets(right_arm, 20000, seed=3)
+    q = np.ascontiguousarray(right_arm.random_configurations(20000, np.random.default_rng(3)))
+    workers = one_worker.acquire(1)
+    worker = workers[0]
+    tm = tip_model_of(right_arm)
+    worker.start(tm.key, tm.payload, tm.tip, q, None)
+    with pytest.raises(recheck_pool.WorkerFailed, match="no answer"):
+        worker.collect()  # 20,000 FKs take milliseconds, the allowance is 0.1 ms
+    assert worker.failed and worker._proc.wait(timeout=10) != 0
+    one_worker.release(workers)
+    check = BatchRecheck(right_arm, targets.positions, None, parallel=True)
+    check.finish(q)  # the pool has no ready worker now: all here
+    assert check.by_workers == 0
+    assert np.array_equal(
+        check.position_error, recheck_errors(right_arm, q, targets.positions, None)[0]
+    )
+
+
+def test_workers_still_starting_leave_the_batch_to_the_caller(right_arm: Chain) -> None:
+    p = recheck_pool.RecheckPool(1)
+    try:
+        assert p.acquire(1) == []  # started now, ready in a few tenths of a second
+        assert p._started == 1
+    finally:
+        p.close()

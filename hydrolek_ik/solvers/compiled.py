@@ -367,7 +367,7 @@ class CompiledSolver(Solver):
         Each target's ``time`` gains its share of the re-check's time.
         """
         chain = self.chain
-        q = np.clip(r.q, chain.lower, chain.upper)
+        q = np.clip(r.q, chain.lower, chain.upper, out=r.q)  # the round's own array
         parallel = len(tset) >= self.parallel_recheck
         check = BatchRecheck(chain, r.positions, tset.rotations, parallel=parallel)
         check.finish(q)

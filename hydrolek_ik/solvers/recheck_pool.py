@@ -17,6 +17,7 @@ by default one less than the cores this process may use, at most 7. Workers need
 from __future__ import annotations
 
 import atexit
+import logging
 import mmap
 import os
 import select
@@ -24,6 +25,7 @@ import subprocess
 import sys
 import tempfile
 import threading
+import time
 from pathlib import Path
 from typing import IO, NoReturn
 
@@ -43,6 +45,7 @@ from hydrolek_ik.solvers.recheck_worker import (
     job_layout,
 )
 
+log = logging.getLogger(__name__)
 WORKER = Path(__file__).with_name("recheck_worker.py")
 ENV = "HYDROLEK_IK_RECHECK_WORKERS"
 #: Longest a worker may take per configuration before it is given up [s] (it needs ~1 us).
@@ -87,6 +90,13 @@ class RecheckWorker:
             self.ready.set()
         else:
             self.failed = True
+            log.warning(
+                "a re-check worker did not start (%s exited with code %s); batches re-check "
+                "on the calling thread (set %s=0 to not try)",
+                WORKER.name,
+                self._proc.poll(),
+                ENV,
+            )
 
     # ------------------------------------------------------------------ jobs
     def start(
@@ -220,6 +230,20 @@ class RecheckPool:
                     break
                 self._started += 1
             return taken
+
+    def warm_up(self, timeout: float = 60.0) -> int:
+        """Start the pool's workers and wait (at most ``timeout`` s) until they are ready.
+
+        Batches use only ready workers, so the first large batch of a process re-checks
+        alone; call this first where that batch is timed. Returns the ready workers.
+        """
+        deadline = time.monotonic() + timeout
+        while True:
+            workers = self.acquire(self.size)
+            self.release(workers)
+            if len(workers) >= self.size or time.monotonic() > deadline:
+                return len(workers)
+            time.sleep(0.02)
 
     def release(self, workers: list[RecheckWorker]) -> None:
         """Workers back from a batch (failed ones are stopped)."""
