@@ -171,18 +171,39 @@ def state_space_iterations(  # type: ignore[no-untyped-def]
 
     ``state`` (:func:`attempt_state_size`, :func:`split_state`) holds what the attempt
     carries between chunks besides ``x``. With ``first == 0`` the attempt starts: ``x``
-    and the counters are reset here (``x = 0``, no best, no cell).
+    and the counters are reset here (``x = 0``, no best, no cell). The iterations run in
+    :func:`_iterations_on`, without reference counting, as a batch chunk's do.
     """
     n = q.shape[0]
     dim = table.shape[2]
     counters, memory = split_state(state, n, dim)
+    method = (
+        table, joints, edges, counts, strides, a, c, a_zero, a_diagonal, c_diagonal, before,
+        stall_limit, patience, secant, keep,
+    )  # fmt: skip
+    return _iterations_on(
+        q, target_pos, target_rot, pose, geometry, method, tol_p, tol_r, x, counters,
+        memory, first, last, max_iter, trace, state_space_work(n, dim),
+    )  # fmt: skip
+
+
+@jit_counting_free
+def _iterations_on(  # type: ignore[no-untyped-def]
+    q, target_pos, target_rot, pose, geometry, method, tol_p, tol_r, x, counters, memory,
+    first, last, max_iter, trace, work,
+):  # fmt: skip
+    """:func:`state_space_iterations` on the scratch its caller allocated (no reference
+    counting: :data:`~hydrolek_ik.solvers.kinematics.jit_counting_free`; no allocation)."""
+    (
+        table, joints, edges, counts, strides, a, c, a_zero, a_diagonal, c_diagonal, before,
+        stall_limit, patience, secant, keep,
+    ) = method  # fmt: skip
     if first == 0:
         start_attempt(x, counters)
     return state_space_steps(
         q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
         a_zero, a_diagonal, c_diagonal, before, (stall_limit, patience, secant, keep), tol_p,
-        tol_r, x, counters, memory, first, last, max_iter, trace, False,
-        state_space_work(n, dim),
+        tol_r, x, counters, memory, first, last, max_iter, trace, False, work,
     )  # fmt: skip
 
 
