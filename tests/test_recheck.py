@@ -225,3 +225,20 @@ def test_workers_still_starting_leave_the_batch_to_the_caller(right_arm: Chain) 
         assert p._started == 1
     finally:
         p.close()
+
+
+def test_an_error_while_a_worker_runs_leaves_it_untrusted(
+    right_arm: Chain, one_worker: recheck_pool.RecheckPool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    targets = sample_targets(right_arm, 3000, seed=6)
+    q = np.ascontiguousarray(right_arm.random_configurations(3000, np.random.default_rng(6)))
+
+    def interrupted(self: BatchRecheck, q: np.ndarray, part: tuple[int, int]) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(BatchRecheck, "_check_here", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        BatchRecheck(right_arm, targets.positions, None, parallel=True).finish(q)
+    # Its answer was never read: the pool drops it rather than read it as the next one's.
+    assert one_worker.acquire(1) == []
+    assert one_worker._started == 1  # a fresh one, starting

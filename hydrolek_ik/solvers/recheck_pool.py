@@ -135,6 +135,11 @@ class RecheckWorker:
         tips, vectors = self._views(k, nq, pose)[2:]
         return tips.copy(), (vectors.copy() if pose else None), float(seconds)
 
+    def abandon(self) -> None:
+        """Mark the worker failed if a job is still running (its answer was never read)."""
+        if self._pending is not None:
+            self.failed = True
+
     def close(self) -> None:
         """Stop the process (asked, then killed after a second) and release the file."""
         try:
