@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import logging
+import time
 from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -242,3 +244,20 @@ def test_an_error_while_a_worker_runs_leaves_it_untrusted(
     # Its answer was never read: the pool drops it rather than read it as the next one's.
     assert one_worker.acquire(1) == []
     assert one_worker._started == 1  # a fresh one, starting
+
+
+def test_workers_that_cannot_start_are_given_up(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
+    broken = tmp_path / "broken_worker.py"
+    broken.write_text("raise SystemExit(3)\n")
+    monkeypatch.setattr(recheck_pool, "WORKER", broken)
+    p = recheck_pool.RecheckPool(1)
+    deadline = time.monotonic() + 60.0
+    with caplog.at_level(logging.WARNING, logger="hydrolek_ik.solvers.recheck_pool"):
+        while p.size and time.monotonic() < deadline:
+            assert p.acquire(1) == []
+            time.sleep(0.05)
+    assert p.size == 0 and p._failed_starts == recheck_pool.MAX_FAILED_STARTS
+    assert "did not start" in caplog.text and "exited with code 3" in caplog.text
+    assert p.acquire(1) == [] and p._started == 0  # no more attempts

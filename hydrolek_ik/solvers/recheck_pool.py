@@ -17,6 +17,7 @@ by default one less than the cores this process may use, at most 7. Workers need
 from __future__ import annotations
 
 import atexit
+import contextlib
 import logging
 import mmap
 import os
@@ -52,6 +53,8 @@ ENV = "HYDROLEK_IK_RECHECK_WORKERS"
 SECONDS_PER_CONFIGURATION = 1e-3
 #: ... and at least this long per job [s].
 MIN_JOB_SECONDS = 10.0
+#: Workers that never became ready after which a pool stops starting them.
+MAX_FAILED_STARTS = 3
 
 
 class WorkerFailed(RuntimeError):
@@ -90,6 +93,8 @@ class RecheckWorker:
             self.ready.set()
         else:
             self.failed = True
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                self._proc.wait(timeout=1.0)  # for its exit code
             log.warning(
                 "a re-check worker did not start (%s exited with code %s); batches re-check "
                 "on the calling thread (set %s=0 to not try)",
@@ -217,13 +222,23 @@ class RecheckPool:
         self._lock = threading.Lock()
         self._idle: list[RecheckWorker] = []
         self._started = 0
+        self._failed_starts = 0
 
     def acquire(self, wanted: int) -> list[RecheckWorker]:
-        """Up to ``wanted`` ready workers (maybe none); starts the pool's missing workers."""
+        """Up to ``wanted`` ready workers (maybe none); starts the pool's missing workers.
+
+        After :data:`MAX_FAILED_STARTS` workers that never became ready, it stops
+        starting them (this interpreter cannot run the worker program).
+        """
         with self._lock:
             for worker in [w for w in self._idle if w.failed]:
                 self._idle.remove(worker)
                 self._drop(worker)
+                if not worker.ready.is_set():
+                    self._failed_starts += 1
+            if self._failed_starts >= MAX_FAILED_STARTS and self.size > self._started:
+                log.warning("re-check workers do not start; batches re-check on the calling thread")
+                self.size = self._started
             taken = [w for w in self._idle if w.ready.is_set() and not w.failed][:wanted]
             for worker in taken:
                 self._idle.remove(worker)
