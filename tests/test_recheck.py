@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import os
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -234,6 +235,8 @@ def test_an_error_while_a_worker_runs_leaves_it_untrusted(
 ) -> None:
     targets = sample_targets(right_arm, 3000, seed=6)
     q = np.ascontiguousarray(right_arm.random_configurations(3000, np.random.default_rng(6)))
+    (old,) = one_worker.acquire(1)
+    one_worker.release([old])
 
     def interrupted(self: BatchRecheck, q: np.ndarray, part: tuple[int, int]) -> None:
         raise KeyboardInterrupt
@@ -241,9 +244,50 @@ def test_an_error_while_a_worker_runs_leaves_it_untrusted(
     monkeypatch.setattr(BatchRecheck, "_check_here", interrupted)
     with pytest.raises(KeyboardInterrupt):
         BatchRecheck(right_arm, targets.positions, None, parallel=True).finish(q)
-    # Its answer was never read: the pool drops it rather than read it as the next one's.
-    assert one_worker.acquire(1) == []
-    assert one_worker._started == 1  # a fresh one, starting
+    # Its answer was never read: the pool stopped it rather than read that answer as the
+    # next job's, and starts a fresh one in its place on the next demand.
+    assert old.failed and old._proc.poll() is not None
+    assert one_worker._started == 0
+    assert one_worker.acquire(1) == []  # the fresh one is still starting
+    assert one_worker._started == 1 and old not in one_worker._idle
+
+
+def test_a_second_job_before_the_first_is_read_is_refused(
+    right_arm: Chain, one_worker: recheck_pool.RecheckPool
+) -> None:
+    (worker,) = one_worker.acquire(1)
+    tm = tip_model_of(right_arm)
+    q = np.ascontiguousarray(right_arm.random_configurations(10, np.random.default_rng(2)))
+    worker.start(tm.key, tm.payload, tm.tip, q, None)
+    with pytest.raises(recheck_pool.WorkerFailed, match="still running"):
+        worker.start(tm.key, tm.payload, tm.tip, q, None)
+    one_worker.release([worker])
+    assert worker.failed
+
+
+def test_no_interpreter_no_workers(
+    monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
+    monkeypatch.setattr(recheck_pool.sys, "executable", "")
+    p = recheck_pool.RecheckPool(2)
+    with caplog.at_level(logging.WARNING, logger="hydrolek_ik.solvers.recheck_pool"):
+        assert p.acquire(2) == []
+    assert p.size == 0 and p._started == 0 and "cannot start" in caplog.text
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork")
+def test_a_forked_child_lets_go_of_the_parents_workers(
+    one_worker: recheck_pool.RecheckPool,
+) -> None:
+    (worker,) = one_worker.acquire(1)
+    one_worker.release([worker])
+    pid = os.fork()
+    if pid == 0:  # the child: the at-fork handler has closed its copies of the pipes
+        ok = worker._proc.stdin is not None and worker._proc.stdin.closed and worker.failed
+        os._exit(0 if ok else 1)
+    _, status = os.waitpid(pid, 0)
+    assert os.waitstatus_to_exitcode(status) == 0
+    assert not worker.failed and worker._proc.poll() is None  # the parent's is untouched
 
 
 def test_workers_that_cannot_start_are_given_up(
@@ -261,3 +305,21 @@ def test_workers_that_cannot_start_are_given_up(
     assert p.size == 0 and p._failed_starts == recheck_pool.MAX_FAILED_STARTS
     assert "did not start" in caplog.text and "exited with code 3" in caplog.text
     assert p.acquire(1) == [] and p._started == 0  # no more attempts
+
+
+def test_a_bad_worker_count_fails_a_large_batch_before_its_rounds(
+    right_arm: Chain, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    solver = create_solver("lm", right_arm)
+    assert isinstance(solver, CompiledSolver)
+    monkeypatch.setattr(recheck_pool, "_POOL", None)
+    monkeypatch.setenv(recheck_pool.ENV, "many")
+    rounds: list[int] = []
+    monkeypatch.setattr(solver, "_run_rounds", lambda *a: rounds.append(1))
+    targets = sample_targets(right_arm, solver.parallel_recheck, seed=0)
+    with pytest.raises(InvalidOption, match="HYDROLEK_IK_RECHECK_WORKERS"):
+        solver.solve_batch(targets)
+    assert rounds == []
+    # Small batches never use the pool: the variable is not read for them.
+    small = create_solver("lm", right_arm).solve_batch(sample_targets(right_arm, 50, seed=0))
+    assert small.successes >= 49

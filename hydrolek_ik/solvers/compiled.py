@@ -32,7 +32,7 @@ import numpy.typing as npt
 from hydrolek_ik.exceptions import InvalidOption
 from hydrolek_ik.model import FloatArray
 from hydrolek_ik.results import STATUS_CODES, BatchResult, Result, Status
-from hydrolek_ik.solvers import kinematics
+from hydrolek_ik.solvers import kinematics, recheck_pool
 from hydrolek_ik.solvers.base import Attempt, Problem, SolveOptions, Solver, as_target_set
 from hydrolek_ik.solvers.compiled_kernels import clip_in_place, packed_limits
 from hydrolek_ik.solvers.lean_solve import solve_lean
@@ -251,6 +251,8 @@ class CompiledSolver(Solver):
         if not isinstance(opts, SolveOptions):
             raise InvalidOption(f"options must be SolveOptions; got {type(opts).__name__}")
         self.require_target_kind(tset.has_orientation)
+        if len(tset) >= self.parallel_recheck:
+            recheck_pool.pool()  # a bad HYDROLEK_IK_RECHECK_WORKERS fails before the rounds
         restarts = self._restart_source(len(tset), opts, seeds)
         r = self._first_round(tset, self._batch_starts(len(tset), q0), opts)
         kinematics.TickClock.calibrate()  # once per process (setup does it already)

@@ -139,19 +139,25 @@ class BatchRecheck:
         count = q.shape[0]
         pool = recheck_pool.pool() if self.parallel and count > 1 else None
         workers = pool.acquire(count - 1) if pool is not None else []
-        bounds = np.linspace(0, count, len(workers) + 2).astype(np.int64)
+        try:
+            self._share(q, workers)
+        finally:
+            for worker in workers:
+                worker.abandon()  # a job left running (an exception here) is not trusted
+            if pool is not None:
+                pool.release(workers)
+
+    def _share(self, q: FloatArray, workers: list[recheck_pool.RecheckWorker]) -> None:
+        """Equal contiguous parts: one per worker, the last here; then the workers' answers."""
+        bounds = np.linspace(0, q.shape[0], len(workers) + 2).astype(np.int64)
         parts = list(itertools.pairwise(bounds.tolist()))
-        running = [
-            (w, part) for w, part in zip(workers, parts, strict=False) if self._hand(w, q, part)
-        ]
-        local = [part for part in parts[len(workers) :]]
-        local += [part for w, part in zip(workers, parts, strict=False) if w.failed]
+        handed = list(zip(workers, parts, strict=False))
+        running = [(w, part) for w, part in handed if self._hand(w, q, part)]
+        local = parts[len(workers) :] + [part for w, part in handed if w.failed]
         for part in local:
             self._check_here(q, part)
         for worker, part in running:
             self._collect(worker, q, part)
-        if pool is not None:
-            pool.release(workers)
 
     def _hand(
         self, worker: recheck_pool.RecheckWorker, q: FloatArray, part: tuple[int, int]

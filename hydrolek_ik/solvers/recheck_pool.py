@@ -21,12 +21,13 @@ import contextlib
 import logging
 import mmap
 import os
-import select
+import selectors
 import subprocess
 import sys
 import tempfile
 import threading
 import time
+import weakref
 from pathlib import Path
 from typing import IO, NoReturn
 
@@ -39,6 +40,7 @@ from hydrolek_ik.solvers.recheck_worker import (
     HEADER,
     JOB,
     MAP,
+    MESSAGE_BYTES,
     MODEL,
     QUIT,
     REPLY,
@@ -55,6 +57,8 @@ SECONDS_PER_CONFIGURATION = 1e-3
 MIN_JOB_SECONDS = 10.0
 #: Workers that never became ready after which a pool stops starting them.
 MAX_FAILED_STARTS = 3
+#: A shared file grown past this is shrunk back to it after the job [bytes].
+KEEP_BYTES = 64 << 20
 
 
 class WorkerFailed(RuntimeError):
@@ -62,46 +66,76 @@ class WorkerFailed(RuntimeError):
 
 
 class RecheckWorker:
-    """One worker process, its shared file, and the tip models it has been sent."""
+    """One worker process, its shared file, and the tip models it has been sent.
+
+    Used by one thread at a time (the pool lends it to one batch); :meth:`start` and
+    :meth:`collect` turn every failure of the worker or of the pipe into
+    :class:`WorkerFailed`, after which the worker is not used again.
+    """
 
     def __init__(self) -> None:
+        if (
+            getattr(sys, "frozen", False)
+            or not sys.executable
+            or not os.path.isfile(sys.executable)
+        ):
+            raise OSError(f"no Python interpreter to run {WORKER.name} with ({sys.executable!r})")
         self._file, self._fd = _anonymous_file()
         self._map: mmap.mmap | None = None
         self._size = 0
         self._known: set[int] = set()
-        self._pending: tuple[int, int, bool] | None = None  # k, nq, pose of the job running
+        self._seq = 0
+        self._pending: tuple[int, int, int, bool] | None = None  # seq, k, nq, pose of the job
         self.failed = False
+        self._closing = False
         self.ready = threading.Event()
-        self._proc = subprocess.Popen(
-            [sys.executable, str(WORKER)],
-            stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE,
-            bufsize=0,
-            pass_fds=(self._fd,),
-            close_fds=True,
-        )
-        threading.Thread(
-            target=self._await_banner, name="hydrolek-recheck-start", daemon=True
-        ).start()
+        try:
+            self._proc = subprocess.Popen(
+                [sys.executable, str(WORKER)],
+                stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE,
+                bufsize=0,
+                pass_fds=(self._fd,),
+                close_fds=True,
+                start_new_session=True,  # a terminal's Ctrl-C is the caller's, not the workers'
+            )
+        except BaseException:
+            self._file.close()
+            raise
+        self._selector = selectors.DefaultSelector()  # any descriptor number (not select())
+        try:
+            self._selector.register(self._stdout().fileno(), selectors.EVENT_READ)
+            self._starter = threading.Thread(
+                target=self._await_banner, name="hydrolek-recheck-start", daemon=True
+            )
+            self._starter.start()
+        except BaseException:
+            self._proc.kill()
+            self._closing = True
+            self._release()
+            raise
+        _LIVE.add(self)
 
     def _await_banner(self) -> None:
         try:
             banner = self._read(len(BANNER), timeout=120.0)
-        except WorkerFailed:
+        except (WorkerFailed, OSError, ValueError):
             banner = b""
         if banner == BANNER:
             self.ready.set()
-        else:
-            self.failed = True
-            with contextlib.suppress(subprocess.TimeoutExpired):
-                self._proc.wait(timeout=1.0)  # for its exit code
-            log.warning(
-                "a re-check worker did not start (%s exited with code %s); batches re-check "
-                "on the calling thread (set %s=0 to not try)",
-                WORKER.name,
-                self._proc.poll(),
-                ENV,
-            )
+            return
+        self.failed = True
+        if self._closing:
+            return
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            self._proc.wait(timeout=1.0)  # for its exit code
+        log.warning(
+            "a re-check worker did not start (%s exited with code %s); batches re-check "
+            "on the calling thread (set %s=0 to not try)",
+            WORKER.name,
+            self._proc.poll(),
+            ENV,
+        )
 
     # ------------------------------------------------------------------ jobs
     def start(
@@ -110,35 +144,53 @@ class RecheckWorker:
         """Hand over configurations ``q`` ``(k, nq)`` (and target rotations) of tip model ``key``."""
         k, nq = q.shape
         pose = rotations is not None
+        if self._pending is not None:
+            self._fail("a job is still running (its answer was never read)")
         try:
             if key not in self._known:
-                self._send(HEADER.pack(MODEL, key, len(payload), tip) + payload)
+                self._send(HEADER.pack(MODEL, key, len(payload), tip, 0) + payload)
                 self._known.add(key)
             self._reserve(job_bytes(k, nq, pose))
             q_view, rot_view = self._views(k, nq, pose)[:2]
             q_view[...] = q
             if rotations is not None:
                 rot_view[...] = rotations
-            self._send(HEADER.pack(JOB, key, k, int(pose)))
-        except OSError as exc:
-            self._fail(f"could not hand over a job: {exc}")
-        self._pending = (k, nq, pose)
+            del q_view, rot_view
+            self._seq += 1
+            self._pending = (self._seq, k, nq, pose)
+            self._send(HEADER.pack(JOB, key, k, int(pose), self._seq))
+        except WorkerFailed:
+            raise
+        except Exception as exc:  # the pipe, the file, the mapping
+            self._fail(f"could not hand over a job: {type(exc).__name__}: {exc}")
 
     def collect(self) -> tuple[FloatArray, FloatArray | None, float]:
         """The running job's ``(tips (k, 3), vectors (k, 3) or None, seconds)``."""
         if self._pending is None:
             raise WorkerFailed("no job is running")
-        k, nq, pose = self._pending
-        self._pending = None
-        wait = max(MIN_JOB_SECONDS, SECONDS_PER_CONFIGURATION * k)
-        count, seconds = REPLY.unpack(self._read(REPLY.size, timeout=wait))
-        if count < 0:
-            message = self._read(int(seconds), timeout=1.0).decode(errors="replace")
-            self._fail(f"the worker's job failed: {message}")
-        if count != k:
-            self._fail(f"the worker answered for {count} configurations, not {k}")
-        tips, vectors = self._views(k, nq, pose)[2:]
-        return tips.copy(), (vectors.copy() if pose else None), float(seconds)
+        seq, k, nq, pose = self._pending
+        try:
+            wait = max(MIN_JOB_SECONDS, SECONDS_PER_CONFIGURATION * k)
+            got, count, nbytes, seconds = REPLY.unpack(self._read(REPLY.size, timeout=wait))
+            if got != seq:
+                self._fail(f"a reply to job {got} came for job {seq}")
+            if count < 0:
+                size = min(max(nbytes, 0), MESSAGE_BYTES)
+                message = self._read(size, timeout=1.0).decode(errors="replace")
+                self._fail(f"the worker's job failed: {message}")
+            if count != k:
+                self._fail(f"the worker answered for {count} configurations, not {k}")
+            tips, vectors = self._views(k, nq, pose)[2:]
+            answer = tips.copy(), (vectors.copy() if pose else None), float(seconds)
+            del tips, vectors
+        except WorkerFailed:
+            raise
+        except Exception as exc:
+            self._fail(f"could not read the answer: {type(exc).__name__}: {exc}")
+        self._pending = None  # read in full: the next reply is the next job's
+        if self._size > KEEP_BYTES:
+            self._shrink()
+        return answer
 
     def abandon(self) -> None:
         """Mark the worker failed if a job is still running (its answer was never read)."""
@@ -147,17 +199,38 @@ class RecheckWorker:
 
     def close(self) -> None:
         """Stop the process (asked, then killed after a second) and release the file."""
+        self._closing = True
         try:
             if self._proc.poll() is None and self._proc.stdin is not None:
-                self._proc.stdin.write(HEADER.pack(QUIT, 0, 0, 0))
-                self._proc.stdin.close()
+                self._send(HEADER.pack(QUIT, 0, 0, 0, 0))
         except OSError:
             pass
+        if self._proc.stdin is not None:
+            with contextlib.suppress(OSError):
+                self._proc.stdin.close()
         try:
             self._proc.wait(timeout=1.0)
         except subprocess.TimeoutExpired:
             self._proc.kill()
             self._proc.wait()
+        self._starter.join(timeout=5.0)  # it sees the end of the pipe and returns
+        self._release()
+
+    def forget(self) -> None:
+        """In a forked child: drop the parent's pipes and file without a word to the worker."""
+        self._closing = True
+        self.failed = True
+        for stream in (self._proc.stdin, self._proc.stdout):
+            if stream is not None:
+                with contextlib.suppress(OSError):
+                    stream.close()
+        with contextlib.suppress(OSError, BufferError):
+            self._file.close()
+
+    # ------------------------------------------------------------------ plumbing
+    def _release(self) -> None:
+        with contextlib.suppress(OSError, KeyError, ValueError):
+            self._selector.close()
         if self._proc.stdout is not None:
             self._proc.stdout.close()
         if self._map is not None:
@@ -165,7 +238,12 @@ class RecheckWorker:
             self._map = None
         self._file.close()
 
-    # ------------------------------------------------------------------ plumbing
+    def _stdout(self) -> IO[bytes]:
+        stdout = self._proc.stdout
+        if stdout is None:
+            raise OSError("the worker has no stdout")
+        return stdout
+
     def _views(self, k: int, nq: int, pose: bool) -> list[FloatArray]:
         return [
             np.ndarray(shape, dtype=np.float64, buffer=self._map, offset=offset)
@@ -176,13 +254,20 @@ class RecheckWorker:
         """Grow the shared file to at least ``size`` bytes (doubling), and remap both sides."""
         if size <= self._size:
             return
-        size = max(size, 2 * self._size, mmap.PAGESIZE)
-        os.ftruncate(self._fd, size)
+        self._resize(max(size, 2 * self._size, mmap.PAGESIZE))
+
+    def _shrink(self) -> None:
+        """Give back a file grown past :data:`KEEP_BYTES` (its memory) after a large job."""
+        self._resize(KEEP_BYTES)
+
+    def _resize(self, size: int) -> None:
         if self._map is not None:
             self._map.close()
+            self._map = None
+        os.ftruncate(self._fd, size)
         self._map = mmap.mmap(self._fd, size)
         self._size = size
-        self._send(HEADER.pack(MAP, self._fd, size, 0))
+        self._send(HEADER.pack(MAP, self._fd, size, 0, 0))
 
     def _send(self, data: bytes) -> None:
         stdin = self._proc.stdin
@@ -193,16 +278,13 @@ class RecheckWorker:
             view = view[os.write(stdin.fileno(), view) :]
 
     def _read(self, size: int, timeout: float) -> bytes:
-        stdout: IO[bytes] | None = self._proc.stdout
-        if stdout is None:
-            self._fail("the worker has no stdout")
+        fd = self._stdout().fileno()
         chunks, left = [], size
         while left:
-            ready, _, _ = select.select([stdout], [], [], timeout)
-            if not ready:
+            if not self._selector.select(timeout):
                 self._proc.kill()
                 self._fail(f"no answer in {timeout:g} s")
-            chunk = os.read(stdout.fileno(), left)
+            chunk = os.read(fd, left)
             if not chunk:
                 self._fail(f"the worker exited (code {self._proc.poll()})")
             chunks.append(chunk)
@@ -212,6 +294,10 @@ class RecheckWorker:
     def _fail(self, message: str) -> NoReturn:
         self.failed = True
         raise WorkerFailed(message)
+
+
+#: Every worker of this process, for :func:`_forget_in_child`.
+_LIVE: weakref.WeakSet[RecheckWorker] = weakref.WeakSet()
 
 
 class RecheckPool:
@@ -242,11 +328,14 @@ class RecheckPool:
             taken = [w for w in self._idle if w.ready.is_set() and not w.failed][:wanted]
             for worker in taken:
                 self._idle.remove(worker)
+            if taken:
+                self._failed_starts = 0  # workers do start here: earlier failures were spells
             while self._started < self.size:
                 try:
                     self._idle.append(RecheckWorker())
-                except OSError:
-                    self.size = self._started  # this system cannot start them: stop trying
+                except Exception as exc:  # this system cannot start them: stop trying
+                    log.warning("re-check workers cannot start here (%s)", exc)
+                    self.size = self._started
                     break
                 self._started += 1
             return taken
@@ -321,7 +410,20 @@ def worker_count() -> int:
         cores = len(os.sched_getaffinity(0))
     except AttributeError:  # no affinity call (macOS)
         cores = os.cpu_count() or 1
-    return max(0, min(7, cores - 1))
+    return max(0, min(7, min(cores, _cgroup_cores()) - 1))
+
+
+def _cgroup_cores() -> int:
+    """The CPU quota of this process's cgroup (v2 ``cpu.max``) in cores, rounded up; a
+    large number when there is none or it cannot be read."""
+    try:
+        with open("/proc/self/cgroup") as f:
+            path = next(line.split(":", 2)[2].strip() for line in f if line.startswith("0::"))
+        with open(f"/sys/fs/cgroup{path}/cpu.max") as f:
+            quota, period = f.read().split()
+        return 1 << 20 if quota == "max" else max(1, -(-int(quota) // int(period)))
+    except (OSError, ValueError, StopIteration, IndexError):
+        return 1 << 20
 
 
 def _anonymous_file() -> tuple[IO[bytes], int]:
@@ -337,6 +439,18 @@ def _anonymous_file() -> tuple[IO[bytes], int]:
 def _stop_workers() -> None:
     if _POOL is not None and os.getpid() == _POOL_PID:
         _POOL.close()
+
+
+def _forget_in_child() -> None:
+    """After a fork: the child closes its copies of the parent's pipes to the workers (so
+    that they see the parent's end), and starts its own pool when it needs one."""
+    for worker in list(_LIVE):
+        worker.forget()
+    _LIVE.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_in_child)
 
 
 __all__ = ["ENV", "RecheckPool", "RecheckWorker", "WorkerFailed", "pool", "worker_count"]

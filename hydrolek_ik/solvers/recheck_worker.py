@@ -11,29 +11,35 @@ the tip comes out bit for bit the same, in one call instead of two (0.45 against
 Pinocchio's Python calls hold the GIL, so threads cannot share that loop. Run as a
 program (``python recheck_worker.py``, as :mod:`hydrolek_ik.solvers.recheck_pool`
 starts it) this module serves the loop to another process: commands come on stdin,
-configurations and answers go through a memory-mapped file, and replies go to stdout.
-The program imports numpy and pinocchio only, not ``hydrolek_ik`` (it starts in about
-0.4 s). Its words are little-endian int64 headers ``(kind, a, b, c)``:
+configurations and answers go through a memory-mapped file, and replies go to what was
+stdout (the program moves its own stdout to stderr first, so that a stray print cannot
+garble a reply). It imports numpy and pinocchio only, not ``hydrolek_ik`` (it starts in
+about 0.4 s). Its words are little-endian int64 headers ``(kind, a, b, c, d)``:
 
-- ``MODEL`` ``(1, key, nbytes, tip)`` then ``nbytes`` of a pickled ``pinocchio.Model``
+- ``MODEL`` ``(1, key, nbytes, tip, 0)`` then ``nbytes`` of a pickled ``pinocchio.Model``
   (exact: Pinocchio's serialisation); the model is kept under ``key``.
-- ``MAP`` ``(2, fd, size, 0)``: map the shared file, the inherited descriptor ``fd``, now
-  ``size`` bytes long (sent again whenever the file grows).
-- ``JOB`` ``(3, key, k, pose)``: the file holds ``k`` configurations (``k x nq``), then for
-  ``pose`` ``k`` target rotations (``k x 9``, row-major); the worker writes the ``k`` tip
-  positions after them, then for ``pose`` the ``k`` vectors ``log3(R_target R_tip^T)``.
-  Reply ``(k, seconds)`` (int64, float64), or ``(-1, nbytes)`` and a message on failure.
-- ``QUIT`` ``(0, 0, 0, 0)`` or the end of stdin: exit.
+- ``MAP`` ``(2, fd, size, 0, 0)``: map the shared file, the inherited descriptor ``fd``,
+  now ``size`` bytes long (sent again whenever its size changes).
+- ``JOB`` ``(3, key, k, pose, seq)``: the file holds ``k`` configurations (``k x nq``),
+  then for ``pose`` ``k`` target rotations (``k x 9``, row-major); the worker writes the
+  ``k`` tip positions after them, then for ``pose`` the ``k`` vectors
+  ``log3(R_target R_tip^T)``. Reply ``(seq, k, 0, seconds)`` (three int64, one float64),
+  or ``(seq, -1, nbytes, 0.0)`` and a message of ``nbytes`` (at most 4096) on failure.
+- ``QUIT`` ``(0, 0, 0, 0, 0)`` or the end of stdin: exit.
 """
 
 from __future__ import annotations
 
 import sys
 
-if __name__ == "__main__":  # run as a program: its folder is sys.path[0], and the modules
-    sys.path.pop(0)  # there must not shadow what numpy or pinocchio import
+if __name__ == "__main__":  # run as a program: its folder is sys.path[0] (unless -P), and
+    import os.path  # the modules there must not shadow what numpy or pinocchio import
+
+    if sys.path and os.path.abspath(sys.path[0]) == os.path.dirname(os.path.abspath(__file__)):
+        sys.path.pop(0)
 
 import mmap
+import os
 import pickle
 import struct
 import time
@@ -41,10 +47,12 @@ import time
 import numpy as np
 import pinocchio as pin
 
-BANNER = b"hydrolek-recheck 1\n"
-HEADER = struct.Struct("<4q")
-REPLY = struct.Struct("<qd")
+BANNER = b"hydrolek-recheck 2\n"
+HEADER = struct.Struct("<5q")
+REPLY = struct.Struct("<3qd")
 QUIT, MODEL, MAP, JOB = 0, 1, 2, 3
+#: Longest failure message a worker sends [bytes].
+MESSAGE_BYTES = 4096
 
 
 def tip_model(model: pin.Model, tip: int) -> tuple[pin.Model, int]:
@@ -108,7 +116,7 @@ class _Server:
             head = read(HEADER.size)
             if len(head) < HEADER.size:
                 return
-            kind, a, b, c = HEADER.unpack(head)
+            kind, a, b, c, d = HEADER.unpack(head)
             if kind == MODEL:
                 model = pickle.loads(read(b))
                 self.models[a] = (model, model.createData(), c)
@@ -116,10 +124,10 @@ class _Server:
                 self.attach(a, b)
             elif kind == JOB:
                 try:
-                    reply = REPLY.pack(b, self.job(a, b, bool(c)))
+                    reply = REPLY.pack(d, b, 0, self.job(a, b, bool(c)))
                 except Exception as exc:  # reported to the caller, which re-checks itself
-                    message = f"{type(exc).__name__}: {exc}".encode()
-                    reply = REPLY.pack(-1, float(len(message))) + message
+                    message = f"{type(exc).__name__}: {exc}".encode()[:MESSAGE_BYTES]
+                    reply = REPLY.pack(d, -1, len(message), 0.0) + message
                 write(reply)
                 flush()
             else:
@@ -164,5 +172,12 @@ def job_bytes(k: int, nq: int, pose: bool) -> int:
     return offset + 8 * int(np.prod(shape))
 
 
+def main() -> None:
+    """Serve stdin; replies go to the original stdout, and fd 1 becomes stderr."""
+    replies = os.fdopen(os.dup(1), "wb")
+    os.dup2(2, 1)
+    _Server().run(sys.stdin.buffer, replies)
+
+
 if __name__ == "__main__":
-    _Server().run(sys.stdin.buffer, sys.stdout.buffer)
+    main()
