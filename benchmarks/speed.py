@@ -24,8 +24,12 @@ Sections, all in this one process and on the same targets:
    method at least 20x faster than the paper at every tolerance (on the single-solve mean).
    Then the hand-tuned (``paper``) state-space / pinv time ratio beside the paper's 65 %.
 4. **state-space:tuned against lm** in batches at 1 mm: ``--batch-repeats`` interleaved
-   repeats on the --n targets and on the --big targets; target: state-space:tuned faster
-   (ratio of the medians), with the number of repeats it won.
+   repeats on the --n targets and on the --big targets, the two methods back to back in
+   each (a repeat is the median of 15 alternating batches per method on the --n targets,
+   which take about a millisecond each, and of 3 on the --big targets); target:
+   state-space:tuned faster, both by the ratio of the medians and by the median of the
+   per-repeat ratios (the pairs cancel the machine's drift between repeats), with the
+   number of repeats it won.
 5. **The machine's limit**: ``lm`` and ``state-space:tuned`` ``solve_batch`` of
    ``sample_targets(chain, --big, seed=0)`` at 1 mm, every answer re-checked with
    Pinocchio, ``--batch-repeats`` interleaved repeats: verified solves/s (median), the
@@ -346,6 +350,12 @@ def fk_floor(chain: Chain, q: np.ndarray) -> float:
     return time.perf_counter() - t0
 
 
+#: Small (--n) batches per method and repeat in section 4; the repeat's time is their median.
+SMALL_INNER = 15
+#: The same for the --big batches of sections 4 and 5.
+BIG_INNER = 3
+
+
 def diagnose(
     chain: Chain,
     solver: CompiledSolver,
@@ -417,15 +427,27 @@ def throughput(
     for rep in range(repeats):
         order = labels if rep % 2 == 0 else labels[::-1]
         # The head-to-head first, the two methods back to back (pairs see the same machine).
+        # A small batch takes about a millisecond, the size of the machine's hiccups: each
+        # repeat's is the median of SMALL_INNER batches, the two methods alternating.
+        inner: dict[str, list[float]] = {label: [] for label in labels}
+        for _ in range(SMALL_INNER):
+            for label in order:
+                inner[label].append(time_batch(solvers[label], targets, opts)["wall"])
         for label in order:
-            small[label].append(len(targets) / time_batch(solvers[label], targets, opts)["wall"])
+            small[label].append(len(targets) / float(np.median(inner[label])))
         finals = {}
+        walls: dict[str, list[float]] = {label: [] for label in labels}
+        cpus: dict[str, list[float]] = {label: [] for label in labels}
+        for _ in range(BIG_INNER):
+            for label in order:
+                b = time_batch(solvers[label], large, opts)
+                successes[label] = int(b["success"].sum())
+                walls[label].append(b["wall"])
+                cpus[label].append(b["cpu"])
+                finals[label] = np.ascontiguousarray(b["q"])  # the answers it re-checked
         for label in order:
-            b = time_batch(solvers[label], large, opts)
-            successes[label] = int(b["success"].sum())
-            rows[label]["wall"].append(b["wall"])
-            rows[label]["cpu"].append(b["cpu"])
-            finals[label] = np.ascontiguousarray(b["q"])  # the answers the batch re-checked
+            rows[label]["wall"].append(float(np.median(walls[label])))
+            rows[label]["cpu"].append(float(np.median(cpus[label])))
         for label in order:  # then where the time goes
             diagnose(chain, solvers[label], large, opts, finals[label], rows[label])
         say(f"# throughput repeat {rep + 1}/{repeats} done (load {load()})")
@@ -458,9 +480,10 @@ def throughput(
             "ss": values["state-space:tuned"],
             "lm": values["lm"],
         }
-        if ss <= lm:
+        if ss <= lm or np.median(pairs) <= 1.0:  # both: the medians and the pairs
             unmet.append(
-                f"state-space:tuned batches ({count} targets) {ss:,.0f}/s <= lm {lm:,.0f}/s"
+                f"state-space:tuned batches ({count} targets) {ss:,.0f}/s vs lm {lm:,.0f}/s "
+                f"(ratio {ss / lm:.2f}, per-repeat median {np.median(pairs):.2f}: both must be > 1)"
             )
     say(
         f"\n## 5. Batches near the machine's limit: {big} targets, 1 mm, every answer re-checked ({cores} cores, {numba.get_num_threads()} kernel threads)\n"
