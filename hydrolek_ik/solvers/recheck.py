@@ -16,9 +16,10 @@ per position target here; ``benchmarks/speed.py`` prints it beside a bare
 ``forwardKinematics`` loop). :class:`BatchRecheck` therefore runs it after the kernels,
 split over the calling thread and the worker processes of
 :mod:`hydrolek_ik.solvers.recheck_pool` (cores - 1 of them by default), each with its own
-GIL: on two cores the re-check of 100,000 targets takes about half the time of one
-thread. A background thread beside the kernels did worse: it shared the GIL with the
-thread that drives the kernel blocks, so each block waited for it.
+GIL: on two cores the re-check of 100,000 targets ran 1.1-1.8 times as fast as on one
+thread (``benchmarks/speed.py``, section 5, on a shared machine whose second core is not
+always a whole one). A background thread beside the kernels did worse: it shared the GIL
+with the thread that drives the kernel blocks, so each block waited for it.
 """
 
 from __future__ import annotations

@@ -10,8 +10,9 @@ re-checks alone and later ones share the work. A worker that fails or stops answ
 dropped and its share re-checked by the caller: a batch never depends on a worker.
 
 The pool's size is ``HYDROLEK_IK_RECHECK_WORKERS`` (an integer >= 0; 0 turns workers off),
-by default one less than the cores this process may use, at most 7. Workers need POSIX
-(descriptor inheritance); elsewhere the pool is empty.
+by default one less than the cores this process may use (its CPU affinity and its cgroup's
+CPU quota), at most 7. Workers need POSIX (descriptor inheritance) and a Python interpreter
+to run (not a frozen program); elsewhere the pool is empty.
 """
 
 from __future__ import annotations
