@@ -285,8 +285,16 @@ def test_a_forked_child_lets_go_of_the_parents_workers(
     if pid == 0:  # the child: the at-fork handler has closed its copies of the pipes
         ok = worker._proc.stdin is not None and worker._proc.stdin.closed and worker.failed
         os._exit(0 if ok else 1)
-    _, status = os.waitpid(pid, 0)
-    assert os.waitstatus_to_exitcode(status) == 0
+    deadline = time.monotonic() + 60.0
+    while True:  # never wait forever on a child of a threaded process
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done or time.monotonic() > deadline:
+            break
+        time.sleep(0.01)
+    if not done:
+        os.kill(pid, 9)
+        os.waitpid(pid, 0)
+    assert done and os.waitstatus_to_exitcode(status) == 0
     assert not worker.failed and worker._proc.poll() is None  # the parent's is untouched
 
 
