@@ -164,11 +164,12 @@ class BatchRecheck:
         self, worker: recheck_pool.RecheckWorker, q: FloatArray, part: tuple[int, int]
     ) -> bool:
         lo, hi = part
-        rotations = None if self.rotations is None else self.rotations[lo:hi]
         try:
-            worker.start(self.tip.key, self.tip.payload, self.tip.tip, q[lo:hi], rotations)
+            worker.start(
+                self.tip.key, self.tip.payload, self.tip.tip, q[lo:hi], self._rotations(part)
+            )
         except recheck_pool.WorkerFailed as exc:
-            log.warning("re-check worker dropped (%s); its share is re-checked here", exc)
+            _dropped(exc)
             return False
         return True
 
@@ -178,7 +179,7 @@ class BatchRecheck:
         try:
             tips, vectors, seconds = worker.collect()
         except recheck_pool.WorkerFailed as exc:
-            log.warning("re-check worker dropped (%s); its share is re-checked here", exc)
+            _dropped(exc)
             self._check_here(q, part)
             return
         self._store(part, tips, vectors, seconds)
@@ -186,23 +187,27 @@ class BatchRecheck:
 
     def _check_here(self, q: FloatArray, part: tuple[int, int]) -> None:
         lo, hi = part
-        if hi <= lo:
-            return
         t0 = time.perf_counter()
-        rotations = None if self.rotations is None else self.rotations[lo:hi]
-        tips, vectors = self.tip.loop(np.ascontiguousarray(q[lo:hi]), rotations)
+        tips, vectors = self.tip.loop(np.ascontiguousarray(q[lo:hi]), self._rotations(part))
         self._store(part, tips, vectors, time.perf_counter() - t0)
+
+    def _rotations(self, part: tuple[int, int]) -> FloatArray | None:
+        return None if self.rotations is None else self.rotations[part[0] : part[1]]
 
     def _store(
         self, part: tuple[int, int], tips: FloatArray, vectors: FloatArray | None, seconds: float
     ) -> None:
         lo, hi = part
-        if hi <= lo:
+        if hi <= lo:  # an empty part (fewer targets than parts)
             return
         self.position_error[lo:hi] = _norms(self.positions[lo:hi] - tips)
         if vectors is not None:
             self.orientation_error[lo:hi] = _norms(vectors)
         self.seconds[lo:hi] = seconds / (hi - lo)
+
+
+def _dropped(exc: recheck_pool.WorkerFailed) -> None:
+    log.warning("re-check worker dropped (%s); its share is re-checked here", exc)
 
 
 def _norms(d: FloatArray) -> FloatArray:

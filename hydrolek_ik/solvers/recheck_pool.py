@@ -404,9 +404,10 @@ def worker_count() -> int:
                 f"{ENV} must be a whole number of re-check worker processes >= 0 "
                 f"(0: re-check on the calling thread only); got {value!r}"
             )
-        return count if os.name == "posix" else 0
     if os.name != "posix":
         return 0
+    if value is not None:
+        return count
     try:
         cores = len(os.sched_getaffinity(0))
     except AttributeError:  # no affinity call (macOS)
