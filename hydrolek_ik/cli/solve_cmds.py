@@ -23,6 +23,7 @@ from hydrolek_ik.model import Chain
 from hydrolek_ik.results import Result, Status
 from hydrolek_ik.solvers.base import SolveOptions, Solver
 from hydrolek_ik.solvers.options import PREFERENCES
+from hydrolek_ik.solvers.precompile import precompile as run_precompile
 from hydrolek_ik.solvers.registry import create_solver, discover
 from hydrolek_ik.targets import BOUND_NAMES, LENGTH_UNITS, Target, length_scale, target_twist
 
@@ -46,6 +47,22 @@ def solvers(as_json: bool) -> None:
         click.echo(
             f"{name:<{width}}  {info.description}  ({info.distribution}: {info.value}){flag}"
         )
+
+
+@click.command("precompile", cls=OneLineErrors)
+@click.option(
+    "--workers",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Processes that compile at once [default: one per core].",
+)
+@handle_errors
+def precompile(workers: int | None) -> None:
+    """Compile every Numba kernel now (``pip install`` does it too), so that no command
+    compiles at its first run. Useful where the install ran on another CPU or without its
+    build step (``HYDROLEK_IK_PRECOMPILE=0``); kernels already cached load in seconds."""
+    took = run_precompile(workers)
+    click.echo(f"every kernel compiled or cached in {took:.0f} s")
 
 
 @click.command("solve", cls=OneLineErrors)
