@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import time
+import types as pytypes
 from typing import Any
 
 import numba as nb
@@ -62,6 +63,26 @@ def _counting_free_options() -> dict[str, Any]:
 #: every array for the call's duration. Without the switch (a Numba lacking ``_nrt``) it is
 #: an ordinary kernel, with the same results.
 jit_counting_free: Any = nb.njit(cache=True, fastmath=False, nogil=True, **_counting_free_options())
+
+
+def jit_called(inlined: Any) -> Any:
+    """The function of an inlined kernel (:data:`jit_inline`) compiled once more as a kernel
+    of its own (:data:`jit_counting_free`), for callers that run it once per solve.
+
+    Every caller of an inlined kernel compiles a copy of it, which is what makes a first
+    run slow (a Levenberg-Marquardt attempt is inlined into the single solve, the batch
+    chunk and the tracking loop). A batch chunk runs it per target and keeps its copy
+    (inlined, its arguments known, it is faster); the single solve and the tracking loop
+    call this one, compiled once. Same code, so the same results; named
+    ``<name>_called`` so that Numba's cache keeps the two apart.
+    """
+    py = inlined.py_func
+    twin = pytypes.FunctionType(
+        py.__code__, py.__globals__, py.__name__ + "_called", py.__defaults__, py.__closure__
+    )
+    twin.__qualname__ = py.__qualname__ + "_called"
+    twin.__module__, twin.__doc__ = py.__module__, py.__doc__
+    return jit_counting_free(twin)
 
 
 class ChainGeometry:

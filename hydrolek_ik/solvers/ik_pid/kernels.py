@@ -203,7 +203,7 @@ def ik_pid_attempt(  # type: ignore[no-untyped-def]
         return CONVERGED, 0
     code, passes, _ = ik_pid_passes(
         q, target_pos, target_rot, pose, geometry, scale, kp, ki, kd, inv_len, ori_w, tol_p,
-        tol_r, state, 0, max_passes, np.empty((0, 2)),
+        tol_r, state, np.int64(0), max_passes, np.empty((0, 2)),
     )  # fmt: skip
     return code, passes
 
@@ -242,5 +242,5 @@ def ik_pid_chunk(  # type: ignore[no-untyped-def]
         record_attempt(
             i, attempt, code, passes, t0, q, starts, target_pos[i], target_rot[i], pose,
             geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts,
-            out_done, out_ticks, rec, rec[1], rec[2], False, np.int64(pose), rec[3],  # last: a trial's
+            out_done, out_ticks, rec, rec[1], rec[2], np.bool_(False), np.int64(pose), rec[3],  # last: a trial's
         )  # fmt: skip

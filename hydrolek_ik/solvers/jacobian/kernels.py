@@ -368,11 +368,11 @@ def jacobian_chunk(  # type: ignore[no-untyped-def]
         i = active[k]
         load_start(i, starts, q)
         code, its, _, _ = jacobian_iterations(
-            q, target_pos[i], target_rot[i], pose, geometry, tol_p, tol_r, max_iter, True,
-            0, tuning, empty_trace, work, mode, bounds[i],
+            q, target_pos[i], target_rot[i], pose, geometry, tol_p, tol_r, max_iter,
+            np.bool_(True), np.int64(0), tuning, empty_trace, work, mode, bounds[i],
         )  # fmt: skip
         record_attempt(
             i, attempt, code, its, t0, q, starts, target_pos[i], target_rot[i], pose,
             geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter, out_attempts,
-            out_done, out_ticks, rec, work[0], work[1], True, mode, bounds[i],
+            out_done, out_ticks, rec, work[0], work[1], np.bool_(True), mode, bounds[i],
         )  # fmt: skip

@@ -28,6 +28,7 @@ from hydrolek_ik.kernels.kinematics import (
     cpu_cycles,
     fk_jacobian_work,
     fk_work,
+    jit_called,
     jit_counting_free,
     jit_inline,
     jit_kernel,
@@ -202,9 +203,9 @@ def _lm_attempt_on(  # type: ignore[no-untyped-def]
     """:func:`lm_attempt` on the scratch ``work`` its caller allocated (no reference
     counting: :data:`~hydrolek_ik.kernels.kinematics.jit_counting_free`)."""
     mode, bounds = goal
-    return lm_iterations(
+    return lm_iterations_called(
         q, target_pos, target_rot, pose, geometry_views(packed), tol_p, tol_r, max_iter,
-        tuning, trace, checkpoint, since, False, work, mode, bounds,
+        tuning, trace, checkpoint, since, np.bool_(False), work, mode, bounds,
     )  # fmt: skip
 
 
@@ -306,6 +307,11 @@ def lm_iterations(  # type: ignore[no-untyped-def]
         for j in range(n):
             q[j] = q_new[j]
     return ITERATION_LIMIT, max_iter, checkpoint, since
+
+
+#: :func:`lm_iterations` compiled once for the single solve and the tracking loop
+#: (:func:`~hydrolek_ik.kernels.kinematics.jit_called`); the batch chunk inlines it.
+lm_iterations_called = jit_called(lm_iterations)
 
 
 @jit_inline
@@ -423,10 +429,10 @@ def lm_chunk(  # type: ignore[no-untyped-def]
         load_start_evaluation(q, geometry, cache, work)
         st, its, _, _ = lm_iterations(
             q, target_pos[i], target_rot[i], pose, geometry, tol_p, tol_r, max_iter,
-            tuning, empty_trace, np.inf, 0, True, work, mode, bounds[i],
+            tuning, empty_trace, np.inf, np.int64(0), np.bool_(True), work, mode, bounds[i],
         )  # fmt: skip
         record_attempt(
             i, attempt, st, its, t0, q, starts, target_pos[i], target_rot[i], pose,
             geometry, tol_p, tol_r, out_q, out_best, out_status, out_iter, out_attempts,
-            out_done, out_ticks, rec, work[0], work[2], True, mode, bounds[i],
+            out_done, out_ticks, rec, work[0], work[2], np.bool_(True), mode, bounds[i],
         )  # fmt: skip

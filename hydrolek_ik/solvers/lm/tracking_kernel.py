@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from hydrolek_ik.kernels.kinematics import cpu_cycles, jit_kernel, log3
-from hydrolek_ik.solvers.lm.kernels import lm_iterations, lm_work
+from hydrolek_ik.solvers.lm.kernels import lm_iterations_called, lm_work
 
 
 @jit_kernel
@@ -115,16 +115,16 @@ def lm_track(  # type: ignore[no-untyped-def]
                 lo_ahead[j] = max(lower[j], q[j] - (h + 1) * bounds[k, j])
                 hi_ahead[j] = min(upper[j], q[j] + (h + 1) * bounds[k, j])
                 q_ahead[j] = q[j]
-            _, its_ahead, _, _ = lm_iterations(
+            _, its_ahead, _, _ = lm_iterations_called(
                 q_ahead, pos_ahead, rot_ahead, pose, box_ahead, tol_p, tol_r, max_iter, tuning,
-                no_trace, np.inf, 0, False, work, np.int64(pose), work[5],
+                no_trace, np.inf, np.int64(0), np.bool_(False), work, np.int64(pose), work[5],
             )  # fmt: skip
             for j in range(n):
                 moved = min(max(q_ahead[j], lo_ahead[j]), hi_ahead[j]) - q[j]
                 q[j] = min(max(q[j] + moved / (h + 1), lo[j]), hi[j])
-        code, iterations, _, _ = lm_iterations(
+        code, iterations, _, _ = lm_iterations_called(
             q, positions[k], rotations[k], pose, box, tol_p, tol_r, max_iter, tuning,
-            no_trace, np.inf, 0, False, work, np.int64(pose), work[5],
+            no_trace, np.inf, np.int64(0), np.bool_(False), work, np.int64(pose), work[5],
         )  # fmt: skip
         for j in range(n):
             q[j] = min(max(q[j], lo[j]), hi[j])

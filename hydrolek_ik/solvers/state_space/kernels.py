@@ -48,6 +48,7 @@ from hydrolek_ik.kernels.kinematics import (
     fk_pose,
     fk_position,
     fk_scratch,
+    jit_called,
     jit_counting_free,
     jit_inline,
     jit_kernel,
@@ -237,10 +238,10 @@ def _iterations_on(  # type: ignore[no-untyped-def]
     ) = method  # fmt: skip
     if first == 0:
         start_attempt(x, counters)
-    return state_space_steps(
+    return state_space_steps_called(
         q, target_pos, target_rot, pose, geometry, table, joints, edges, counts, strides, a, c,
         a_zero, a_diagonal, c_diagonal, before, (stall_limit, patience, secant, keep), tol_p,
-        tol_r, x, counters, memory, first, last, max_iter, trace, False, work,
+        tol_r, x, counters, memory, first, last, max_iter, trace, np.bool_(False), work,
     )  # fmt: skip
 
 
@@ -469,6 +470,11 @@ def state_space_steps(  # type: ignore[no-untyped-def]
     return code, k_end, rows
 
 
+#: :func:`state_space_steps` compiled once for the single solve
+#: (:func:`~hydrolek_ik.kernels.kinematics.jit_called`); the batch chunk inlines it.
+state_space_steps_called = jit_called(state_space_steps)
+
+
 @jit_kernel
 def start_pose_cache(n):  # type: ignore[no-untyped-def]
     """Scratch of :func:`load_start_pose`: ``(q, pos, rot)``, ``q`` NaN (empty)."""
@@ -547,10 +553,10 @@ def state_space_chunk(  # type: ignore[no-untyped-def]
         code, iterations, _ = state_space_steps(
             q, target_pos[i], target_rot[i], pose, geometry, table, joints, edges, counts,
             strides, a, c, a_zero, a_diagonal, c_diagonal, before, rules, tol_p, tol_r, x,
-            counters, memory, 0, max_iter, max_iter, no_trace, True, work,
+            counters, memory, np.int64(0), max_iter, max_iter, no_trace, np.bool_(True), work,
         )  # fmt: skip
         record_attempt(
             i, attempt, code, iterations, t0, q, starts, target_pos[i], target_rot[i],
             pose, geometry, tol_p, tol_r, out_q, out_best, out_codes, out_iter,
-            out_attempts, out_done, out_ticks, rec, work[1], work[2], True, np.int64(pose), rec[3],
+            out_attempts, out_done, out_ticks, rec, work[1], work[2], np.bool_(True), np.int64(pose), rec[3],
         )  # fmt: skip
