@@ -79,6 +79,9 @@ class KernelCacheHook(BuildHookInterface):  # type: ignore[type-arg]
         env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(root), env.get("PYTHONPATH")]))
         self.app.display_info("hydrolek-ik: compiling the Numba kernels (once per install)")
         command = [sys.executable, "-m", "hydrolek_ik.solvers.precompile"]
+        # The project's solvers: its entry points are not installed while it is built.
+        solvers = self.metadata.core.entry_points.get("hydrolek_ik.solvers", {})
+        command += [f"--solver={name}={value}" for name, value in solvers.items()]
         done = subprocess.run(command, cwd=root, env=env, check=False)
         if done.returncode != 0:
             self.app.display_warning(

@@ -1,4 +1,5 @@
-"""The wheel carries the bundled robot descriptions and presets (non-editable installs)."""
+"""The wheel carries the bundled robot descriptions, presets and the compiled kernels
+(non-editable installs)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,8 @@ import zipfile
 from pathlib import Path
 
 import pytest
+
+from hydrolek_ik.kernels.cache import sources_digest
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -44,3 +47,24 @@ def test_wheel_declares_entry_points(wheel: Path) -> None:
         assert line in text
     for solver in ("pinv", "transpose", "dls", "lm", "mink", "ik-pid", "state-space"):
         assert f"\n{solver} = " in text
+
+
+def test_wheel_ships_the_kernel_cache(wheel: Path) -> None:
+    """The build hook compiled the kernels: their cache and the source stamp that keeps it
+    (``kernels.cache.invalidate_stale``) are in the wheel, beside the sources they match."""
+    names = set(zipfile.ZipFile(wheel).namelist())
+    assert "hydrolek_ik/__pycache__/kernel_sources.sha256" in names
+    for kernel in (
+        "solvers/lm/__pycache__/kernels.lm_attempt-",
+        "solvers/lm/__pycache__/kernels.lm_chunk-",
+        "solvers/lm/__pycache__/tracking_kernel.lm_track-",
+        "solvers/state_space/__pycache__/kernels.state_space_chunk-",
+        "solvers/ik_pid/__pycache__/kernels.ik_pid_chunk-",
+        "solvers/jacobian/__pycache__/kernels.jacobian_chunk-",
+        "collision/__pycache__/broadphase._candidates-",
+    ):
+        found = [n for n in names if n.startswith(f"hydrolek_ik/{kernel}")]
+        assert any(n.endswith(".nbi") for n in found), kernel
+        assert any(n.endswith(".nbc") for n in found), kernel
+    stamp = zipfile.ZipFile(wheel).read("hydrolek_ik/__pycache__/kernel_sources.sha256")
+    assert stamp.decode().strip() == sources_digest()

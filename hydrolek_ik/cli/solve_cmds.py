@@ -51,17 +51,17 @@ def solvers(as_json: bool) -> None:
 
 @click.command("precompile", cls=OneLineErrors)
 @click.option(
-    "--workers",
+    "--processes",
     type=click.IntRange(min=1),
     default=None,
     help="Processes that compile at once [default: one per core].",
 )
 @handle_errors
-def precompile(workers: int | None) -> None:
+def precompile(processes: int | None) -> None:
     """Compile every Numba kernel now (``pip install`` does it too), so that no command
     compiles at its first run. Useful where the install ran on another CPU or without its
     build step (``HYDROLEK_IK_PRECOMPILE=0``); kernels already cached load in seconds."""
-    took = run_precompile(workers)
+    took = run_precompile(processes)
     click.echo(f"every kernel compiled or cached in {took:.0f} s")
 
 

@@ -20,11 +20,12 @@ compile at first use, as without it.
 from __future__ import annotations
 
 import argparse
+import importlib
 import multiprocessing
 import os
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
@@ -34,18 +35,21 @@ from hydrolek_ik.collision import CollisionChecker, CollisionModel, bundled_srdf
 from hydrolek_ik.model import Chain, RobotModel, load_chain
 from hydrolek_ik.solvers.base import SolveOptions
 from hydrolek_ik.solvers.compiled import CompiledSolver
-from hydrolek_ik.solvers.registry import create_solver, get_solver_class, solver_names
+from hydrolek_ik.solvers.lm.solver import LMSolver
+from hydrolek_ik.solvers.registry import discover
 from hydrolek_ik.targets import TargetSet
 
 
 @dataclass(frozen=True)
 class Job:
-    """One share of the work: a solver with its presets (``kind="solver"``; the presets
-    share the solver's kernels, so one process loads them all), ``lm``'s tracking loop
-    (``"track"``) or the collision broadphase (``"collision"``)."""
+    """One share of the work: a solver class (``module:Class``) with its presets
+    (``kind="solver"``; the presets share the class's kernels, so one process loads them
+    all), ``lm``'s tracking loop (``"track"``) or the collision broadphase
+    (``"collision"``)."""
 
     kind: str
     name: str = ""
+    target: str = ""
     presets: tuple[str, ...] = ()
 
     @property
@@ -53,16 +57,32 @@ class Job:
         return self.name if self.kind == "solver" else self.kind
 
 
-def jobs() -> list[Job]:
+def solver_class(target: str) -> type:
+    """The class an entry-point value ``module:Class`` names."""
+    module, _, attr = target.partition(":")
+    if not module or not attr:
+        raise ValueError(f"solver {target!r}: expected module:Class")
+    return getattr(importlib.import_module(module), attr)  # type: ignore[no-any-return]
+
+
+def jobs(solvers: Mapping[str, str] | None = None) -> list[Job]:
     """Every kernel a command can call, as jobs for the bundled arm (the kernels' types do
-    not depend on the chain), the longest compiles first."""
+    not depend on the chain), the longest compiles first. ``solvers`` maps names to
+    ``module:Class`` (default: the registered solvers; the build hook passes the project's
+    entry points, which are not installed yet while the wheel is built)."""
+    if solvers is None:
+        solvers = {name: info.value for name, info in discover().items()}
     chain = load_chain()
     out: list[Job] = [Job("track")]
-    for name in solver_names():
-        if not issubclass(get_solver_class(name), CompiledSolver):
+    for name, target in solvers.items():
+        try:
+            cls = solver_class(target)
+        except ImportError as exc:  # e.g. mink without its QP stack: nothing to compile
+            print(f"precompile: skipped {name} ({exc})", file=sys.stderr)
             continue
-        presets = tuple(create_solver(name, chain).available_presets())
-        out.append(Job("solver", name, presets))
+        if issubclass(cls, CompiledSolver):
+            presets = tuple(cls(chain).available_presets())
+            out.append(Job("solver", name, target, presets))
     return [*out, Job("collision")]
 
 
@@ -72,8 +92,9 @@ def run_job(job: Job) -> str:
     os.environ["HYDROLEK_IK_COMPILE_NOTE"] = "0"  # the caller reports progress
     chain = load_chain()
     if job.kind == "solver":
+        cls = solver_class(job.target)
         for preset in job.presets:
-            solver = create_solver(job.name, chain, preset=preset)
+            solver = cls(chain, preset=preset)
             if isinstance(solver, CompiledSolver) and getattr(solver, "compiled", True):
                 solver._ensure_loaded("attempt")
                 solver._ensure_loaded("batch")
@@ -88,7 +109,7 @@ def run_job(job: Job) -> str:
 
 def _track(chain: Chain) -> None:
     """``lm``'s tracking loop on two-waypoint position and pose paths."""
-    solver = create_solver("lm", chain)
+    solver = LMSolver(chain)
     n = solver.chain.n
     start = solver.chain.mid_configuration.copy()
     bounds = np.full((2, n), 0.1)
@@ -108,11 +129,14 @@ def _collision() -> None:
     checker.constraint_rows(chain.mid_configuration, activation_distance=0.05)
 
 
-def precompile(workers: int | None = None, verbose: bool = True) -> float:
-    """Compile (or load) every kernel of :func:`jobs` in ``workers`` processes (default:
-    one per core); returns the seconds it took. Progress goes to stderr."""
+def precompile(
+    workers: int | None = None, verbose: bool = True, solvers: Mapping[str, str] | None = None
+) -> float:
+    """Compile (or load) every kernel of :func:`jobs` (of ``solvers``) in ``workers``
+    processes (default: one per core); returns the seconds it took. Progress goes to
+    stderr."""
     started = time.monotonic()
-    work = jobs()
+    work = jobs(solvers)
     count = max(1, min(len(work), workers or os.cpu_count() or 1))
     if verbose:
         print(f"precompile: {len(work)} kernel sets in {count} processes", file=sys.stderr)
@@ -130,8 +154,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     (the package's console script may not exist yet while the wheel is built)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workers", type=int, default=None, help="processes [one per core]")
+    parser.add_argument(
+        "--solver",
+        action="append",
+        default=None,
+        metavar="NAME=MODULE:CLASS",
+        help="a solver to compile (repeatable) [default: the registered ones]",
+    )
     args = parser.parse_args(argv)
-    took = precompile(args.workers)
+    solvers = None
+    if args.solver is not None:
+        solvers = dict(spec.split("=", 1) for spec in args.solver)
+    took = precompile(args.workers, solvers=solvers)
     print(f"precompile: every kernel compiled or cached in {took:.0f} s", file=sys.stderr)
     return 0
 
