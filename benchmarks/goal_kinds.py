@@ -47,8 +47,16 @@ Workload (benchmarks/README.md, "Conventions", except where said here):
   no step scaling), ``Configuration.integrate``, clipped to the limits. It stops when the
   goal's rule holds on pink's tip pose ("claimed"), or at mink's limits: after 200 steps,
   after 3 steps moving less than 1e-9 rad, or when the QP fails.
-* Not measured: TRAC-IK (``tracikpy``): it has no distribution for this Python (``pip
-  download tracikpy`` finds none); the script says so and prints no numbers for it.
+* Peer: TRAC-IK through ``tracikpy`` (no wheel on PyPI: built from its source against
+  Debian's KDL, NLopt and urdfdom, see benchmarks/README.md; without it the script says
+  so and prints no row for it), on the same URDF text and the chain's base and tip links,
+  its defaults: ``solve_type="Speed"``, ``epsilon`` 1e-5 and a 5 ms ``timeout`` within
+  which it restarts on its own; the seed is the mid-range. Its per-axis bounds are on the
+  twist from the goal frame to the tip in the goal frame (the bounded rule below):
+  bounded goals get their own bounds; axis goals (the goal frame built from the direction
+  alone, as for mink) ``[1e-3/sqrt(3)] * 3`` m, ``[1e-3/sqrt(2)] * 2`` rad and a free
+  ``rz``; full poses ``[1e-3/sqrt(3)] * 6``, so that what it accepts passes the rule. A
+  returned answer is its claim.
 * Success, re-checked here for every row whatever the solver claims: Pinocchio FK
   (``chain.fk``) of the answer (mink's ``qpos`` mapped to the chain's joint order by joint
   name), every joint within its limits (1e-9 slack), and the goal's rule: axis: position
@@ -80,12 +88,15 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
+import contextlib
 import math
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import metadata
+from pathlib import Path
 from typing import Any
 
 import mink
@@ -132,6 +143,12 @@ BASELINE = "lm, one start"
 #: ``--lm-param`` overrides of ``LMParams`` for every ``lm`` row (none by default).
 LM_PARAMS: dict[str, float] = {}
 MINK_ROW = f"mink {metadata.version('mink')}, one start"
+TRACIK_ROW = "TRAC-IK (tracikpy), 5 ms, seed mid-range"
+#: TRAC-IK's bounds per goal kind (bounded goals bring their own): within them, the rule holds.
+TRACIK_BOUNDS = {
+    "axis": np.array([1e-3 / math.sqrt(3)] * 3 + [1e-3 / math.sqrt(2)] * 2 + [np.inf]),
+    "pose": np.full(6, 1e-3 / math.sqrt(3)),
+}
 OUR_MINK_ROW = "hydrolek-ik mink (goal task), one start"
 PINK_ROW = f"pink {metadata.version('pin-pink')}, one start"
 
@@ -140,6 +157,7 @@ PINK_ROW = f"pink {metadata.version('pin-pink')}, one start"
 class Arm:
     label: str
     chain: Chain
+    urdf: str  # the URDF text the chain was loaded from (TRAC-IK parses it itself)
     kinds: tuple[str, ...]
     goals: dict[str, list[Target]]  # timed goals per kind
     warm: dict[str, list[Target]]  # warm-up goals per kind
@@ -165,20 +183,22 @@ def make_goals(positions: np.ndarray, rotations: np.ndarray, kind: str) -> list[
     return [Target(p, r) for p, r in zip(positions, rotations, strict=True)]
 
 
-def make_arm(label: str, chain: Chain, kinds: tuple[str, ...], n: int) -> Arm:
+def make_arm(label: str, loaded: tuple[Chain, str], kinds: tuple[str, ...], n: int) -> Arm:
+    chain, urdf = loaded
     timed, warm = turned_poses(chain, n, 0), turned_poses(chain, WARMUP, 1)
     goals = {k: make_goals(*timed, k) for k in kinds}
-    return Arm(label, chain, kinds, goals, {k: make_goals(*warm, k) for k in kinds})
+    return Arm(label, chain, urdf, kinds, goals, {k: make_goals(*warm, k) for k in kinds})
 
 
-def cutter_chain() -> Chain:
+def cutter_chain() -> tuple[Chain, str]:
     xml = bundled_urdf().read_text().replace("</robot>", CUTTER)
-    return RobotModel(xml, "cutter.urdf").chain("right_base", "cutter")
+    return RobotModel(xml, "cutter.urdf").chain("right_base", "cutter"), xml
 
 
-def panda_chain() -> Chain:
+def panda_chain() -> tuple[Chain, str]:
     panda = EXAMPLE_ROBOTS["panda"]
-    return load_chain(example_robot_urdf("panda"), panda.base, panda.tip)
+    path = example_robot_urdf("panda")
+    return load_chain(path, panda.base, panda.tip), Path(path).read_text()
 
 
 # ---------------------------------------------------------------------------- the rule
@@ -368,6 +388,52 @@ class PinkPeer:
         return np.array(self.conf.q), reached(goal, self._tip()), 1
 
 
+class TracIKPeer:
+    """TRAC-IK through ``tracikpy`` on the chain's URDF, base and tip links (its defaults)."""
+
+    def __init__(self, chain: Chain, urdf: str) -> None:
+        from tracikpy import TracIKSolver
+
+        with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as handle:
+            handle.write(urdf)
+        try:
+            self.solver = TracIKSolver(handle.name, chain.base_frame, chain.tip_frame)
+        finally:
+            os.unlink(handle.name)
+        if list(self.solver.joint_names) != list(chain.joint_names):
+            raise RuntimeError(f"TRAC-IK's joints {self.solver.joint_names} are not the chain's")
+        self.mid = chain.mid_configuration.copy()
+        rng = np.random.default_rng(123)
+        for q in (self.mid, *chain.random_configurations(5, rng)):
+            err = float(np.abs(self.solver.fk(q) - chain.fk(q)).max())
+            if err > FK_TOL:
+                raise RuntimeError(f"TRAC-IK's FK differs from Pinocchio's by {err:.3g}")
+
+    def prepare(self, goal: Target) -> tuple[np.ndarray, np.ndarray]:
+        """The goal frame as a homogeneous matrix and TRAC-IK's bounds for it."""
+        pose = np.eye(4)
+        pose[:3, :3] = frame_with_z(goal.direction) if goal.kind == "axis" else goal.rotation
+        pose[:3, 3] = goal.position
+        bounds = goal.bounds if goal.kind == "bounded" else TRACIK_BOUNDS[goal.kind]
+        return pose, np.asarray(bounds, dtype=float)
+
+    def solve(self, prepared: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, bool, int]:
+        pose, b = prepared
+        q = self.solver.ik(pose, qinit=self.mid, bx=b[0], by=b[1], bz=b[2], brx=b[3],
+                           bry=b[4], brz=b[5])  # fmt: skip
+        return (self.mid.copy(), False, 1) if q is None else (np.asarray(q, dtype=float), True, 1)
+
+
+def tracik_peer(arm: Arm) -> TracIKPeer | None:
+    """TRAC-IK for ``arm``, or None (with the reason printed) when it cannot run here."""
+    try:
+        return TracIKPeer(arm.chain, arm.urdf)
+    except ImportError as exc:
+        print(f"not measured: TRAC-IK (tracikpy does not import: {exc}; it has no wheel on"
+              " PyPI, benchmarks/README.md says how to build it)")  # fmt: skip
+        return None
+
+
 # ---------------------------------------------------------------------------- runner
 
 
@@ -416,6 +482,9 @@ def arm_rows(arm: Arm) -> list[dict]:
     plans.append((MINK_ROW, peer.prepare, peer.solve))
     plans.append((PINK_ROW, pink_peer.prepare, pink_peer.solve))
     plans.append((OUR_MINK_ROW, *our_mink_solve(arm.chain)))
+    tracik = tracik_peer(arm)
+    if tracik is not None:
+        plans.append((TRACIK_ROW, tracik.prepare, tracik.solve))
     rows = []
     for kind in arm.kinds:
         t0 = time.perf_counter()
@@ -455,13 +524,10 @@ def load() -> str:
 
 def versions() -> str:
     dists = ("hydrolek-ik", "pin", "mink", "pin-pink", "mujoco", "daqp", "numba", "numpy")
-    return ", ".join(f"{d} {metadata.version(d)}" for d in dists)
-
-
-def not_measured() -> None:
-    print("not measured: TRAC-IK (tracikpy): it has no distribution for this Python"
-          f" {sys.version_info.major}.{sys.version_info.minor}"
-          " (`pip download tracikpy` finds none).")  # fmt: skip
+    found = [f"{d} {metadata.version(d)}" for d in dists]
+    with contextlib.suppress(metadata.PackageNotFoundError):
+        found.append(f"tracikpy {metadata.version('tracikpy')}")
+    return ", ".join(found)
 
 
 def main() -> None:
@@ -490,7 +556,6 @@ def main() -> None:
     print("solved = re-checked with Pinocchio FK of the answer: joints within the limits and the"
           " goal's rule (axis: <= 1 mm, axis angle <= 1e-3 rad; bounded: |twist_i| <= b_i,"
           " b = [1e-3]*5 + [inf]; pose: <= 1 mm, <= 1e-3 rad). Times: outer clock per solve.")  # fmt: skip
-    not_measured()
     if LM_PARAMS:
         print(f"lm parameters: {LM_PARAMS}")
     print(f"# load average at end: {load()}; wall {time.perf_counter() - t_start:.0f} s;"

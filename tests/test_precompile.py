@@ -19,7 +19,7 @@ import hydrolek_ik as hik
 from hydrolek_ik.kernels.kinematics import jit_called
 from hydrolek_ik.solvers.compiled import CompiledSolver
 from hydrolek_ik.solvers.lm import kernels as lm_kernels
-from hydrolek_ik.solvers.precompile import Job, jobs, main, solver_class
+from hydrolek_ik.solvers.precompile import Job, jobs, main, run_job, solver_class
 from hydrolek_ik.solvers.registry import discover
 from hydrolek_ik.solvers.state_space import kernels as ss_kernels
 
@@ -27,23 +27,28 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_jobs_cover_every_compiled_solver_and_preset() -> None:
-    listed = {job.name: job for job in jobs() if job.kind == "solver"}
+    work = jobs()
     chain = hik.load_chain()
-    for name, info in discover().items():
-        assert info.cls is not None, name
-        if not issubclass(info.cls, CompiledSolver):
-            assert name not in listed
-            continue
-        assert set(listed[name].presets) == set(info.cls(chain).available_presets()), name
-        assert listed[name].target == info.value
-    assert {job.kind for job in jobs()} == {"solver", "track", "collision"}
+    for kind in ("attempt", "batch"):
+        listed = {m[0]: m for job in work if job.kind == kind for m in job.solvers}
+        for name, info in discover().items():
+            assert info.cls is not None, name
+            if not issubclass(info.cls, CompiledSolver):
+                assert name not in listed
+                continue
+            assert listed[name][1] == info.value
+            assert set(listed[name][2]) == set(info.cls(chain).available_presets()), name
+    assert work[-1].kind == "collision"
+    assert [job.cost for job in work[:-1]] == sorted((job.cost for job in work[:-1]), reverse=True)
+    jacobian = [job for job in work if job.kind == "batch" and job.solvers[0][0] == "pinv"]
+    assert {m[0] for m in jacobian[0].solvers} == {"pinv", "transpose", "dls"}  # one package
 
 
 def test_jobs_take_the_build_hooks_entry_points() -> None:
     only = jobs({"lm": "hydrolek_ik.solvers.lm.solver:LMSolver"})
-    assert [job.label for job in only] == ["track", "lm", "collision"]
+    assert [job.label for job in only] == ["lm batch", "lm attempt", "collision"]
     not_compiled = jobs({"mink": "hydrolek_ik.solvers.mink.solver:MinkSolver"})
-    assert [job.label for job in not_compiled] == ["track", "collision"]
+    assert [job.label for job in not_compiled] == ["collision"]
 
 
 @pytest.mark.parametrize("bad", ["hydrolek_ik.solvers.lm.solver", ":LMSolver", ""])
@@ -53,9 +58,7 @@ def test_a_malformed_solver_is_refused(bad: str) -> None:
 
 
 def test_an_unknown_job_kind_is_refused() -> None:
-    from hydrolek_ik.solvers.precompile import run_job
-
-    with pytest.raises(ValueError, match="solver, track or collision"):
+    with pytest.raises(ValueError, match="attempt, batch or collision"):
         run_job(Job("nonsense"))
 
 

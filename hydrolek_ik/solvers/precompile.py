@@ -5,12 +5,13 @@ Numba compiles a kernel on its first call and caches the machine code next to it
 CPU). :func:`precompile` makes those first calls now, for every kernel a command can call:
 
 * every compiled solver (``lm``, the Jacobian baselines, ``ik-pid``, ``state-space``) with
-  each of its presets, one solve and one batch;
+  each of its presets, its single-solve and its batch kernels;
 * ``lm``'s tracking loop, for position and pose paths;
 * the collision broadphase (one self-collision check and its constraint rows).
 
-The jobs run in worker processes (spawned: nothing of the caller is shared), one job per
-solver (its presets share its kernels), the longest first. The package's build hook (``hatch_build.py``) runs ``python -m
+The jobs run in worker processes (spawned: nothing of the caller is shared), the longest
+first: per solver package (its solvers and presets share its kernels) one job for the
+single-solve kernels and one for the batch kernels, which compile independently. The package's build hook (``hatch_build.py``) runs ``python -m
 hydrolek_ik.solvers.precompile`` while ``pip install`` builds the package and ships the
 cache in the wheel, so a first run loads the kernels in milliseconds on the machine that
 installed it. On another CPU, or another Numba, the cache does not match and the kernels
@@ -39,22 +40,26 @@ from hydrolek_ik.solvers.lm.solver import LMSolver
 from hydrolek_ik.solvers.registry import discover
 from hydrolek_ik.targets import TargetSet
 
+#: A solver as a job takes it: registered name, ``module:Class`` and its presets.
+Member = tuple[str, str, tuple[str, ...]]
+
 
 @dataclass(frozen=True)
 class Job:
-    """One share of the work: a solver class (``module:Class``) with its presets
-    (``kind="solver"``; the presets share the class's kernels, so one process loads them
-    all), ``lm``'s tracking loop (``"track"``) or the collision broadphase
-    (``"collision"``)."""
+    """One share of the work: the ``"attempt"`` (single-solve) or ``"batch"`` kernels of
+    the solvers of one package with all their presets (they share the package's kernels,
+    so one process loads them all; ``lm``'s tracking loop goes with its attempt, whose
+    iterations it calls), or the collision broadphase (``"collision"``)."""
 
     kind: str
-    name: str = ""
-    target: str = ""
-    presets: tuple[str, ...] = ()
+    solvers: tuple[Member, ...] = ()
+    #: Relative compile cost, to start the longest first.
+    cost: float = 0.0
 
     @property
     def label(self) -> str:
-        return self.name if self.kind == "solver" else self.kind
+        names = "/".join(name for name, _, _ in self.solvers)
+        return f"{names} {self.kind}" if self.solvers else self.kind
 
 
 def solver_class(target: str) -> type:
@@ -73,7 +78,8 @@ def jobs(solvers: Mapping[str, str] | None = None) -> list[Job]:
     if solvers is None:
         solvers = {name: info.value for name, info in discover().items()}
     chain = load_chain()
-    out: list[Job] = [Job("track")]
+    groups: dict[str, list[Member]] = {}
+    costs: dict[str, float] = {}
     for name, target in solvers.items():
         try:
             cls = solver_class(target)
@@ -81,29 +87,36 @@ def jobs(solvers: Mapping[str, str] | None = None) -> list[Job]:
             print(f"precompile: skipped {name} ({exc})", file=sys.stderr)
             continue
         if issubclass(cls, CompiledSolver):
-            presets = tuple(cls(chain).available_presets())
-            out.append(Job("solver", name, target, presets))
-    return [*out, Job("collision")]
+            package = target.partition(":")[0].rpartition(".")[0]
+            groups.setdefault(package, []).append(
+                (name, target, tuple(cls(chain).available_presets()))
+            )
+            costs[package] = max(costs.get(package, 0.0), cls.batch_compile_cost)
+    out = [
+        Job(kind, tuple(members), costs[package])
+        for package, members in groups.items()
+        for kind in ("batch", "attempt")
+    ]
+    return [*sorted(out, key=lambda job: -job.cost), Job("collision")]
 
 
 def run_job(job: Job) -> str:
     """Load (compiling if need be) the kernels of ``job``; returns its label and seconds."""
     started = time.monotonic()
     os.environ["HYDROLEK_IK_COMPILE_NOTE"] = "0"  # the caller reports progress
+    if job.kind not in ("attempt", "batch", "collision"):
+        raise ValueError(f"unknown precompile job kind {job.kind!r}: attempt, batch or collision")
     chain = load_chain()
-    if job.kind == "solver":
-        cls = solver_class(job.target)
-        for preset in job.presets:
+    for _, target, presets in job.solvers:
+        cls = solver_class(target)
+        for preset in presets:
             solver = cls(chain, preset=preset)
             if isinstance(solver, CompiledSolver) and getattr(solver, "compiled", True):
-                solver._ensure_loaded("attempt")
-                solver._ensure_loaded("batch")
-    elif job.kind == "track":
-        _track(chain)
-    elif job.kind == "collision":
+                solver._ensure_loaded(job.kind)
+        if job.kind == "attempt" and issubclass(cls, LMSolver):
+            _track(chain)
+    if job.kind == "collision":
         _collision()
-    else:
-        raise ValueError(f"unknown precompile job kind {job.kind!r}: solver, track or collision")
     return f"{job.label} {time.monotonic() - started:.0f} s"
 
 
