@@ -40,8 +40,8 @@ def test_jobs_cover_every_compiled_solver_and_preset() -> None:
             assert set(listed[name][2]) == set(info.cls(chain).available_presets()), name
     assert work[-1].kind == "collision"
     assert [job.cost for job in work[:-1]] == sorted((job.cost for job in work[:-1]), reverse=True)
-    jacobian = [job for job in work if job.kind == "batch" and job.solvers[0][0] == "pinv"]
-    assert {m[0] for m in jacobian[0].solvers} == {"pinv", "transpose", "dls"}  # one package
+    (jacobian,) = [j for j in work if j.kind == "batch" and "pinv" in {m[0] for m in j.solvers}]
+    assert {m[0] for m in jacobian.solvers} == {"pinv", "transpose", "dls"}  # one package
 
 
 def test_jobs_take_the_build_hooks_entry_points() -> None:
