@@ -465,10 +465,20 @@ def summary(arm: Arm, kind: str, answers: list[tuple]) -> dict:
     goals = arm.goals[kind]
     ok = [rechecked(arm.chain, g, a[0]) for g, a in zip(goals, answers, strict=True)]
     times = np.array([a[3] for a in answers])
+    false = [(g, a[0]) for g, a, o in zip(goals, answers, ok, strict=True) if a[1] and not o]
+    chain = arm.chain
     return {
         "solved": int(sum(ok)),
         "n": len(goals),
-        "false_claims": int(sum(a[1] and not o for a, o in zip(answers, ok, strict=True))),
+        "false_claims": len(false),
+        # False claims that pass once clipped to the limits, and how far beyond one they were.
+        "clip_passes": sum(
+            rechecked(chain, g, np.clip(q, chain.lower, chain.upper)) for g, q in false
+        ),
+        "beyond_limit": max(
+            (float(max(np.max(chain.lower - q), np.max(q - chain.upper))) for _, q in false),
+            default=0.0,
+        ),
         "starts": float(np.mean([a[2] for a in answers])),
         "median_us": float(np.median(times) * 1e6),
         "p95_us": float(np.percentile(times, 95) * 1e6),
@@ -556,6 +566,11 @@ def main() -> None:
     print("solved = re-checked with Pinocchio FK of the answer: joints within the limits and the"
           " goal's rule (axis: <= 1 mm, axis angle <= 1e-3 rad; bounded: |twist_i| <= b_i,"
           " b = [1e-3]*5 + [inf]; pose: <= 1 mm, <= 1e-3 rad). Times: outer clock per solve.")  # fmt: skip
+    for r in rows:
+        if r["false_claims"]:
+            print(f"{r['robot']}, {r['kind']}, {r['solver']}: {r['false_claims']} false claims,"
+                  f" {r['clip_passes']} of them pass once clipped to the joint limits (at most"
+                  f" {r['beyond_limit']:.2g} rad beyond a limit)")  # fmt: skip
     if LM_PARAMS:
         print(f"lm parameters: {LM_PARAMS}")
     print(f"# load average at end: {load()}; wall {time.perf_counter() - t_start:.0f} s;"
