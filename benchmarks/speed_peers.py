@@ -18,8 +18,9 @@ B table) with restarts, hydrolek-ik's ``mink`` wrapper (one start); Robotics Too
 ``0.5 |e|^2`` (so |e| <= 0.1 mm); pink (<= 200 steps); ikpy (scipy ``least_squares``, its
 own defaults); IK-Geo (analytic, robot C: the UR5's family, three parallel and two
 intersecting axes; all branches,
-the nearest to mid-range within the limits, the selection inside the clock). TRAC-IK
-(``tracikpy``) is reported as unavailable when it does not import.
+the nearest to mid-range within the limits, the selection inside the clock); TRAC-IK
+(``tracikpy``, its defaults and 5 ms timeout; reported as unavailable when it does not
+import: it has no wheel on PyPI).
 """
 
 from __future__ import annotations
@@ -159,14 +160,43 @@ def ikgeo_plans(robot: Robot) -> list[Plan]:
 
 
 def tracik_plans(robot: Robot) -> list[Plan]:
-    """TRAC-IK, when ``tracikpy`` imports (it has no wheel on PyPI for this platform)."""
+    """TRAC-IK through ``tracikpy`` (no wheel on PyPI: built from source, benchmarks/README.md).
+
+    Its defaults (``Speed``, epsilon 1e-5, a 5 ms timeout within which it restarts on its
+    own), seeded at the mid-range; the stopping tolerance as per-axis bounds on its twist
+    error, ``STOP_POS / sqrt(3)`` per axis (and ``STOP_ROT / sqrt(3)`` for poses; free
+    rotation for position targets), so that what it accepts is within the tolerance.
+    """
     try:
-        import tracikpy  # noqa: F401
+        from tracikpy import TracIKSolver
     except ImportError as exc:
         raise PeerUnavailable(
-            f"not importable ({exc}); `pip download tracikpy` finds no distribution"
+            f"not importable ({exc}); it has no wheel on PyPI: benchmarks/README.md builds it"
         ) from exc
-    raise PeerUnavailable("tracikpy imports, but no adapter is written here")
+    chain = robot.chain
+    solver = TracIKSolver(str(robot.urdf), robot.base, robot.tip)
+    if list(solver.joint_names) != list(chain.joint_names):
+        raise PeerUnavailable(f"its joints {solver.joint_names} are not the chain's")
+    err = fk_check(robot, lambda q: np.asarray(solver.fk(q)), np.eye(4))
+    if err > FK_TOL:
+        raise PeerUnavailable(f"FK differs from Pinocchio's by {err:.3g}: comparison invalid")
+    b = STOP_POS / np.sqrt(3.0)
+    r = STOP_ROT / np.sqrt(3.0) if robot.pose else np.inf
+    mid = chain.mid_configuration.copy()
+
+    def solve(m: np.ndarray) -> tuple[np.ndarray, bool]:
+        q = solver.ik(m, qinit=mid, bx=b, by=b, bz=b, brx=r, bry=r, brz=r)
+        return (np.full(chain.n, np.nan), False) if q is None else (np.asarray(q), True)
+
+    return [
+        Plan(
+            f"TRAC-IK (tracikpy {version('tracikpy')})",
+            "Speed, 5 ms timeout (restarts inside), seed mid-range",
+            lambda m, _t: m,
+            solve,
+            "URDF limits (answers may overshoot a limit by ~1e-7 rad)",
+        )
+    ]
 
 
 BUILDERS: dict[str, Callable[[Robot, int], list[Plan]]] = {

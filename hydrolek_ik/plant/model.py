@@ -119,7 +119,8 @@ class HydraulicPlant:
         e_db = np.sign(e) * np.maximum(np.abs(e) - p.deadband_rad, 0.0)
         gain = np.ones(p.n)
         lagged = p.time_constant_s > 0
-        gain[lagged] = -np.expm1(-dt / p.time_constant_s[lagged])
+        with np.errstate(over="ignore"):  # a lag far below dt: exp(-inf) = 0, a gain of 1
+            gain[lagged] = -np.expm1(-dt / p.time_constant_s[lagged])
         move = np.clip(gain * e_db, -self._down * dt, self._up * dt)
         self._y = self._y + move
         self._t += dt
