@@ -273,4 +273,31 @@ def run_robot(
     return rows, skipped
 
 
+def main() -> None:
+    """``python benchmarks/speed_peers.py``: this section alone, one line per row."""
+    import argparse
+    import os
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=1000, help="targets per robot (1000)")
+    parser.add_argument("--repeats", type=int, default=3, help="interleaved passes (3)")
+    parser.add_argument("--peers", default="rtb,pink,ikpy,ikgeo,tracik")
+    parser.add_argument("--ikpy-n", type=int, default=100, help="ikpy's targets (100)")
+    args = parser.parse_args()
+    print(f"# load average at start: {os.getloadavg()}")
+    peers = [p for p in args.peers.split(",") if p]
+    for key in ROBOTS:
+        rows, skipped = run_robot(key, args.n, args.repeats, peers, args.ikpy_n, print)
+        for r in rows:
+            print(f"{r['robot']} | {r['library']} | {r['mode']} | {r['successes']}/{r['targets']}"
+                  f" (self-reported {r['self_reported']}) | median {r['median_ms'] * 1e3:.1f} us"
+                  f" | p95 {r['p95_ms'] * 1e3:.1f} us")  # fmt: skip
+        for s in skipped:
+            print(f"skipped: {s['peer']} on {s['robot']}: {s['reason']}")
+    print(f"# load average at end: {os.getloadavg()}")
+
+
 __all__ = ["FK_TOL", "ROBOTS", "run_robot"]
+
+if __name__ == "__main__":
+    main()
