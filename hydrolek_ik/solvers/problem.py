@@ -19,7 +19,7 @@ from hydrolek_ik.kernels.tip import KernelKinematics, PinocchioKinematics
 from hydrolek_ik.model import Chain, FloatArray
 from hydrolek_ik.results import Status
 from hydrolek_ik.solvers.options import SolveOptions
-from hydrolek_ik.targets import Target, axis_angle, target_twist
+from hydrolek_ik.targets import Target, axis_angle, target_twist, within
 
 #: What :attr:`Problem.kinematics` may be.
 TipKinematics = PinocchioKinematics | KernelKinematics
@@ -177,16 +177,9 @@ class Problem:
         the goal direction; for a bounded goal the angle of ``log3(R_t^T R)``, and
         :attr:`within_bounds` records whether every twist component is within its bound
         (what :meth:`converged` then reports)."""
+        translation, rotation = self._tip(q)
         if self.kind == "axis" or self.kind == "bounded":
-            return self._check_goal(q)
-        kinematics = self._kinematics
-        if kinematics is None:  # Pinocchio, as PinocchioKinematics.placement evaluates it
-            chain = self.chain
-            data, translation, rotation = chain.tip_views()
-            pin.forwardKinematics(chain.model, data, q)
-            pin.updateFramePlacement(chain.model, data, chain.tip_id)
-        else:
-            translation, rotation = kinematics.placement(q)
+            return self._check_goal(translation, rotation)
         x, y, z = translation.tolist()
         px, py, pz = self._target
         dx, dy, dz = px - x, py - y, pz - z
@@ -196,15 +189,31 @@ class Problem:
         v = pin.log3(self.rotation @ rotation.T)
         return pos_err, math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
 
-    def _check_goal(self, q: FloatArray) -> tuple[float, float]:
-        """:meth:`check` of an axis or bounded goal (Pinocchio FK, or the given kinematics)."""
-        translation, rotation = self.kinematics.placement(q)
-        pos_err = float(np.linalg.norm(translation - self.position))
+    def _tip(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Tip position and rotation of ``q`` for :meth:`check`: Pinocchio's, read straight
+        from the thread's data as ``PinocchioKinematics.placement`` evaluates it, or the
+        given kinematics'."""
+        kinematics = self._kinematics
+        if kinematics is not None:
+            return kinematics.placement(q)
+        chain = self.chain
+        data, translation, rotation = chain.tip_views()
+        pin.forwardKinematics(chain.model, data, q)
+        pin.updateFramePlacement(chain.model, data, chain.tip_id)
+        return translation, rotation
+
+    def _check_goal(self, translation: FloatArray, rotation: FloatArray) -> tuple[float, float]:
+        """:meth:`check` of an axis or bounded goal, on the tip's pose."""
+        x, y, z = translation.tolist()
+        px, py, pz = self._target
+        dx, dy, dz = px - x, py - y, pz - z
+        pos_err = math.sqrt(dx * dx + dy * dy + dz * dz)
         if self.kind == "axis":
             return pos_err, axis_angle(rotation, self.kernel_rotation[:, 2])
         twist = target_twist(self.position, self.kernel_rotation, translation, rotation)
-        self.within_bounds = bool(np.all(np.abs(twist) <= self.goal[1]))
-        return pos_err, float(np.linalg.norm(twist[3:]))
+        self.within_bounds = within(twist, self.goal[1])
+        wx, wy, wz = twist[3:].tolist()
+        return pos_err, math.sqrt(wx * wx + wy * wy + wz * wz)
 
     def converged(self, position_error: float, orientation_error: float) -> bool:
         """True when the goal is reached: both errors within tolerance, or for a bounded
@@ -232,7 +241,7 @@ _IDENTITY = np.eye(3)
 
 def axis_frame(direction: FloatArray) -> FloatArray:
     """A rotation whose z column is the unit ``direction`` (its x, y columns arbitrary)."""
-    dx, dy, dz = (float(v) for v in direction)
+    dx, dy, dz = direction.tolist()
     hx, hy = (1.0, 0.0) if abs(dx) < 0.9 else (0.0, 1.0)  # a helper not along d
     xx, xy, xz = hy * dz, -hx * dz, hx * dy - hy * dx  # helper x d
     norm = math.sqrt(xx * xx + xy * xy + xz * xz)

@@ -8,7 +8,13 @@ are read and written by :mod:`~hydrolek_ik.targets.target_files`, and each kind'
 rule is :mod:`~hydrolek_ik.targets.rules`.
 """
 
-from hydrolek_ik.targets.rules import axis_angle, axis_errors, goal_errors, target_twist
+from hydrolek_ik.targets.rules import (
+    axis_angle,
+    axis_errors,
+    goal_errors,
+    target_twist,
+    within,
+)
 from hydrolek_ik.targets.target import (
     BOUND_NAMES,
     GOAL_KINDS,
@@ -59,5 +65,6 @@ __all__ = [
     "target_twist",
     "targets_csv_text",
     "unit_direction",
+    "within",
     "write_targets",
 ]

@@ -27,8 +27,8 @@ from hydrolek_ik.targets.target_set import TargetSet
 
 def axis_angle(rotation: FloatArray, direction: FloatArray) -> float:
     """Angle [rad] between the z column of ``rotation`` and the unit ``direction``."""
-    zx, zy, zz = (float(v) for v in rotation[:, 2])
-    dx, dy, dz = (float(v) for v in direction)
+    zx, zy, zz = rotation[:, 2].tolist()
+    dx, dy, dz = direction.tolist()
     cx, cy, cz = zy * dz - zz * dy, zz * dx - zx * dz, zx * dy - zy * dx
     return math.atan2(math.sqrt(cx * cx + cy * cy + cz * cz), zx * dx + zy * dy + zz * dz)
 
@@ -37,11 +37,36 @@ def target_twist(
     target_pos: FloatArray, target_rot: FloatArray, position: FloatArray, rotation: FloatArray
 ) -> FloatArray:
     """The error twist of a bounded goal in the target frame: ``R_t^T (p - p_t)``, then
-    ``log3(R_t^T R)`` [m, rad], shape ``(6,)``."""
-    out = np.empty(6)
-    out[:3] = target_rot.T @ (position - target_pos)
-    out[3:] = pin.log3(target_rot.T @ rotation)
-    return out
+    ``log3(R_t^T R)`` [m, rad], shape ``(6,)``.
+
+    The products are summed in a fixed order of their own (not by a BLAS kernel, whose
+    rounding depends on the machine), and in Python floats: for one 3x3 pose that is
+    faster than numpy's calls.
+    """
+    (a, b, c), (d, e, f), (g, h, k) = target_rot.tolist()  # R_t, row by row
+    (m, n, o), (p, q, r), (s, t, u) = rotation.tolist()  # R
+    (x, y, z), (tx, ty, tz) = position.tolist(), target_pos.tolist()
+    dx, dy, dz = x - tx, y - ty, z - tz
+    rel = np.array([  # R_t^T R, each entry's three terms summed top to bottom
+        [a * m + d * p + g * s, a * n + d * q + g * t, a * o + d * r + g * u],
+        [b * m + e * p + h * s, b * n + e * q + h * t, b * o + e * r + h * u],
+        [c * m + f * p + k * s, c * n + f * q + k * t, c * o + f * r + k * u],
+    ])  # fmt: skip
+    wx, wy, wz = pin.log3(rel).tolist()
+    return np.array([
+        a * dx + d * dy + g * dz, b * dx + e * dy + h * dz, c * dx + f * dy + k * dz,
+        wx, wy, wz,
+    ])  # fmt: skip
+
+
+def within(twist: FloatArray, bounds: FloatArray) -> bool:
+    """True when every ``|twist_i| <= bounds_i`` (``inf``: a free axis)."""
+    e0, e1, e2, e3, e4, e5 = twist.tolist()
+    b0, b1, b2, b3, b4, b5 = bounds.tolist()
+    return (
+        abs(e0) <= b0 and abs(e1) <= b1 and abs(e2) <= b2
+        and abs(e3) <= b3 and abs(e4) <= b4 and abs(e5) <= b5
+    )  # fmt: skip
 
 
 def goal_errors(
@@ -81,8 +106,9 @@ def goal_errors(
     reached = np.zeros(count, dtype=bool)
     for i in range(count):
         twist = target_twist(targets.positions[i], target_rot[i], positions[i], rotations[i])
-        ori_err[i] = float(np.linalg.norm(twist[3:]))
-        reached[i] = bool(np.all(np.abs(twist) <= bounds[i]))
+        wx, wy, wz = twist[3:].tolist()
+        ori_err[i] = math.sqrt(wx * wx + wy * wy + wz * wz)
+        reached[i] = within(twist, bounds[i])
     return pos_err, ori_err, reached
 
 
@@ -102,4 +128,4 @@ def axis_errors(targets: TargetSet, rotations: FloatArray) -> FloatArray:
     return out
 
 
-__all__ = ["axis_angle", "axis_errors", "goal_errors", "target_twist"]
+__all__ = ["axis_angle", "axis_errors", "goal_errors", "target_twist", "within"]
