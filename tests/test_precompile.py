@@ -104,26 +104,17 @@ def test_after_precompile_a_first_run_compiles_nothing(tmp_path: Path) -> None:
         [sys.executable, "-m", "hydrolek_ik.solvers.precompile"], env=env, check=True, cwd=ROOT
     )
     cli = [str(Path(sys.executable).parent / "hydrolek-ik")]
+    target = ["--target", "0.9", "0.1", "-0.3"]
+    line = ["--line", "0.9", "0.1", "-0.3", "0.9", "0.3", "-0.3", "--duration", "1"]
     commands = [
-        ["solve", "--solver", "lm", "--target", "0.9", "0.1", "-0.3"],
-        ["solve", "--solver", "state-space", "--target", "0.9", "0.1", "-0.3"],
-        ["solve", "--solver", "ik-pid", "--target", "0.9", "0.1", "-0.3"],
-        ["solve", "--solver", "dls", "--target", "0.9", "0.1", "-0.3", "--axis", "0", "0", "-1"],
-        ["sweep", "--solver", "all", "--n", "20", "--seed", "0", "--out", str(tmp_path / "s")],
-        [
-            "track",
-            "--line",
-            "0.9",
-            "0.1",
-            "-0.3",
-            "0.9",
-            "0.3",
-            "-0.3",
-            "--out",
-            str(tmp_path / "t"),
-        ],
-        ["track", "--line", "0.9", "0.1", "-0.3", "0.9", "0.3", "-0.3", "--axis", "0", "0", "-1"],
-        ["--collision", "solve", "--solver", "lm", "--target", "0.9", "0.1", "-0.3"],
+        ["solve", "--solver", "lm", *target],
+        ["solve", "--solver", "state-space", *target],
+        ["solve", "--solver", "ik-pid", *target],
+        ["solve", "--solver", "dls", *target, "--axis", "0", "0", "-1"],
+        ["sweep", "--solver", "all", "--n", "20", "--no-plots", "--out", str(tmp_path / "s")],
+        ["track", *line, "--out", str(tmp_path / "t")],
+        ["track", *line, "--axis", "0", "0", "-1", "--out", str(tmp_path / "a")],
+        ["--collision", "solve", "--solver", "lm", *target],
     ]
     for command in commands:
         done = subprocess.run(

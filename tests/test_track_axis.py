@@ -288,3 +288,16 @@ def test_a_hydraulic_plant_checks_the_axis_of_every_waypoint(cutter_arm: Chain) 
     steps = np.abs(np.diff(trajectory.commanded_q, axis=0))  # the commands keep the limits
     allowed = np.diff(path.times)[:, None] * _velocity(cutter_arm)[None, :]
     assert np.all(steps <= allowed * (1 + 1e-9))
+
+
+def test_an_unreachable_axis_path_is_a_result_not_an_error(tmp_path: Path) -> None:
+    """The HydroLek's own tool0 cannot point straight down at these points (its wrist
+    pitch limits): no waypoint is reached, the command says so and exits 1, with no
+    timing (there is no joint path to time), instead of failing on the empty path."""
+    out = tmp_path / "run"
+    line = ["--line", "0.9", "0.1", "-0.3", "0.9", "0.3", "-0.3", "--duration", "1"]
+    result = CliRunner().invoke(main, ["track", *line, "--axis", "0", "0", "-1", "--out", str(out)])
+    assert result.exit_code == 1, result.output
+    assert "0 of 101 waypoints tracked (101 not_reached)" in result.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["timing"] is None

@@ -157,11 +157,15 @@ def _checked_ticks(value: Any) -> int:
 
 def feasible_timing(
     solver: Any, path: TargetPath, trajectory: Trajectory, start: Any, opts: SolveOptions
-) -> Timing:
+) -> Timing | None:
     """The fastest timing of ``path``'s joint path as ``solver`` solves it (see the module
-    docstring): a bounded re-tracking with the times stretched until nothing lags."""
+    docstring): a bounded re-tracking with the times stretched until nothing lags. None
+    when no waypoint is reached at any stretch (there is no joint path to time; the
+    trajectory already says which waypoints were not reached)."""
     limits = trajectory.limits
     q, joint_path, note, missed = _geometric_joint_path(solver, path, start, opts, limits)
+    if q is None or len(q) == 0:
+        return None
     if missed:
         note = "; ".join(
             x
