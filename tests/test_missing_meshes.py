@@ -136,9 +136,16 @@ def test_solve_validate_and_sweep_work_without_the_meshes(arm: Path, tmp_path: P
     assert code == 0, out
     code, out = run("validate", str(arm))
     assert code == 0 and "OK" in out, out
+    for element in ("collision", "visual"):  # not defects, but named
+        assert f"note: 2 {element} mesh file(s) not found: {PACKAGE_MESH}, {RELATIVE_MESH}" in out
     sweep = ["sweep", "--solver", "lm", "--n", "5", "--no-plots", "--out", str(tmp_path / "s")]
     code, out = run("--urdf", str(arm), *CHAIN, *sweep)
     assert code == 0, out
+
+
+def test_validate_adds_no_note_when_the_meshes_are_found() -> None:
+    code, out = run("validate", str(bundled_urdf()))
+    assert code == 0 and "OK" in out and "note:" not in out, out
 
 
 # ------------------------------------------------------------------ collision geometry

@@ -9,7 +9,12 @@ import click
 from hydrolek_ik import files
 from hydrolek_ik.cli import options
 from hydrolek_ik.cli.common import EXIT_MODEL, OneLineErrors, echo_json, fail, handle_errors
-from hydrolek_ik.description import bundled_xacro, compile_xacro, parse_mapping_args
+from hydrolek_ik.description import (
+    bundled_xacro,
+    compile_xacro,
+    mesh_search_rule,
+    parse_mapping_args,
+)
 from hydrolek_ik.exceptions import ModelFileNotFound, URDFError
 from hydrolek_ik.model import RobotModel
 from hydrolek_ik.validate import validate_urdf_file
@@ -78,6 +83,23 @@ def validate(file: str) -> None:
         f"{path}: OK ({robot.name}: {len(robot.joint_names)} joints, "
         f"{len(robot.frame_names)} frames)"
     )
+    _note_missing_meshes(path, robot)
+
+
+def _note_missing_meshes(path: Path, robot: RobotModel) -> None:
+    """A note on stderr naming the mesh files not found: not a defect (kinematics needs
+    none), but collision checking needs the collision meshes and the viewer the visual ones."""
+    for element, needed_by in (("collision", "collision checking"), ("visual", "the viewer")):
+        missing = list(
+            dict.fromkeys(ref.filename for ref, found in robot.meshes(element) if found is None)
+        )
+        if missing:
+            click.echo(
+                f"{path}: note: {len(missing)} {element} mesh file(s) not found: "
+                f"{', '.join(missing)}; {mesh_search_rule(robot.mesh_dir)}; kinematics does not "
+                f"need them, {needed_by} does",
+                err=True,
+            )
 
 
 @click.command("robots", cls=OneLineErrors)
