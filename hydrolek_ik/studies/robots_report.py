@@ -161,7 +161,7 @@ def _heat(summary: Mapping[str, Any], mode: str) -> tuple[list[str], list[str], 
     robots = [rb for rb in summary["robots"] if any(r["mode"] == mode for r in rb["rows"])]
     cols = columns([r for rb in robots for r in rb["rows"] if r["mode"] == mode])
     shape = (len(robots), len(cols))
-    rate, its, ms = np.full(shape, np.nan), np.full(shape, np.nan), np.full(shape, np.nan)
+    rate, its, us = np.full(shape, np.nan), np.full(shape, np.nan), np.full(shape, np.nan)
     t = [[["-"] * len(cols) for _ in robots] for _ in range(3)]
     for i, rb in enumerate(robots):
         by = {_column(r["solver"]): r for r in rb["rows"] if r["mode"] == mode}
@@ -174,12 +174,12 @@ def _heat(summary: Mapping[str, Any], mode: str) -> tuple[list[str], list[str], 
             if r["median_iterations"] is not None:
                 its[i, j] = r["median_iterations"]
                 t[1][i][j] = f"{r['median_iterations']:g}"
-            ms[i, j] = r["median_time_ms"]
-            t[2][i][j] = f"{r['median_time_ms']:.3g}"
+            us[i, j] = 1e3 * r["median_time_ms"]  # the solves take microseconds
+            t[2][i][j] = f"{us[i, j]:.3g}"
     panels = [
         HeatPanel("solved", rate, t[0], "success rate (%)", "RdYlGn", 0, 100),
         HeatPanel("median iterations (solved)", its, t[1], "iterations", "viridis_r", log=True),
-        HeatPanel("median time per solve", ms, t[2], "time (ms)", "magma_r", log=True),
+        HeatPanel("median time per solve", us, t[2], "time (µs)", "magma_r", log=True),
     ]
     return [rb["name"] for rb in robots], cols, panels
 
