@@ -80,14 +80,20 @@ class CLIContext:
         if not self.checks_collisions:
             return None
         if self._collision_model is None:
-            from hydrolek_ik.collision import CollisionModel, bundled_srdf, load_scene
+            from hydrolek_ik.collision import CollisionModel, load_scene
 
             scene = load_scene(self.scene) if self.scene is not None else None
-            srdf = self.srdf if self.srdf is not None else None
-            if srdf is None and self.urdf is None:
-                srdf = str(bundled_srdf())
-            self._collision_model = CollisionModel(self.robot(), scene, srdf)
+            self._collision_model = CollisionModel(self.robot(), scene, self.srdf_used())
         return self._collision_model
+
+    def srdf_used(self) -> str | None:
+        """The SRDF a collision model reads: ``--srdf``, else the bundled robot's own (no
+        ``--urdf``), else None."""
+        if self.srdf is not None or self.urdf is not None:
+            return self.srdf
+        from hydrolek_ik.collision import bundled_srdf
+
+        return str(bundled_srdf())
 
     def collision_checker(self, chains: Chain | list[Chain] | None = None) -> Any:
         """A :class:`~hydrolek_ik.collision.CollisionChecker` for ``chains`` (default: the

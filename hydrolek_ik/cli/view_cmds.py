@@ -66,17 +66,14 @@ def _scene_and_model(obj: CLIContext, placement: str | None) -> tuple[Any, str |
         if scene is None:
             return (), None, model
         return scene.obstacles, scene.frame, model
-    from hydrolek_ik.collision import CollisionModel, bundled_srdf, load_scene
+    from hydrolek_ik.collision import CollisionModel, load_scene
     from hydrolek_ik.reach.task import scene_from, world_scene
     from hydrolek_ik.viewer.placement import read_placement
 
     scene = world_scene(load_scene(obj.scene))
     robot = obj.robot()
     parked = scene_from(scene, read_placement(placement).world_T_root, robot.root_link)
-    srdf = obj.srdf if obj.srdf is not None else None
-    if srdf is None and obj.urdf is None:
-        srdf = str(bundled_srdf())
-    return scene.obstacles, "world", CollisionModel(robot, parked, srdf)
+    return scene.obstacles, "world", CollisionModel(robot, parked, obj.srdf_used())
 
 
 def _observe_token(observe: str | None, token_file: str | None) -> str | None:

@@ -11,9 +11,9 @@ CPU). :func:`precompile` makes those first calls now, for every kernel a command
 
 The jobs run in worker processes (spawned: nothing of the caller is shared), the longest
 first: per solver package (its solvers and presets share its kernels) one job for the
-single-solve kernels and one for the batch kernels, which compile independently. The package's build hook (``hatch_build.py``) runs ``python -m
-hydrolek_ik.solvers.precompile`` while ``pip install`` builds the package and ships the
-cache in the wheel, so a first run loads the kernels in milliseconds on the machine that
+single-solve kernels and one for the batch kernels, which compile independently. The
+package's build hook (``hatch_build.py``) runs ``python -m hydrolek_ik.solvers.precompile``
+while ``pip install`` builds the package and ships the cache in the wheel, so a first run loads the kernels in milliseconds on the machine that
 installed it. On another CPU, or another Numba, the cache does not match and the kernels
 compile at first use, as without it.
 """
@@ -130,7 +130,7 @@ def _track(chain: Chain) -> None:
     positions = np.zeros((2, 3))
     for rotations in (None, np.broadcast_to(np.eye(3), (2, 3, 3)).copy()):
         targets = TargetSet(positions, rotations)
-        solver.track_waypoints(targets, start, bounds, horizons, SolveOptions())  # type: ignore[attr-defined]
+        solver.track_waypoints(targets, start, bounds, horizons, SolveOptions())
 
 
 def _collision() -> None:

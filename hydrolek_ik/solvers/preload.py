@@ -23,10 +23,9 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 from hydrolek_ik.kernels.loading import notes_enabled
-from hydrolek_ik.model import load_chain
 from hydrolek_ik.solvers.base import Solver
 from hydrolek_ik.solvers.compiled import CompiledSolver
-from hydrolek_ik.solvers.registry import create_solver
+from hydrolek_ik.solvers.precompile import Job, run_job
 
 
 def batch_kernel_cached(solver: CompiledSolver) -> bool:
@@ -50,15 +49,14 @@ def _cold(solvers: Sequence[Solver]) -> list[CompiledSolver]:
     return list(cold.values())
 
 
-def _compile_in_worker(jobs: list[tuple[str, str]]) -> None:
-    """A worker's share: the batch kernels of each ``(name, preset)`` on the bundled arm,
-    into the cache (the kernels' types do not depend on the chain)."""
-    os.environ["HYDROLEK_IK_COMPILE_NOTE"] = "0"  # the parent says it once for all
-    chain = load_chain()
-    for name, preset in jobs:
-        solver = create_solver(name, chain, preset=preset)
-        if isinstance(solver, CompiledSolver):
-            solver._ensure_loaded("batch")
+def _batch_job(lane: list[CompiledSolver]) -> Job:
+    """A worker's share: the batch kernels of ``lane``'s solvers (class and preset), for
+    :func:`~hydrolek_ik.solvers.precompile.run_job` on the bundled arm (the kernels' types
+    do not depend on the chain)."""
+    members = tuple(
+        (s.name, f"{type(s).__module__}:{type(s).__qualname__}", (s.preset,)) for s in lane
+    )
+    return Job("batch", members)
 
 
 def shares(cold: list[CompiledSolver], lanes: int) -> list[list[CompiledSolver]]:
@@ -107,11 +105,7 @@ def _compile_alongside(cold: list[CompiledSolver], processes: int) -> None:
     try:
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(processes, mp_context=context) as pool:
-            jobs = [
-                pool.submit(_compile_in_worker, [(s.name, s.preset) for s in lane])
-                for lane in others
-                if lane
-            ]
+            jobs = [pool.submit(run_job, _batch_job(lane)) for lane in others if lane]
             for solver in own:
                 solver._ensure_loaded("batch")
             for job in jobs:

@@ -35,13 +35,13 @@ from hydrolek_ik.solvers.options import SolveOptions
 from hydrolek_ik.tracking.bounded import (
     Waypoints,
     aimed,
-    classify_unreached,
     position_errors,
     solve_first,
     step_bounds,
+    within,
 )
 from hydrolek_ik.tracking.target_path import TargetPath
-from hydrolek_ik.tracking.ticks import CLASSIFY_EVERY_S, tick_controller
+from hydrolek_ik.tracking.ticks import LastClass, tick_controller, untracked_status
 from hydrolek_ik.tracking.trajectory import WaypointStatus
 
 
@@ -72,7 +72,7 @@ def track_with_plant(
     positions, rotations = path.targets.positions, path.targets.rotations
     directions = path.targets.directions  # tool-axis paths
     measured = out.q[0].copy()
-    last_class: tuple[float, WaypointStatus] | None = None
+    last_class: LastClass = None
     for k in range(1, len(path)):
         previous = commanded[k - 1]
         lower = np.maximum(chain.lower, previous - bounds[k])
@@ -97,18 +97,12 @@ def track_with_plant(
         commanded[k] = command
         measured = plant.step(command, float(path.times[k] - path.times[k - 1]))
         errors = position_errors(chain, positions[k], rotation, measured, direction)
-        oriented = rotation is not None or direction is not None
-        if errors[0] <= opts.position_tolerance and (
-            not oriented or errors[1] <= opts.orientation_tolerance
-        ):
+        if within(errors, rotation is not None or direction is not None, opts):
             status, last_class = WaypointStatus.TRACKED, None
         elif collided:
             status = WaypointStatus.IN_COLLISION
-        elif last_class is not None and path.times[k] - last_class[0] < CLASSIFY_EVERY_S:
-            status = last_class[1]
         else:
-            status = classify_unreached(solver, path.targets[k], measured, opts)
-            last_class = (float(path.times[k]), status)
+            status, last_class = untracked_status(solver, path, k, measured, opts, last_class)
         out.record(k, measured, status, errors)
     return out, commanded
 

@@ -23,9 +23,9 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from hydrolek_ik.exceptions import PathError
+from hydrolek_ik.exceptions import InvalidTarget, PathError
 from hydrolek_ik.model import Chain, FloatArray
-from hydrolek_ik.targets import TargetSet
+from hydrolek_ik.targets import TargetSet, unit_direction
 from hydrolek_ik.tracking.limits import JointSpeedLimits
 from hydrolek_ik.tracking.target_path import TargetPath
 
@@ -142,11 +142,10 @@ def _generated(
         return TargetPath.from_arrays(times, positions, _fixed(rotation, len(times)), meta)
     if rotation is not None:
         raise PathError("a path has a fixed orientation or a fixed tool axis, not both")
-    direction = _vector(axis, "tool axis")
-    norm = float(np.linalg.norm(direction))
-    if norm < 1e-12:
-        raise PathError(f"tool axis must be a nonzero direction; got {direction.tolist()}")
-    direction = direction / norm
+    try:
+        direction = unit_direction(_vector(axis, "tool axis"), "tool axis")
+    except InvalidTarget as exc:
+        raise PathError(str(exc)) from exc
     meta = {**meta, "axis": direction.tolist()}
     directions = np.broadcast_to(direction, (len(times), 3)).copy()
     return TargetPath.from_arrays(times, positions, None, meta, directions)

@@ -164,7 +164,7 @@ def feasible_timing(
     trajectory already says which waypoints were not reached)."""
     limits = trajectory.limits
     q, joint_path, note, missed = _geometric_joint_path(solver, path, start, opts, limits)
-    if q is None or len(q) == 0:
+    if len(q) == 0:
         return None
     if missed:
         note = "; ".join(

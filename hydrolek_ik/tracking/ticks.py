@@ -42,6 +42,7 @@ from hydrolek_ik.tracking.bounded import (
     position_errors,
     solve_first,
     step_bounds,
+    within,
 )
 from hydrolek_ik.tracking.paper_steps import PAPER_SOLVERS, IKPIDStep, StateSpaceStep
 from hydrolek_ik.tracking.target_path import TargetPath
@@ -52,6 +53,9 @@ TICK_SOLVERS = PAPER_SOLVERS
 #: Within a stretch of untracked ticks, the lagging/not_reached classification is re-run
 #: after this much path time [s] and reused in between.
 CLASSIFY_EVERY_S = 0.05
+
+#: The last classification of an untracked stretch: ``(path time [s], status)``, or None.
+LastClass = tuple[float, WaypointStatus] | None
 
 
 class TickController(Protocol):
@@ -139,7 +143,7 @@ def track_ticks(
     bounds = step_bounds(path, velocity)
     positions, rotations = path.targets.positions, path.targets.rotations
     q = out.q[0].copy()
-    last_class: tuple[float, WaypointStatus] | None = None
+    last_class: LastClass = None
     for k in range(1, len(path)):
         previous = q.copy()
         lower = np.maximum(chain.lower, previous - bounds[k])
@@ -156,25 +160,35 @@ def track_ticks(
             )
             continue
         errors = position_errors(chain, positions[k], rotation, q)
-        if errors[0] <= opts.position_tolerance and (
-            rotation is None or errors[1] <= opts.orientation_tolerance
-        ):
+        if within(errors, rotation is not None, opts):
             status, last_class = WaypointStatus.TRACKED, None
-        elif last_class is not None and path.times[k] - last_class[0] < CLASSIFY_EVERY_S:
-            status = last_class[1]
         else:
-            status = classify_unreached(solver, path.targets[k], q, opts)
-            last_class = (float(path.times[k]), status)
+            status, last_class = untracked_status(solver, path, k, q, opts, last_class)
         out.record(k, q, status, errors)
     return out
+
+
+def untracked_status(
+    solver: Any, path: TargetPath, k: int, q: FloatArray, opts: SolveOptions, last: LastClass
+) -> tuple[WaypointStatus, LastClass]:
+    """The status of untracked waypoint ``k`` at ``q`` (``lagging``, ``in_collision`` or
+    ``not_reached``: :func:`~hydrolek_ik.tracking.bounded.classify_unreached`), reusing
+    ``last`` within :data:`CLASSIFY_EVERY_S` of path time; with the classification to
+    carry to the next waypoint."""
+    if last is not None and path.times[k] - last[0] < CLASSIFY_EVERY_S:
+        return last[1], last
+    status = classify_unreached(solver, path.targets[k], q, opts)
+    return status, (float(path.times[k]), status)
 
 
 __all__ = [
     "CLASSIFY_EVERY_S",
     "TICK_SOLVERS",
     "IKPIDTick",
+    "LastClass",
     "StateSpaceTick",
     "TickController",
     "tick_controller",
     "track_ticks",
+    "untracked_status",
 ]

@@ -301,7 +301,7 @@ class LMSolver(CompiledSolver):
                 if since >= p.patience:
                     if not (escapes and k + p.patience < problem.max_iterations):
                         return Attempt(Status.STALLED, k)
-                    _escape(q, problem.position, lower, upper, p.escape, k)
+                    lm_kernels._escape(q, problem.position, lower, upper, float(p.escape), k)
                     checkpoint, since = math.inf, 0
                     continue
             jac = problem.kinematics.jacobian(q)[: problem.dim] * weights[:, None]
@@ -377,37 +377,6 @@ class LMSolver(CompiledSolver):
 
     def _round_scratch(self, method: tuple[object, ...]) -> tuple[object, ...]:
         return lm_kernels.lm_round_scratch(self.chain.n)  # type: ignore[no-any-return]
-
-
-_MASK = (1 << 64) - 1
-_GOLDEN, _MIX1, _MIX2 = 0x9E3779B97F4A7C15, 0xBF58476D1CE4E5B9, 0x94D049BB133111EB
-
-
-def _mix(z: int) -> int:
-    """splitmix64's finaliser (Python integers masked to 64 bits)."""
-    z = ((z ^ (z >> 30)) * _MIX1) & _MASK
-    z = ((z ^ (z >> 27)) * _MIX2) & _MASK
-    return z ^ (z >> 31)
-
-
-def _escape(
-    q: FloatArray,
-    target: FloatArray,
-    lower: FloatArray,
-    upper: FloatArray,
-    scale: float,
-    iteration: int,
-) -> None:
-    """The escape of :func:`~hydrolek_ik.solvers.lm.kernels._escape` (Python), ``q`` in place."""
-    z = iteration
-    for v in target[:3]:
-        z = _mix((z + _GOLDEN + (math.floor(float(v) * 4294967296.0) & _MASK)) & _MASK)
-    for j in range(q.shape[0]):
-        z = _mix((z + _GOLDEN) & _MASK)
-        u = float(z >> 11) * (1.0 / 9007199254740992.0)
-        span = float(upper[j] - lower[j])
-        if math.isfinite(span):
-            q[j] = 0.5 * (float(lower[j]) + float(upper[j])) + scale * span * (2.0 * u - 1.0)
 
 
 def _damped_step(jac: FloatArray, e: FloatArray, damping: float, w: FloatArray) -> FloatArray:
