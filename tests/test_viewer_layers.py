@@ -24,6 +24,7 @@ from click.testing import CliRunner
 
 from hydrolek_ik.cli import main
 from hydrolek_ik.model import RobotModel
+from tests.test_reach_place import world_robot
 
 #: A box in front of the right arm where some poses are reachable [m, right_base frame].
 EXTENT = (0.6, 1.1, -0.5, 0.1, 0.0, 0.6)
@@ -45,17 +46,6 @@ def write_tiny_map(folder: Path) -> Path:
     for i in range(layout.count):
         store.write_chunk(plan, layout, i, solve_chunk(plan, layout.poses(i)))
     return write_map(store.map_path, plan, layout, lambda i: store.read_chunk(plan, layout, i))
-
-
-def world_robot(x: float, y: float, yaw: float) -> RobotModel:
-    """The bundled robot with a ``world`` link, the root fixed to it at the placement."""
-    text = RobotModel.load().urdf_xml
-    joint = (
-        '<link name="world"/><joint name="parked" type="fixed"><parent link="world"/>'
-        f'<child link="base_link"/><origin xyz="{x!r} {y!r} 0" rpy="0 0 {yaw!r}"/></joint>'
-    )
-    head, tail = text.split("<link ", 1)
-    return RobotModel(head + joint + "<link " + tail)
 
 
 def _configurations(model: Any) -> list[np.ndarray]:
