@@ -21,8 +21,12 @@ def test_twist_is_the_target_frame_error(
     w_t: np.ndarray, w: np.ndarray, p_t: np.ndarray, p: np.ndarray
 ) -> None:
     r_t, r = pin.exp3(w_t), pin.exp3(w)
-    expected = np.concatenate([r_t.T @ (p - p_t), pin.log3(r_t.T @ r)])
-    assert np.allclose(target_twist(p_t, r_t, p, r), expected, rtol=0.0, atol=1e-12)
+    twist = target_twist(p_t, r_t, p, r)
+    assert np.allclose(twist[:3], r_t.T @ (p - p_t), rtol=0.0, atol=1e-12)
+    # The same rotation: near a half turn log3 is ill-conditioned (w and -w both give it),
+    # so the two products' last bits may pick either; the rotation they stand for agrees.
+    assert np.allclose(pin.exp3(twist[3:]), r_t.T @ r, rtol=0.0, atol=1e-9)
+    assert np.linalg.norm(twist[3:]) <= np.pi + 1e-12
 
 
 @settings(max_examples=200, deadline=None)
